@@ -1,0 +1,39 @@
+# hmimic: every target sets up .venv itself when it is missing or pyproject.toml changed.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
+CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
+
+.PHONY: setup test lint bench demo data clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev]'
+	touch $@
+
+test: $(STAMP)
+	$(BIN)/pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check hmimic tests pipelines
+	$(BIN)/mypy hmimic
+
+bench: $(STAMP) data
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
+
+# Fetch the default data set when no data directory exists (needs internet).
+data: $(STAMP)
+	@if [ ! -d "$(DATA)/mocap" ]; then $(BIN)/hmimic data fetch --dest $(DATA); fi
+
+demo: $(STAMP) data
+	@for clip in $(DATA)/mocap/*.bvh; do \
+	  HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind "$$clip" --summary data/processed/bindings/$$(basename $$clip .bvh).summary.json || exit $$?; \
+	done
+
+clean:
+	rm -rf $(VENV) data/processed/* .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,54 @@
+"""`hmimic bind SKELETON.bvh [ROBOT.urdf]`: primitive-skeleton binding."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.stages.bind import BindConfig, BindResult, run_bind
+from hmimic.stages.common import default_urdf
+
+
+@user_errors
+def bind(
+    skeleton: Path = typer.Argument(..., help="BVH file of the human skeleton"),
+    robot_urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
+    output: Path = typer.Option(None, "-o", "--output",
+                                help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),
+    binding: Path = typer.Option(None, "--binding", help="Key-joint map YAML (replace/extend)"),
+    summary: Path = typer.Option(None, "--summary", help="Write a JSON summary for scripts"),
+    unit: str = typer.Option(None, "--unit", help="BVH unit: m, cm, inch or cmu (default: detect)"),
+    up: str = typer.Option("y", "--up", help="Up axis of the BVH file: y or z"),
+    robot_config: Path = typer.Option(None, "--robot-config", help="Robot config YAML"),
+    plot: bool = typer.Option(True, "--plot/--no-plot", help="Write a PNG beside the artifact"),
+    data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
+) -> None:
+    """Bind a BVH skeleton to the robot: key joints, bone-length ratios, end effectors."""
+    cfg = BindConfig.model_validate({
+        "unit": unit, "up": up, "plot": plot,
+        "robot_config": str(robot_config) if robot_config else None,
+        "binding_map": str(binding) if binding else None})
+    urdf = robot_urdf or default_urdf(data_dir, cfg.robot_config)
+    out = output or Path("data/processed/bindings") / f"{skeleton.stem}.binding.json"
+    res = run_bind(skeleton, urdf, out, cfg, summary)
+    print_binding(res, skeleton.name)
+
+
+def print_binding(res: BindResult, title: str) -> None:
+    keys = res.binding.key_joints
+    table = Table(title=f"{title}: family {res.family or 'custom map'}, unit {res.unit.unit} "
+                  f"({res.unit.metres_per_unit:.5g} m){'' if not res.unit.detected else ', detected'}")
+    for col in ("bone", "source joint", "robot frame", "source m", "robot m", "s_k"):
+        table.add_column(col, justify="right" if col[-1] in "mk" else "left")
+    for b in res.binding.bones:
+        c = keys[b.child]
+        table.add_row(b.name, c.source, c.robot, f"{b.source_length_m:.3f}",
+                      f"{b.robot_length_m:.3f}", f"{b.ratio:.3f}")
+    console.print(table)
+    effs = ", ".join(f"{e.name} ({e.source} -> {e.robot_frame})" for e in res.binding.end_effectors)
+    console.print(f"end effectors: {effs}")
+    console.print(f"leg ratio {res.binding.leg_ratio:.3f}; wrote {res.output}"
+                  + (f" and {res.png}" if res.png else ""))

@@ -1,0 +1,35 @@
+"""The `hmimic` command: one typer app, one small module per subcommand."""
+
+from __future__ import annotations
+
+import typer
+
+from hmimic import __version__
+from hmimic.cli import bind, data, robot
+
+app = typer.Typer(
+    name="hmimic",
+    help="Humanoid locomotion by Wasserstein adversarial imitation of human motion capture.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(data.app, name="data")
+app.add_typer(robot.app, name="robot")
+app.command("bind")(bind.bind)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"hmimic {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                      help="Print the version and exit.")) -> None:
+    """hmimic: bind -> retarget -> train -> evaluate."""
+
+
+if __name__ == "__main__":
+    app()

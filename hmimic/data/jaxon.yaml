@@ -1,0 +1,59 @@
+# Robot description config for JSK's JAXON (JVRC release). Paths are relative to the data dir.
+name: JAXON_JVRC
+urdf: robots/JAXON_JVRC/JAXON_JVRC.urdf
+vrml: robots/JAXON_JVRC/JAXON_JVRCmain.wrl
+hull_dir: robots/JAXON_JVRC/convex_hull
+base_link: BODY
+# Masses: the URDF's (total 131.7 kg, BODY 22.7 kg). The VRML main model of a later revision
+# gives BODY 17.38 kg ("13.38+4kg") and 112.9 kg in all; JAXON's published weight is about
+# 127 kg, which the URDF is closer to, and the URDF is the file a user passes on the CLI.
+# hmimic therefore uses the URDF's masses and inertias; the VRML is read for rotor data only.
+# Locked joints and the value they are held at [rad]: head, gripper fingers, lidar spinner.
+# 38 URDF joints - 7 locked = 31 actuated, matching the paper's 102-d observation.
+locked_joints:
+  HEAD_JOINT0: 0.0
+  HEAD_JOINT1: 0.0
+  motor_joint: 0.0
+  LARM_F_JOINT0: 0.0
+  LARM_F_JOINT1: 0.0
+  RARM_F_JOINT0: 0.0
+  RARM_F_JOINT1: 0.0
+# Nominal configuration overrides [rad]; every other joint is 0 clamped into its limits
+# (so LARM_JOINT2 / RARM_JOINT2, whose limits exclude 0, sit at +-0.2762: arms abducted).
+nominal_q: {}
+# Extra frames [m] in the parent link's frame. Sole height -0.096 is the lowest vertex of the
+# LLEG_LINK5 / RLEG_LINK5 convex hulls (tested); toes sit on the sole at the ball of the foot.
+extra_frames:
+  L_SOLE: {parent: LLEG_LINK5, xyz: [0.0, 0.0, -0.096]}
+  R_SOLE: {parent: RLEG_LINK5, xyz: [0.0, 0.0, -0.096]}
+  L_TOE: {parent: LLEG_LINK5, xyz: [0.09, 0.0, -0.096]}
+  R_TOE: {parent: RLEG_LINK5, xyz: [0.09, 0.0, -0.096]}
+  L_HAND: {parent: LARM_LINK7, xyz: [0.0, 0.0, -0.1]}
+  R_HAND: {parent: RARM_LINK7, xyz: [0.0, 0.0, -0.1]}
+# Role -> robot frame, joined with a skeleton family's role -> source joint map by `bind`.
+roles:
+  pelvis: BODY
+  l_hip: LLEG_JOINT2
+  l_knee: LLEG_JOINT3
+  l_ankle: LLEG_JOINT4
+  l_toe: L_TOE
+  r_hip: RLEG_JOINT2
+  r_knee: RLEG_JOINT3
+  r_ankle: RLEG_JOINT4
+  r_toe: R_TOE
+  chest: CHEST_JOINT2
+  neck: HEAD_JOINT0
+  head: HEAD_JOINT1
+  l_shoulder: LARM_JOINT2
+  l_elbow: LARM_JOINT4
+  l_wrist: LARM_JOINT7
+  r_shoulder: RARM_JOINT2
+  r_elbow: RARM_JOINT4
+  r_wrist: RARM_JOINT7
+# End effectors: role of the key joint they are anchored to -> robot frame whose pose is the goal.
+end_effectors:
+  l_wrist: LARM_LINK7
+  r_wrist: RARM_LINK7
+  l_ankle: L_SOLE
+  r_ankle: R_SOLE
+  head: HEAD_LINK1

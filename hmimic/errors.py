@@ -1,0 +1,47 @@
+"""Exception hierarchy.
+
+Every error a user can cause (bad files, bad names, bad config) is an `HmimicError`. The CLI
+prints its one-line message and exits with code 2; anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class HmimicError(Exception):
+    """Base class for errors caused by user input."""
+
+
+class InputFileError(HmimicError):
+    """A malformed input file; the message names the file and, where known, the line."""
+
+    def __init__(self, path: str | Path, message: str, line: int | None = None) -> None:
+        self.path = str(path)
+        self.line = line
+        where = f"{self.path}:{line}" if line is not None else self.path
+        super().__init__(f"{where}: {message}")
+
+
+class UnknownNameError(HmimicError):
+    """A joint, frame or key that does not exist; the message lists the valid names."""
+
+    def __init__(self, kind: str, name: str, valid: list[str] | tuple[str, ...], where: str = ""):
+        self.kind = kind
+        self.name = name
+        self.valid = list(valid)
+        shown = ", ".join(self.valid[:80]) + (" ..." if len(self.valid) > 80 else "")
+        prefix = f"{where}: " if where else ""
+        super().__init__(f"{prefix}unknown {kind} {name!r}; valid names: {shown}")
+
+
+class ConfigError(HmimicError):
+    """An invalid configuration value; the message names the field."""
+
+
+class DataNotFoundError(HmimicError):
+    """The data directory or a file inside it is missing."""
+
+
+class IntegrityError(HmimicError):
+    """A downloaded or stored file does not match its recorded checksum."""

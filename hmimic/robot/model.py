@@ -1,0 +1,164 @@
+"""Robot description: a URDF loaded with pinocchio on a free-flyer root, the actuated joints and
+their limits, extra frames (soles, toes, hands) and the frame tree used by binding.
+
+Two pinocchio models are kept: `full` (every URDF joint) gives the topology of the robot's
+kinematic tree; `model` is reduced to the free flyer plus the actuated joints, with locked joints
+(head, fingers, lidar) frozen at their configured values. Configurations of `model` are
+pinocchio's: q = [base xyz (3), base quaternion (x, y, z, w) (4), actuated joints (n)].
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from hmimic.errors import InputFileError, UnknownNameError
+from hmimic.robot.config import RobotConfig
+from hmimic.skeleton.rotations import euler_to_matrix, wxyz_to_xyzw
+
+Array = NDArray[np.float64]
+
+
+def urdf_without_geometry(path: str | Path) -> str:
+    """URDF text with <visual> and <collision> removed, so absent meshes do not matter."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(p, "file not found")
+    try:
+        root = ET.parse(p).getroot()
+    except ET.ParseError as e:
+        raise InputFileError(p, f"not valid XML ({e.msg})", e.position[0]) from None
+    if root.tag != "robot":
+        raise InputFileError(p, f"root element is <{root.tag}>, expected <robot>")
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    return ET.tostring(root, encoding="unicode")
+
+
+@dataclass
+class RobotModel:
+    config: RobotConfig
+    urdf_path: str
+    full: pin.Model
+    model: pin.Model
+    actuated_joints: tuple[str, ...]
+    q_lower: Array  # (n,) [rad]
+    q_upper: Array  # (n,) [rad]
+    v_max: Array  # (n,) [rad/s]
+    effort_max: Array  # (n,) [N m]
+    nominal_q: Array  # (n,) [rad]
+
+    @property
+    def num_actuated(self) -> int:
+        return len(self.actuated_joints)
+
+    @property
+    def total_mass_kg(self) -> float:
+        return float(sum(i.mass for i in self.model.inertias))
+
+    @property
+    def frame_names(self) -> list[str]:
+        return [f.name for f in self.model.frames]
+
+    def frame_id(self, name: str) -> int:
+        if not self.model.existFrame(name):
+            raise UnknownNameError("robot frame", name, self.frame_names, self.urdf_path)
+        return int(self.model.getFrameId(name))
+
+    def configuration(self, q_act: Array, base_pos_m: Array | None = None,
+                      base_quat_wxyz: Array | None = None) -> Array:
+        """Pinocchio configuration of the reduced model from actuated joint values."""
+        pos = np.zeros(3) if base_pos_m is None else np.asarray(base_pos_m, dtype=float)
+        quat = np.array([1.0, 0, 0, 0]) if base_quat_wxyz is None else np.asarray(base_quat_wxyz)
+        return np.concatenate([pos, wxyz_to_xyzw(quat), np.asarray(q_act, dtype=float)])
+
+    def frame_poses(self, q_act: Array, names: list[str], base_pos_m: Array | None = None,
+                    base_quat_wxyz: Array | None = None) -> tuple[Array, Array]:
+        """World rotations (k, 3, 3) and positions (k, 3) [m] of named frames (pinocchio)."""
+        data = self.model.createData()
+        q = self.configuration(q_act, base_pos_m, base_quat_wxyz)
+        pin.framesForwardKinematics(self.model, data, q)
+        ids = [self.frame_id(n) for n in names]
+        rot = np.stack([data.oMf[i].rotation for i in ids])
+        pos = np.stack([data.oMf[i].translation for i in ids])
+        return rot, pos
+
+    def frame_ancestors(self, name: str) -> list[str]:
+        """Names of the frames above `name` in the full model's frame tree, nearest first."""
+        m = self.full
+        if not m.existFrame(name):
+            raise UnknownNameError("robot frame", name, [f.name for f in m.frames], self.urdf_path)
+        out = []
+        fid = m.getFrameId(name)
+        while fid > 0:
+            fid = m.frames[fid].parentFrame
+            out.append(m.frames[fid].name)
+        return out
+
+
+def _add_extra_frames(model: pin.Model, config: RobotConfig, where: str) -> None:
+    for name, spec in config.extra_frames.items():
+        if not model.existFrame(spec.parent):
+            raise UnknownNameError("parent link", spec.parent, [f.name for f in model.frames],
+                                   f"{where}: extra_frames.{name}")
+        pid = model.getFrameId(spec.parent)
+        parent = model.frames[pid]
+        local = pin.SE3(euler_to_matrix(np.array(spec.rpy), "ZYX"[::-1]), np.array(spec.xyz))
+        model.addFrame(pin.Frame(name, parent.parentJoint, pid, parent.placement * local,
+                                 pin.FrameType.OP_FRAME))
+
+
+def load_robot(config: RobotConfig, urdf_path: str | Path) -> RobotModel:
+    """Load the URDF with pinocchio (free flyer) and reduce it to the actuated joints."""
+    xml = urdf_without_geometry(urdf_path)
+    try:
+        full = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
+    except (RuntimeError, ValueError) as e:
+        raise InputFileError(urdf_path, f"pinocchio cannot build the model ({e})") from None
+    where = f"robot config {config.name}"
+    names = list(full.names)
+    if not full.existFrame(config.base_link):
+        raise UnknownNameError("base link", config.base_link, [f.name for f in full.frames], where)
+    q_ref = pin.neutral(full)
+    lock_ids = []
+    for jn, val in config.locked_joints.items():
+        if jn not in names:
+            raise UnknownNameError("joint", jn, names[2:], f"{where}: locked_joints")
+        jid = full.getJointId(jn)
+        lock_ids.append(jid)
+        iq, nq = full.idx_qs[jid], full.nqs[jid]
+        q_ref[iq:iq + nq] = [np.cos(val), np.sin(val)] if nq == 2 else [val]
+    model = pin.buildReducedModel(full, lock_ids, q_ref)
+    _add_extra_frames(full, config, where)
+    _add_extra_frames(model, config, where)
+    return _finish(config, str(urdf_path), full, model, where)
+
+
+def _finish(config: RobotConfig, urdf: str, full: pin.Model, model: pin.Model,
+            where: str) -> RobotModel:
+    joints = tuple(model.names[2:])
+    for jid in range(2, model.njoints):
+        if model.nqs[jid] != 1:
+            raise InputFileError(urdf, f"actuated joint {model.names[jid]} is not a 1-DoF joint;"
+                                 " lock it in the robot config")
+    iq = np.array([model.idx_qs[j] for j in range(2, model.njoints)])
+    iv = np.array([model.idx_vs[j] for j in range(2, model.njoints)])
+    lo, hi = model.lowerPositionLimit[iq].copy(), model.upperPositionLimit[iq].copy()
+    nominal = np.clip(np.zeros(len(joints)), lo, hi)
+    for jn, val in config.nominal_q.items():
+        if jn not in joints:
+            raise UnknownNameError("actuated joint", jn, joints, f"{where}: nominal_q")
+        nominal[joints.index(jn)] = val
+    for role, frame in {**config.roles, **config.end_effectors}.items():
+        if not model.existFrame(frame):
+            raise UnknownNameError("robot frame", frame, [f.name for f in model.frames],
+                                   f"{where}: roles/end_effectors.{role}")
+    return RobotModel(config, urdf, full, model, joints, lo, hi, model.velocityLimit[iv].copy(),
+                      model.effortLimit[iv].copy(), nominal)

@@ -1,0 +1,1 @@
+"""Kinematic trees, rotations, forward kinematics and primitive-skeleton binding."""

@@ -1,0 +1,96 @@
+"""Key-joint maps: the default (family roles joined with robot roles) and user YAML maps.
+
+A user map (`--binding MAP.yaml`):
+
+    mode: replace            # or 'extend': start from the family default and override
+    key_joints:              # [source joint, robot frame] or {source, robot, role}
+      - [Hips, BODY]
+      - {source: LeftUpLeg, robot: LLEG_JOINT2, role: l_hip}
+    end_effectors:           # optional; default: the robot config's end effectors
+      - {name: l_wrist, source: LeftHand, robot: LARM_LINK7}
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hmimic.errors import ConfigError
+from hmimic.skeleton.families import Family
+
+Pair = tuple[str, str, str | None]
+Effector = tuple[str, str, str]
+
+
+def default_map(family: Family, robot_roles: dict[str, str],
+                robot_effectors: dict[str, str]) -> tuple[list[Pair], list[Effector]]:
+    pairs = [(family.roles[r], f, r) for r, f in robot_roles.items() if r in family.roles]
+    effs = [(r, family.roles[r], f) for r, f in robot_effectors.items() if r in family.roles]
+    return pairs, effs
+
+
+def _pair(item: Any, where: str) -> Pair:
+    if isinstance(item, list | tuple) and len(item) in (2, 3):
+        return (str(item[0]), str(item[1]), str(item[2]) if len(item) == 3 else None)
+    if isinstance(item, dict) and {"source", "robot"} <= set(item):
+        extra = set(item) - {"source", "robot", "role"}
+        if extra:
+            raise ConfigError(f"{where}: unknown field {sorted(extra)[0]!r}")
+        role = item.get("role")
+        return (str(item["source"]), str(item["robot"]), str(role) if role else None)
+    raise ConfigError(f"{where}: expected [source, robot] or {{source, robot, role}}, got {item!r}")
+
+
+def _effector(item: Any, where: str) -> Effector:
+    if isinstance(item, dict) and {"name", "source", "robot"} == set(item):
+        return (str(item["name"]), str(item["source"]), str(item["robot"]))
+    raise ConfigError(f"{where}: expected {{name, source, robot}}, got {item!r}")
+
+
+def load_user_map(path: str | Path) -> dict[str, Any]:
+    """Parse and validate a user binding YAML into {mode, key_joints, end_effectors}."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: binding map not found")
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{p}: invalid YAML ({e})") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{p}: expected a mapping with 'key_joints'")
+    unknown = set(raw) - {"mode", "key_joints", "end_effectors"}
+    if unknown:
+        raise ConfigError(f"{p}: unknown field {sorted(unknown)[0]!r} "
+                          "(valid: mode, key_joints, end_effectors)")
+    mode = raw.get("mode", "replace")
+    if mode not in ("replace", "extend"):
+        raise ConfigError(f"{p}: field 'mode' must be 'replace' or 'extend', got {mode!r}")
+    kj = raw.get("key_joints") or []
+    if not isinstance(kj, list) or (mode == "replace" and not kj):
+        raise ConfigError(f"{p}: field 'key_joints' must be a non-empty list")
+    pairs = [_pair(it, f"{p}: key_joints[{i}]") for i, it in enumerate(kj)]
+    effs = raw.get("end_effectors")
+    if effs is not None and not isinstance(effs, list):
+        raise ConfigError(f"{p}: field 'end_effectors' must be a list")
+    eff_list = None if effs is None else [
+        _effector(it, f"{p}: end_effectors[{i}]") for i, it in enumerate(effs)]
+    return {"mode": mode, "key_joints": pairs, "end_effectors": eff_list}
+
+
+def merge_maps(default_pairs: list[Pair], default_effs: list[Effector],
+               user: dict[str, Any]) -> tuple[list[Pair], list[Effector]]:
+    """Apply a user map to the default one ('replace' or 'extend')."""
+    if user["mode"] == "replace":
+        pairs = list(user["key_joints"])
+    else:
+        pairs = list(default_pairs)
+        for s, r, role in user["key_joints"]:
+            pairs = [p for p in pairs if p[0] != s and p[1] != r and (role is None or p[2] != role)]
+            pairs.append((s, r, role))
+    effs = default_effs if user["end_effectors"] is None else user["end_effectors"]
+    sources = {p[0] for p in pairs}
+    if user["end_effectors"] is None:
+        effs = [e for e in effs if e[1] in sources]
+    return pairs, effs

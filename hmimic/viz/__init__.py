@@ -1,0 +1,1 @@
+"""Plots (matplotlib, Agg backend): pure functions of arrays that return a Figure."""
