@@ -8,6 +8,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import typer
+from pydantic import ValidationError
 from rich.console import Console
 
 from hmimic.errors import HmimicError
@@ -27,6 +28,12 @@ def user_errors(fn: F) -> F:
             return fn(*args, **kwargs)
         except HmimicError as e:
             err_console.print(f"[bold red]error:[/] {e}", soft_wrap=True)
+            raise typer.Exit(2) from None
+        except ValidationError as e:
+            first = e.errors()[0]
+            field = ".".join(str(x) for x in first["loc"])
+            err_console.print(f"[bold red]error:[/] invalid value for {field!r}: {first['msg']}",
+                              soft_wrap=True)
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
             err_console.print("[bold red]interrupted[/]")

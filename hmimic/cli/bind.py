@@ -16,8 +16,9 @@ from hmimic.stages.common import default_urdf
 def bind(
     skeleton: Path = typer.Argument(..., help="BVH file of the human skeleton"),
     robot_urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
-    output: Path = typer.Option(None, "-o", "--output",
-                                help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),
+    output: Path = typer.Option(
+        None, "-o", "--output",
+        help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),
     binding: Path = typer.Option(None, "--binding", help="Key-joint map YAML (replace/extend)"),
     summary: Path = typer.Option(None, "--summary", help="Write a JSON summary for scripts"),
     unit: str = typer.Option(None, "--unit", help="BVH unit: m, cm, inch or cmu (default: detect)"),
@@ -39,8 +40,9 @@ def bind(
 
 def print_binding(res: BindResult, title: str) -> None:
     keys = res.binding.key_joints
+    detected = ", detected" if res.unit.detected else ""
     table = Table(title=f"{title}: family {res.family or 'custom map'}, unit {res.unit.unit} "
-                  f"({res.unit.metres_per_unit:.5g} m){'' if not res.unit.detected else ', detected'}")
+                  f"({res.unit.metres_per_unit:.5g} m){detected}")
     for col in ("bone", "source joint", "robot frame", "source m", "robot m", "s_k"):
         table.add_column(col, justify="right" if col[-1] in "mk" else "left")
     for b in res.binding.bones:

@@ -29,7 +29,8 @@ def info(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in t
     for col in ("joint", "lower [rad]", "upper [rad]", "vel [rad/s]", "effort [Nm]", "armature"):
         t.add_column(col, justify="left" if col == "joint" else "right")
     for i, name in enumerate(r.actuated_joints):
-        arm = res.vrml.joints[name].armature_kgm2 if res.vrml and name in res.vrml.joints else np.nan
+        vj = res.vrml.joints.get(name) if res.vrml else None
+        arm = vj.armature_kgm2 if vj else np.nan
         t.add_row(name, f"{r.q_lower[i]:.3f}", f"{r.q_upper[i]:.3f}", f"{r.v_max[i]:.1f}",
                   f"{r.effort_max[i]:.1f}", f"{arm:.3f}")
     console.print(t)

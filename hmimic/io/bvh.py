@@ -74,7 +74,8 @@ class _Lines:
             toks = self.lines[self.pos - 1].split()
             if toks:
                 return toks, self.pos
-        raise InputFileError(self.path, f"unexpected end of file, expected {expect}", self.pos)
+        raise InputFileError(self.path, f"unexpected end of file, expected {expect}",
+                             self.pos or None)
 
     def error(self, message: str, line: int) -> InputFileError:
         return InputFileError(self.path, message, line)
@@ -189,8 +190,7 @@ def _parse_motion(cur: _Lines, ncols: int) -> tuple[float, NDArray[np.float64]]:
 def _rows_to_array(cur: _Lines, rows: list[tuple[int, str]], nframes: int, ncols: int,
                    frames_line: int) -> NDArray[np.float64]:
     if len(rows) != nframes:
-        where = rows[-1][0] if len(rows) < nframes else rows[nframes][0]
-        raise cur.error(f"Frames: says {nframes} but the file has {len(rows)} rows", where)
+        raise cur.error(f"Frames: says {nframes} but the file has {len(rows)} rows", frames_line)
     for ln, s in rows:
         if len(s.split()) != ncols:
             raise cur.error(f"row has {len(s.split())} values, the hierarchy declares {ncols}", ln)

@@ -55,7 +55,8 @@ def derive_excerpt(source: bytes, spec: dict[str, Any]) -> bytes:
         raise IntegrityError(f"excerpt: no row starts with {spec['first_row_prefix']!r}")
     kept = rows[start::spec["step"]][: spec["count"]]
     eol = "\r\n" if lines[i_frames].endswith("\r\n") else "\n"
-    header = lines[:i_frames] + [f"Frames: {len(kept)}{eol}", f"Frame Time: {spec['frame_time']}{eol}"]
+    header = lines[:i_frames] + [f"Frames: {len(kept)}{eol}",
+                                 f"Frame Time: {spec['frame_time']}{eol}"]
     return "".join(header + kept).encode("latin-1")
 
 

@@ -71,7 +71,7 @@ class VrmlModel:
 
 
 def _tokens(text: str) -> list[tuple[str, int]]:
-    out = []
+    out: list[tuple[str, int]] = []
     for ln, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0]
         out.extend((m.group(0), ln) for m in _TOKEN.finditer(line))

@@ -85,7 +85,7 @@ def _primitive_parents(pairs: list[tuple[str, str, str | None]], src: TreeSide,
     src_keys = {s: i for i, (s, _, _) in enumerate(pairs)}
     rob_keys = {r: i for i, (_, r, _) in enumerate(pairs)}
     parents = []
-    for i, (s, r, _) in enumerate(pairs):
+    for s, r, _ in pairs:
         ps, pr = _nearest_key_ancestor(src, s, src_keys), _nearest_key_ancestor(rob, r, rob_keys)
         if ps != pr:
             name = lambda k: "none (root)" if k < 0 else f"{pairs[k][0]}/{pairs[k][1]}"  # noqa: E731
@@ -107,12 +107,13 @@ def _check_pairs(pairs: list[tuple[str, str, str | None]], src: TreeSide, rob: T
     for side, k in ((src, 0), (rob, 1)):
         seen: set[str] = set()
         for p in pairs:
-            if p[k] not in side.rest_pos_m:
+            name = p[0] if k == 0 else p[1]
+            if name not in side.rest_pos_m:
                 raise UnknownNameError(f"{side.label} joint" if k == 0 else "robot frame",
-                                       p[k], side.names, "binding")
-            if p[k] in seen:
-                raise ConfigError(f"binding: {side.label} name {p[k]!r} is bound twice")
-            seen.add(p[k])
+                                       name, side.names, "binding")
+            if name in seen:
+                raise ConfigError(f"binding: {side.label} name {name!r} is bound twice")
+            seen.add(name)
 
 
 def _facing(pairs, src: TreeSide) -> Array:
@@ -203,9 +204,11 @@ def _leg_ratio(keys, bones) -> float:
     by_role = {keys[b.child].role: b for b in bones}
     legs = []
     for side in ("l", "r"):
-        chain = [by_role.get(f"{side}_knee"), by_role.get(f"{side}_ankle")]
-        if all(chain):
-            legs.append(sum(b.robot_length_m for b in chain) / sum(b.source_length_m for b in chain))
+        found = [by_role.get(f"{side}_knee"), by_role.get(f"{side}_ankle")]
+        chain = [b for b in found if b is not None]
+        if len(chain) == 2:
+            robot_len = sum(b.robot_length_m for b in chain)
+            legs.append(robot_len / sum(b.source_length_m for b in chain))
     if legs:
         return float(np.mean(legs))
     return float(np.median([b.ratio for b in bones]))

@@ -26,7 +26,8 @@ Effector = tuple[str, str, str]
 
 def default_map(family: Family, robot_roles: dict[str, str],
                 robot_effectors: dict[str, str]) -> tuple[list[Pair], list[Effector]]:
-    pairs = [(family.roles[r], f, r) for r, f in robot_roles.items() if r in family.roles]
+    pairs: list[Pair] = [(family.roles[r], f, r) for r, f in robot_roles.items()
+                         if r in family.roles]
     effs = [(r, family.roles[r], f) for r, f in robot_effectors.items() if r in family.roles]
     return pairs, effs
 

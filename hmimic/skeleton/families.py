@@ -1,4 +1,4 @@
-"""Known BVH skeleton families and their default role -> joint maps (`hmimic/data/families.yaml`)."""
+"""Known BVH skeleton families and their default role -> joint maps (data/families.yaml)."""
 
 from __future__ import annotations
 

@@ -73,8 +73,9 @@ def matrix_to_quat_wxyz(r: Array) -> Array:
     best = np.argmax(cand, axis=-1)
     q = np.empty(r.shape[:-2] + (4,))
     t = np.sqrt(np.maximum(np.take_along_axis(cand, best[..., None], -1)[..., 0], 1e-300))
-    d21, d02, d10 = r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]
-    s21, s02, s10 = r[..., 2, 1] + r[..., 1, 2], r[..., 0, 2] + r[..., 2, 0], r[..., 1, 0] + r[..., 0, 1]
+    d21, s21 = r[..., 2, 1] - r[..., 1, 2], r[..., 2, 1] + r[..., 1, 2]
+    d02, s02 = r[..., 0, 2] - r[..., 2, 0], r[..., 0, 2] + r[..., 2, 0]
+    d10, s10 = r[..., 1, 0] - r[..., 0, 1], r[..., 1, 0] + r[..., 0, 1]
     options = [
         np.stack([t, d21 / t, d02 / t, d10 / t], -1),
         np.stack([d21 / t, t, s10 / t, s02 / t], -1),
@@ -151,8 +152,8 @@ def rotation_between(u: Array, v: Array) -> Array:
         if c > 0:
             return np.eye(3)
         perp = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
-        return axis_angle_to_matrix(perp / np.linalg.norm(perp), np.pi)
-    return axis_angle_to_matrix(axis / s, np.arctan2(s, c))
+        return axis_angle_to_matrix(perp / np.linalg.norm(perp), np.array(np.pi))
+    return axis_angle_to_matrix(axis / s, np.array(np.arctan2(s, c)))
 
 
 def wxyz_to_xyzw(q: Array) -> Array:

@@ -1,0 +1,58 @@
+"""Shared fixtures. Tests that need the real data (../shared/data or $HMIMIC_DATA) skip when it
+is absent, except with HMIMIC_REQUIRE_DATA=1 (CI), where they fail instead."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from hmimic.io.datadir import resolve_data_dir
+
+REQUIRE = os.environ.get("HMIMIC_REQUIRE_DATA") == "1"
+
+
+def _data_dir() -> Path | None:
+    try:
+        root = resolve_data_dir()
+    except Exception:
+        return None
+    return root if (root / "mocap").is_dir() else None
+
+
+@pytest.fixture(scope="session")
+def data_dir() -> Path:
+    root = _data_dir()
+    if root is None:
+        if REQUIRE:
+            pytest.fail("HMIMIC_REQUIRE_DATA=1 but no data directory with mocap/ was found")
+        pytest.skip("no data directory (set HMIMIC_DATA)")
+    return root
+
+
+@pytest.fixture(scope="session")
+def clips(data_dir: Path) -> list[Path]:
+    found = sorted((data_dir / "mocap").glob("*.bvh"))
+    assert len(found) >= 6, f"expected the six default clips in {data_dir / 'mocap'}"
+    return found
+
+
+@pytest.fixture(scope="session")
+def urdf(data_dir: Path) -> Path:
+    p = data_dir / "robots/JAXON_JVRC/JAXON_JVRC.urdf"
+    assert p.is_file()
+    return p
+
+
+@pytest.fixture(scope="session")
+def robot(urdf: Path):
+    from hmimic.robot.config import load_robot_config
+    from hmimic.robot.model import load_robot
+
+    return load_robot(load_robot_config(), urdf)
+
+
+@pytest.fixture(scope="session")
+def walk_bvh(data_dir: Path) -> Path:
+    return data_dir / "mocap/cmu_02_01_walk.bvh"
