@@ -19,7 +19,8 @@ def binding_to_dict(b: Binding) -> dict[str, Any]:
                        for k in b.key_joints],
         "bones": [{"name": x.name, "parent": x.parent, "child": x.child,
                    "source_length_m": x.source_length_m, "robot_length_m": x.robot_length_m,
-                   "ratio": x.ratio} for x in b.bones],
+                   "ratio": x.ratio, "carrier": x.carrier,
+                   "align_rot": x.align_rot.tolist()} for x in b.bones],
         "end_effectors": [{"name": e.name, "source": e.source, "robot_frame": e.robot_frame,
                            "anchor": e.anchor, "rot_offset": e.rot_offset.tolist(),
                            "offset_m": e.offset_m.tolist()} for e in b.end_effectors],
@@ -33,7 +34,8 @@ def binding_from_dict(d: dict[str, Any]) -> Binding:
         key_joints=tuple(KeyJoint(k["source"], k["robot"], k["role"], k["parent"])
                          for k in d["key_joints"]),
         bones=tuple(Bone(x["name"], x["parent"], x["child"], x["source_length_m"],
-                         x["robot_length_m"], x["ratio"]) for x in d["bones"]),
+                         x["robot_length_m"], x["ratio"], x["carrier"],
+                         np.asarray(x["align_rot"])) for x in d["bones"]),
         end_effectors=tuple(EndEffector(e["name"], e["source"], e["robot_frame"], e["anchor"],
                                         np.asarray(e["rot_offset"]), np.asarray(e["offset_m"]))
                             for e in d["end_effectors"]),

@@ -11,7 +11,7 @@ Pure functions of arrays and names: the stage layer loads files and builds the i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,12 +43,18 @@ class KeyJoint:
 
 @dataclass(frozen=True)
 class Bone:
+    """One bone of the primitive skeleton. `carrier` is the source joint whose frame holds the
+    child key joint; `align_rot` turns the source rest direction of the bone (facing-aligned)
+    into the robot's rest direction, for the rest-aligned coordinate transformation."""
+
     name: str
     parent: int
     child: int
     source_length_m: float
     robot_length_m: float
     ratio: float
+    carrier: str = ""
+    align_rot: Array = field(default_factory=lambda: np.eye(3))
 
 
 @dataclass(frozen=True)
@@ -174,7 +180,18 @@ def _bone(keys, i: int, src: TreeSide, rob: TreeSide, facing: Array) -> Bone:
     if lr < 1e-6:
         raise ConfigError(f"binding: bone {p.robot} -> {k.robot} has zero length on the robot")
     name = f"{p.role or p.source}->{k.role or k.source}"
-    return Bone(name, k.parent, i, ls, lr, lr / ls)
+    u_src = facing @ (src.rest_pos_m[k.source] - src.rest_pos_m[p.source])
+    u_rob = rob.rest_pos_m[k.robot] - rob.rest_pos_m[p.robot]
+    carrier = src.ancestors[k.source][0] if src.ancestors[k.source] else k.source
+    # Only girdle bones (from a branch point: pelvis, chest) and the feet (ankle -> toe) are
+    # aligned: their rest directions are morphology (hip width, shoulder offsets, foot shape).
+    # Limb bones keep their world direction, as in the paper, since their rest directions are
+    # postures (T-pose against arms down).
+    branch = sum(1 for x in keys if x.parent == k.parent) > 1
+    leaf = not any(x.parent == i for x in keys) and k.role not in ("head",)
+    foot = leaf and k.role is not None and k.role.endswith("_toe")
+    align = rotation_between(u_src, u_rob) if branch or foot else np.eye(3)
+    return Bone(name, k.parent, i, ls, lr, lr / ls, carrier, align)
 
 
 def _end_effector(keys, eff: tuple[str, str, str], src: TreeSide, rob: TreeSide,
@@ -214,19 +231,28 @@ def _leg_ratio(keys, bones) -> float:
     return float(np.median([b.ratio for b in bones]))
 
 
-def scaled_primitive(binding: Binding, src_key_pos_m: Array, root_pos_m: Array) -> Array:
+def scaled_primitive(binding: Binding, src_key_pos_m: Array, root_pos_m: Array,
+                     carrier_rot: Array | None = None) -> Array:
     """Key-joint positions on the robot: the source's vectors between successive key joints,
     rotated by facing_rot, scaled by s_k and re-summed along the chains from `root_pos_m`.
 
     src_key_pos_m: (F, n, 3) source key-joint world positions (key-joint order of the binding);
     root_pos_m: (F, 3) where the root key joint is placed. Returns (F, n, 3) [m].
+    carrier_rot: None for the paper's transformation r_k = s_k r'_k; or (F, n, 3, 3) world
+    rotations of each key joint's carrier (facing-aligned), for the rest-aligned variant
+    r_k = s_k R_c A_k R_c^T r'_k, which maps the source rest pose onto the robot's rest pose.
     """
     src = np.asarray(src_key_pos_m, dtype=np.float64) @ binding.facing_rot.T
     out = np.empty_like(src)
-    ratio = {b.child: b.ratio for b in binding.bones}
+    bones = {b.child: b for b in binding.bones}
     for i, k in enumerate(binding.key_joints):  # topological order: parents first
         if k.parent < 0:
             out[:, i] = root_pos_m
-        else:
-            out[:, i] = out[:, k.parent] + ratio[i] * (src[:, i] - src[:, k.parent])
+            continue
+        v = src[:, i] - src[:, k.parent]
+        if carrier_rot is not None:
+            rc = carrier_rot[:, i]
+            local = np.einsum("fba,fb->fa", rc, v)  # R_c^T v
+            v = np.einsum("fab,fb->fa", rc, local @ bones[i].align_rot.T)
+        out[:, i] = out[:, k.parent] + bones[i].ratio * v
     return out

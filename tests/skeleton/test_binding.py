@@ -175,3 +175,32 @@ def test_unknown_skeleton_needs_a_map(tmp_path, urdf):
     with pytest.raises(ConfigError, match="matches no known family"):
         run_bind(p, urdf, tmp_path / "o.json", BindConfig(plot=False))
     assert not (tmp_path / "o.json").exists()
+
+
+def _variant(path: Path, seed: int) -> str:
+    """A never-seen skeleton of the same family: every offset scaled by its own random factor,
+    25 random frames, another frame time."""
+    rng = np.random.default_rng(seed)
+    lines = path.read_text().splitlines()
+    fl = next(i for i, ln in enumerate(lines) if ln.startswith("Frames:"))
+    head = []
+    for ln in lines[:fl]:
+        if ln.strip().startswith("OFFSET"):
+            vals = np.array(ln.split()[1:], dtype=float) * rng.uniform(0.8, 1.2)
+            ln = ln[: ln.index("OFFSET")] + "OFFSET " + " ".join(f"{v:.5f}" for v in vals)
+        head.append(ln)
+    ncols = len(lines[fl + 2].split())
+    rows = rng.normal(0.0, 10.0, size=(25, ncols))
+    rows[:, :3] = rng.normal(0.0, 1.0, size=(25, 3)) + [0.0, 30.0, 0.0]
+    body = [f"Frames: {len(rows)}", "Frame Time: 0.016667"]
+    body += [" ".join(f"{v:.4f}" for v in r) for r in rows]
+    return "\n".join(head + body) + "\n"
+
+
+def test_unseen_skeletons_of_each_family_bind(clips, urdf, tmp_path):
+    for i, path in enumerate(clips):
+        p = tmp_path / f"variant_{path.name}"
+        p.write_text(_variant(path, seed=i))
+        res = run_bind(p, urdf, tmp_path / f"{p.stem}.json", BindConfig(plot=False))
+        assert res.family == FAMILIES[path.name]
+        assert len(res.binding.bones) == 17 and all(b.ratio > 0 for b in res.binding.bones)

@@ -1,0 +1,51 @@
+"""Typed, validated configuration of the retarget stage (stored resolved in every output)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+#: Named weight presets (kappa_1, kappa_2, kappa_3). "paper" is HumanMimic's (1, 1, 0.2) on raw
+#: costs (m^2 against rad^2), where the displacement term dominates; "metric" weights positions
+#: 100x so that millimetre errors cost as much as 0.02 rad of displacement.
+WEIGHT_PRESETS: dict[str, tuple[float, float, float]] = {
+    "paper": (1.0, 1.0, 0.2),
+    "metric": (100.0, 100.0, 0.2),
+}
+
+
+class QualityThresholds(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    key_joint_err_mean_m: float = 0.03
+    foot_skate_mean_m_s: float = 0.05
+    penetration_max_m: float = 0.005
+    solver_failure_fraction: float = 0.05
+
+
+class RetargetConfig(BaseModel):
+    """Every field of the retarget stage; `hmimic retarget --set key=value` overrides them."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    fps: float = Field(50.0, gt=0, description="output (control) rate [Hz]")
+    weights: Literal["paper", "metric"] = "metric"
+    # "aligned": bone vectors rotated so the source rest pose maps onto the robot's rest pose
+    # (s_k R_c A_k R_c^T r'_k); "paper": the paper's plain scaling r_k = s_k r'_k.
+    bone_mode: Literal["aligned", "paper"] = "aligned"
+    rot_weight_m_per_rad: float = Field(1.0, ge=0, description="pose goal: metres per radian")
+    solver: Literal["gn", "ipopt"] = "gn"
+    max_iter: int = Field(4, ge=1, description="Gauss-Newton iterations per frame")
+    jit: bool = True
+    vel_limit_scale: float = Field(1.0, gt=0, description="scales the URDF velocity limits")
+    smoothing: Literal["zero_lag", "ema", "none"] = "zero_lag"
+    smoothing_alpha: float = Field(0.6, gt=0, le=1)
+    drop_tpose: Literal["auto", "yes", "no"] = "auto"
+    foot_lock: bool = True
+    contact_height_m: float = Field(0.04, gt=0, description="sole above floor still in contact")
+    contact_speed_m_s: float = Field(0.35, gt=0, description="sole slower than this: contact")
+    feet: tuple[str, str] = ("l_ankle", "r_ankle")  # end-effector names of the soles
+    thresholds: QualityThresholds = QualityThresholds()
+
+    @property
+    def kappa(self) -> tuple[float, float, float]:
+        return WEIGHT_PRESETS[self.weights]

@@ -1,0 +1,129 @@
+"""Post-processing: resampling (linear / slerp), zero-lag smoothing, finite-difference
+velocities, jerk, foot-contact labels, foot locking and ground alignment. Pure array functions."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.skeleton.rotations import (
+    matrix_to_quat_wxyz,
+    quat_conj,
+    quat_mul,
+    quat_wxyz_to_matrix,
+    slerp,
+)
+
+Array = NDArray[np.float64]
+
+
+def resample_times(n_frames: int, fps_in: float, fps_out: float) -> Array:
+    """Output sample times [s] covering the input clip (last input frame included if on grid)."""
+    duration = (n_frames - 1) / fps_in
+    n_out = int(np.floor(duration * fps_out + 1e-9)) + 1
+    return np.arange(n_out) / fps_out
+
+
+def resample_linear(x: Array, fps_in: float, t_out: Array) -> Array:
+    """Linear interpolation of (F, ...) samples at t_out [s]."""
+    x = np.asarray(x, dtype=np.float64)
+    u = np.clip(t_out * fps_in, 0, x.shape[0] - 1)
+    i0 = np.minimum(np.floor(u).astype(int), x.shape[0] - 2) if x.shape[0] > 1 else np.zeros(
+        len(u), dtype=int)
+    if x.shape[0] == 1:
+        return np.repeat(x, len(u), axis=0)
+    w = (u - i0).reshape((-1,) + (1,) * (x.ndim - 1))
+    return (1 - w) * x[i0] + w * x[i0 + 1]
+
+
+def resample_rotations(rot: Array, fps_in: float, t_out: Array) -> Array:
+    """Slerp of rotation matrices (F, ..., 3, 3) at t_out [s]; returns matrices."""
+    q = matrix_to_quat_wxyz(rot)
+    if rot.shape[0] == 1:
+        return np.repeat(rot, len(t_out), axis=0)
+    u = np.clip(t_out * fps_in, 0, rot.shape[0] - 1)
+    i0 = np.minimum(np.floor(u).astype(int), rot.shape[0] - 2)
+    w = (u - i0).reshape((-1,) + (1,) * (q.ndim - 2))
+    return quat_wxyz_to_matrix(slerp(q[i0], q[i0 + 1], np.broadcast_to(w, q[i0].shape[:-1])))
+
+
+def ema(x: Array, alpha: float) -> Array:
+    """Causal exponential moving average along axis 0 (the paper's smoothing): y_t = a x_t +
+    (1 - a) y_{t-1}. alpha = 1 leaves the signal unchanged."""
+    y = np.array(x, dtype=np.float64, copy=True)
+    for t in range(1, len(y)):
+        y[t] = alpha * y[t] + (1 - alpha) * y[t - 1]
+    return y
+
+
+def ema_zero_lag(x: Array, alpha: float) -> Array:
+    """Forward-backward EMA: no phase lag. A convex combination of the inputs at every step, so
+    it keeps values inside box bounds and differences inside velocity bounds."""
+    return ema(ema(x, alpha)[::-1], alpha)[::-1]
+
+
+def differentiate(x: Array, dt: float) -> Array:
+    """Finite-difference velocity (central inside, one-sided at the ends) along axis 0."""
+    if len(x) < 2:
+        return np.zeros_like(x)
+    return np.gradient(x, dt, axis=0)
+
+
+def angular_velocity_world(rot: Array, dt: float) -> Array:
+    """World-frame angular velocity (F, 3) [rad/s] of a rotation sequence (F, 3, 3)."""
+    q = matrix_to_quat_wxyz(rot)
+    if len(q) < 2:
+        return np.zeros((len(q), 3))
+    dq = quat_mul(q[1:], quat_conj(q[:-1]))
+    dq = np.where(dq[:, :1] < 0, -dq, dq)
+    ang = 2 * np.arctan2(np.linalg.norm(dq[:, 1:], axis=1), dq[:, 0])
+    axis = dq[:, 1:] / np.maximum(np.linalg.norm(dq[:, 1:], axis=1, keepdims=True), 1e-12)
+    w = axis * (ang / dt)[:, None]
+    out = np.empty((len(q), 3))
+    out[0], out[-1] = w[0], w[-1]
+    out[1:-1] = 0.5 * (w[1:] + w[:-1])
+    return out
+
+
+def mean_jerk(x: Array, dt: float) -> float:
+    """Mean absolute third derivative along axis 0 (units of x per s^3)."""
+    if len(x) < 4:
+        return 0.0
+    return float(np.mean(np.abs(np.diff(x, n=3, axis=0))) / dt**3)
+
+
+def contact_labels(sole_pos: Array, dt: float, floor_z: float, height_m: float,
+                   speed_m_s: float) -> Array:
+    """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally."""
+    vel = differentiate(sole_pos[:, :2], dt)
+    speed = np.linalg.norm(vel, axis=1)
+    return (sole_pos[:, 2] - floor_z < height_m) & (speed < speed_m_s)
+
+
+def contact_segments(contact: Array) -> list[tuple[int, int]]:
+    """[start, end) index ranges of runs of True."""
+    edges = np.diff(np.concatenate([[0], contact.astype(int), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+def lock_feet(sole_pos: Array, contact: Array, floor_z: float) -> Array:
+    """Per-frame correction (F, 3) that holds the sole at its mean position on the floor
+    throughout each contact run (removes skating); zero outside contact."""
+    corr = np.zeros_like(sole_pos)
+    for a, b in contact_segments(contact):
+        target = sole_pos[a:b].mean(axis=0)
+        target[2] = floor_z
+        corr[a:b] = target - sole_pos[a:b]
+    return corr
+
+
+def ground_offset(lowest_z: Array, contact_any: Array) -> Array:
+    """Vertical root offset (F,) that puts the lowest sole point on z = 0 while a foot is in
+    contact, interpolates between contacts, and never lets a sole go below the floor."""
+    f = len(lowest_z)
+    idx = np.flatnonzero(contact_any)
+    if len(idx) == 0:
+        off = np.full(f, -float(np.min(lowest_z)))
+    else:
+        off = np.interp(np.arange(f), idx, -lowest_z[idx])
+    return np.maximum(off, -lowest_z)
