@@ -34,6 +34,7 @@ demo: $(STAMP) data
 	@for clip in $(DATA)/mocap/*.bvh; do \
 	  HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind "$$clip" --summary data/processed/bindings/$$(basename $$clip .bvh).summary.json || exit $$?; \
 	done
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged --summary data/processed/retarget/summary.json
 
 clean:
 	rm -rf $(VENV) data/processed/* .pytest_cache .mypy_cache .ruff_cache

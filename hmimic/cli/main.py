@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from hmimic import __version__
-from hmimic.cli import bench, bind, data, robot
+from hmimic.cli import bench, bind, data, retarget, robot
 
 app = typer.Typer(
     name="hmimic",
@@ -18,6 +18,7 @@ app.add_typer(data.app, name="data")
 app.add_typer(robot.app, name="robot")
 app.add_typer(bench.app, name="bench")
 app.command("bind")(bind.bind)
+app.command("retarget")(retarget.retarget)
 
 
 def _version(value: bool) -> None:

@@ -1,7 +1,8 @@
 """Multi-objective whole-body IK (HumanMimic eq. for C = sum_i kappa_i C_i), built once per robot.
 
     C1 = sum_k |p_k(theta) - p^_k|^2                      key-joint positions [m^2]
-    C2 = sum_e |p_e(theta) - p^_e|^2 + w_rot^2 |e_R|^2     end-effector poses, e_R = vee(R^T R - R^T R^)/2
+    C2 = sum_e |p_e(theta) - p^_e|^2 + w_rot^2 |e_R|^2     end-effector poses
+                                                 with e_R = vee(R^_e^T R_e - R_e^T R^_e) / 2
     C3 = |theta - theta_prev|^2                            minimal displacement [rad^2]
 
 subject to the hard bounds max(q_min, theta_prev - v_max dt) <= theta <= min(q_max, theta_prev +
@@ -16,6 +17,7 @@ linear algebra on CasADi's residual and Jacobian), and `ipopt` through CasADi's 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -104,7 +106,7 @@ def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
 def _normal_function(q: ca.SX, p: ca.SX, outs: list[ca.SX], jit: bool) -> tuple[ca.Function, bool]:
     names = (["q", "p"], ["cost", "g", "H"])
     if jit:
-        opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
+        opts: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                 "jit_options": {"flags": ["-O2"], "verbose": False}}
         try:
             return ca.Function("ik_normal", [q, p], outs, *names, opts), True
@@ -120,7 +122,7 @@ class SolveStats:
     success: bool
 
 
-def _projected(g: Array, q: Array, lb: Array, ub: Array) -> tuple[Array, Array]:
+def _projected(g: Array, q: Array, lb: Array, ub: Array) -> tuple[Array, NDArray[np.bool_]]:
     """Gradient with the components that push against an active bound removed; free mask."""
     free = ~(((q <= lb + 1e-12) & (g > 0)) | ((q >= ub - 1e-12) & (g < 0)))
     return np.where(free, g, 0.0), free
@@ -135,8 +137,8 @@ def solve_gn(prob: IkProblem, q0: Array, params: Array, lb: Array, ub: Array,
     q = np.clip(q0, lb, ub)
     it = 0
     for it in range(1, max_iter + 1):
-        cost, g, h = prob.normal(q, params)
-        g, h = np.asarray(g).ravel(), np.asarray(h)
+        out = prob.normal(q, params)
+        cost, g, h = float(out[0]), np.asarray(out[1]).ravel(), np.asarray(out[2])
         pg, free = _projected(g, q, lb, ub)
         if np.max(np.abs(pg)) < grad_tol:
             return q, SolveStats(it - 1, float(cost), True)
@@ -148,8 +150,9 @@ def solve_gn(prob: IkProblem, q0: Array, params: Array, lb: Array, ub: Array,
         q = q_new
         if small:
             break
-    cost, g, _ = prob.normal(q, params)
-    pg, _ = _projected(np.asarray(g).ravel(), q, lb, ub)
+    out = prob.normal(q, params)
+    cost = float(out[0])
+    pg, _ = _projected(np.asarray(out[1]).ravel(), q, lb, ub)
     return q, SolveStats(it, float(cost), bool(np.max(np.abs(pg)) < grad_tol))
 
 
@@ -160,7 +163,8 @@ class IpoptSolver:
         q = ca.SX.sym("q", prob.n_q)
         p = ca.SX.sym("p", prob.n_params)
         r, _ = prob.residual(q, p)
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": max_iter,
+        opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False,
+                                "ipopt.max_iter": max_iter,
                 "ipopt.tol": 1e-10, "ipopt.hessian_approximation": "exact",
                 "ipopt.warm_start_init_point": "yes"}
         self.solver = ca.nlpsol("ik_ipopt", "ipopt", {"x": q, "p": p, "f": ca.sumsqr(r)}, opts)

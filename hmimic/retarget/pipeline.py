@@ -14,7 +14,7 @@ from hmimic.retarget import post
 from hmimic.retarget.config import RetargetConfig
 from hmimic.retarget.ik import IkProblem, IkWeights, IpoptSolver, solve_gn
 from hmimic.retarget.targets import Targets, build_targets
-from hmimic.robot.kinematics import KinematicTree, fk_frames
+from hmimic.robot.kinematics import fk_frames
 from hmimic.skeleton.binding import Binding
 from hmimic.skeleton.rotations import rotation_angle
 from hmimic.skeleton.tree import Motion
@@ -40,7 +40,7 @@ class RetargetOutput:
     root_lin_vel_world_m_s: Array
     root_ang_vel_world_rad_s: Array
     frame_pos_world_m: Array  # (T, k, 3) IK frames (key joints then EEs), final
-    contact: Array  # (T, 2) bool, left/right
+    contact: NDArray[np.bool_]  # (T, 2) left/right
     targets: Targets
     quality: dict[str, Any] = field(default_factory=dict)
 
@@ -65,7 +65,8 @@ def _foot_indices(binding: Binding, cfg: RetargetConfig) -> list[tuple[int, list
     return out
 
 
-def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig, dt: float) -> tuple[Targets, Array]:
+def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig,
+          dt: float) -> tuple[Targets, NDArray[np.bool_]]:
     feet = _foot_indices(binding, cfg)
     soles = np.stack([tg.ee_pos_world_m[:, e] for e, _ in feet], axis=1)
     floor = float(np.percentile(soles[..., 2].min(axis=1), 2)) if len(feet) else 0.0
@@ -136,7 +137,7 @@ def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: Robo
                                             float(np.percentile(lowest.min(axis=1), 2)),
                                             cfg.contact_height_m, cfg.contact_speed_m_s)
                         for i, s in enumerate(sole_ids)], axis=1)
-    off = post.ground_offset(lowest.min(axis=1), contact.any(axis=1))
+    off = post.ground_offset(lowest.min(axis=1), np.asarray(contact.any(axis=1), dtype=bool))
     root_pos = root_pos + np.column_stack([np.zeros((len(off), 2)), off])
     fp = fp + np.column_stack([np.zeros((len(off), 2)), off])[:, None]
     lowest = lowest + off[:, None]
@@ -168,7 +169,7 @@ def quality(o: RetargetOutput, prob: IkProblem, lim: RobotLimits, cfg: RetargetC
     skate = [np.linalg.norm(post.differentiate(o.frame_pos_world_m[:, s, :2], dt), axis=1)
              [o.contact[:, i]] for i, s in enumerate(sole_ids)]
     skate_all = np.concatenate(skate) if skate else np.zeros(0)
-    q_metrics = {
+    q_metrics: dict[str, Any] = {
         "frames": int(len(o.q)), "fps": cfg.fps,
         "key_joint_err_mean_m": float(kerr.mean()), "key_joint_err_max_m": float(kerr.max()),
         "ee_pos_err_mean_m": float(perr.mean()), "ee_rot_err_mean_rad": float(rerr.mean()),

@@ -93,20 +93,20 @@ def mean_jerk(x: Array, dt: float) -> float:
 
 
 def contact_labels(sole_pos: Array, dt: float, floor_z: float, height_m: float,
-                   speed_m_s: float) -> Array:
+                   speed_m_s: float) -> NDArray[np.bool_]:
     """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally."""
     vel = differentiate(sole_pos[:, :2], dt)
     speed = np.linalg.norm(vel, axis=1)
     return (sole_pos[:, 2] - floor_z < height_m) & (speed < speed_m_s)
 
 
-def contact_segments(contact: Array) -> list[tuple[int, int]]:
+def contact_segments(contact: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """[start, end) index ranges of runs of True."""
     edges = np.diff(np.concatenate([[0], contact.astype(int), [0]]))
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
 
 
-def lock_feet(sole_pos: Array, contact: Array, floor_z: float) -> Array:
+def lock_feet(sole_pos: Array, contact: NDArray[np.bool_], floor_z: float) -> Array:
     """Per-frame correction (F, 3) that holds the sole at its mean position on the floor
     throughout each contact run (removes skating); zero outside contact."""
     corr = np.zeros_like(sole_pos)
@@ -117,7 +117,7 @@ def lock_feet(sole_pos: Array, contact: Array, floor_z: float) -> Array:
     return corr
 
 
-def ground_offset(lowest_z: Array, contact_any: Array) -> Array:
+def ground_offset(lowest_z: Array, contact_any: NDArray[np.bool_]) -> Array:
     """Vertical root offset (F,) that puts the lowest sole point on z = 0 while a foot is in
     contact, interpolates between contacts, and never lets a sole go below the floor."""
     f = len(lowest_z)

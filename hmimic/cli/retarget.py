@@ -1,0 +1,76 @@
+"""`hmimic retarget CLIP.bvh...`: constrained multi-objective IK onto the robot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+import yaml
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+from rich.table import Table
+
+from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.errors import ConfigError
+from hmimic.io.artifacts import write_json
+from hmimic.retarget.config import RetargetConfig
+from hmimic.stages.common import default_urdf
+from hmimic.stages.retarget import run_retarget
+
+COLUMNS = [("clip", "clip", "{}"), ("T", "frames", "{}"),
+           ("key cm", "key_joint_err_mean_m", "{:.2f}"),
+           ("rot deg", "ee_rot_err_mean_rad", "{:.1f}"),
+           ("skate cm/s", "foot_skate_mean_m_s", "{:.1f}"),
+           ("pen mm", "penetration_max_m", "{:.1f}"),
+           ("q viol", "joint_limit_violations", "{}"), ("dq viol", "joint_vel_limit_violations",
+                                                        "{}"),
+           ("fail", "solver_failures", "{}"), ("fr/s", "solve_frames_per_s", "{:.0f}"),
+           ("flag", "flagged", "{}")]
+SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_max_m": 1000,
+         "ee_rot_err_mean_rad": 57.29577951308232}
+
+
+def _overrides(sets: list[str]) -> dict:
+    out = {}
+    for s in sets or []:
+        if "=" not in s:
+            raise ConfigError(f"--set {s!r}: expected key=value")
+        k, v = s.split("=", 1)
+        out[k] = yaml.safe_load(v)
+    return out
+
+
+@user_errors
+def retarget(
+    clips: list[Path] = typer.Argument(..., help="BVH clips (several skeleton families may mix)"),
+    robot: Path = typer.Option(None, "--robot", help="Robot URDF (default: JAXON in data dir)"),
+    binding: list[Path] = typer.Option(None, "--binding", help="Binding artifact(s)"),
+    output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output"),
+    fps: float = typer.Option(50.0, "--fps", help="Output rate [Hz]"),
+    jobs: int = typer.Option(1, "--jobs", help="Parallel processes"),
+    force: bool = typer.Option(False, "--force", help="Redo clips whose inputs are unchanged"),
+    keep_flagged: bool = typer.Option(False, "--keep-flagged"),
+    config: Path = typer.Option(None, "--config", help="Retarget config YAML"),
+    set_: list[str] = typer.Option(None, "--set", help="Override a config field: key=value"),
+    summary: Path = typer.Option(None, "--summary", help="Write the per-clip report as JSON"),
+    data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
+) -> None:
+    """Retarget clips: key-joint and end-effector targets, IK under hard limits, post-processing."""
+    raw = yaml.safe_load(config.read_text()) if config else {}
+    cfg = RetargetConfig.model_validate({**(raw or {}), "fps": fps, **_overrides(set_)})
+    urdf = robot or default_urdf(data_dir)
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=console, transient=True) as bar:
+        task = bar.add_task("retargeting", total=len(clips))
+        reports, index = run_retarget(clips, urdf, output, cfg, binding or None, jobs, force,
+                                      keep_flagged, lambda r: bar.advance(task))
+    table = Table(title=f"retarget -> {output} ({cfg.weights} weights, {cfg.solver})")
+    for head, _, _ in COLUMNS:
+        table.add_column(head, justify="left" if head == "clip" else "right")
+    for r in reports:
+        cells = [fmt.format(r[k] * SCALE.get(k, 1)) for _, k, fmt in COLUMNS]
+        cells[0] = Path(cells[0]).stem[:18]
+        table.add_row(*cells)
+    console.print(table)
+    console.print(f"dataset index: {index}")
+    if summary:
+        write_json(summary, reports)

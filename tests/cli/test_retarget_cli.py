@@ -1,0 +1,64 @@
+"""End-to-end `hmimic retarget` on the short crouch-walk clip: Parquet schema, hard limits on
+the stored output, skip of unchanged inputs, index, bad inputs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+from typer.testing import CliRunner
+
+from hmimic.cli.main import app
+from hmimic.io.clip_artifact import as_array, joint_columns, read_clip
+
+runner = CliRunner()
+
+
+def test_retarget_crouch_walk_end_to_end(data_dir, urdf, robot, tmp_path):
+    clip = data_dir / "mocap/cmu_136_10_crouch_walk.bvh"
+    out, summ = tmp_path / "rt", tmp_path / "s.json"
+    res = runner.invoke(app, ["retarget", str(clip), "--robot", str(urdf), "-o", str(out),
+                              "--summary", str(summ)])
+    assert res.exit_code == 0, res.output
+    rep = json.loads(summ.read_text())[0]
+    for key in ("clip", "frames", "fps", "key_joint_err_mean_m", "key_joint_err_max_m",
+                "ee_pos_err_mean_m", "ee_rot_err_mean_rad", "joint_limit_violations",
+                "joint_vel_limit_violations", "foot_skate_mean_m_s", "penetration_max_m",
+                "jerk_before", "jerk_after", "solver_failures", "solve_frames_per_s", "flagged"):
+        assert key in rep, key
+    df, info = read_clip(out / "cmu_136_10_crouch_walk.parquet")
+    assert info["schema"] == {"name": "hmimic.clip", "version": 1}
+    assert info["quaternion_order"] == "wxyz" and len(info["meta"]["inputs"]["bvh"]["sha256"]) == 64
+    plain = pd.read_parquet(out / "cmu_136_10_crouch_walk.parquet")
+    assert list(plain.columns) == list(df.columns) and len(df) == rep["frames"]
+    names = joint_columns(df)
+    assert names == list(robot.actuated_joints)
+    q = as_array(df, "q_", "_rad", names)
+    assert np.all(q >= robot.q_lower - 1e-12) and np.all(q <= robot.q_upper + 1e-12)
+    dt = np.diff(df["time_s"].to_numpy())
+    np.testing.assert_allclose(dt, 1 / 50, rtol=1e-9)
+    assert np.all(np.abs(np.diff(q, axis=0)) / dt[:, None] <= robot.v_max * (1 + 1e-9))
+    quat = df[[f"root_quat_{a}" for a in "wxyz"]].to_numpy()
+    np.testing.assert_allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-9)
+    index = json.loads((out / "index.json").read_text())
+    assert index["label_probabilities"]["walk"] == 0.35
+    again = runner.invoke(app, ["retarget", str(clip), "--robot", str(urdf), "-o", str(out),
+                                "--summary", str(summ)])
+    assert again.exit_code == 0 and json.loads(summ.read_text())[0].get("skipped") is True
+
+
+def test_retarget_bad_inputs(data_dir, urdf, tmp_path):
+    nan = tmp_path / "nan.bvh"
+    lines = (data_dir / "mocap/cmu_136_10_crouch_walk.bvh").read_text().splitlines()
+    vals = lines[190].split()
+    vals[3] = "nan"
+    lines[190] = " ".join(vals)
+    nan.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "rt"
+    res = runner.invoke(app, ["retarget", str(nan), "--robot", str(urdf), "-o", str(out)])
+    assert res.exit_code == 2 and "non-finite" in res.output
+    assert not (out / "nan.parquet").exists()
+    res = runner.invoke(app, ["retarget", str(data_dir / "mocap/mass_run.bvh"), "--robot",
+                              str(urdf), "-o", str(out), "--set", "solver=snopt"])
+    assert res.exit_code == 2 and "solver" in res.output

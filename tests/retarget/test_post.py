@@ -1,0 +1,50 @@
+import numpy as np
+
+from hmimic.retarget import post
+from hmimic.skeleton.rotations import axis_rotation, rotation_angle
+
+
+def test_linear_resampling_is_exact_on_lines():
+    x = np.arange(121, dtype=float)[:, None] * [1.0, -2.0]  # 1 s at 120 fps
+    t = post.resample_times(len(x), 120.0, 50.0)
+    assert len(t) == 51 and t[-1] == 1.0
+    np.testing.assert_allclose(post.resample_linear(x, 120.0, t), t[:, None] * 120 * [1, -2])
+
+
+def test_rotation_resampling_follows_constant_rate_rotation():
+    ang = np.linspace(0, np.pi, 31)  # 30 fps, 0 -> 180 deg about z
+    rot = axis_rotation("Z", ang)
+    t = post.resample_times(len(rot), 30.0, 50.0)
+    got = post.resample_rotations(rot, 30.0, t)
+    np.testing.assert_allclose(got, axis_rotation("Z", t * np.pi), atol=1e-9)
+    w = post.angular_velocity_world(got, 1 / 50)
+    np.testing.assert_allclose(w[:, 2], np.pi, rtol=1e-6)
+
+
+def test_zero_lag_smoothing_keeps_bounds_and_has_no_lag():
+    rng = np.random.default_rng(0)
+    x = np.clip(np.cumsum(rng.uniform(-0.1, 0.1, (300, 3)), axis=0), -1, 1)
+    y = post.ema_zero_lag(x, 0.3)
+    assert y.min() >= -1 and y.max() <= 1
+    assert np.max(np.abs(np.diff(y, axis=0))) <= np.max(np.abs(np.diff(x, axis=0))) + 1e-12
+    s = np.sin(np.linspace(0, 6 * np.pi, 600))
+    lag_causal = np.argmax(np.correlate(post.ema(s, 0.2), s, "full")) - (len(s) - 1)
+    lag_zero = np.argmax(np.correlate(post.ema_zero_lag(s, 0.2), s, "full")) - (len(s) - 1)
+    assert lag_causal > 0 and lag_zero == 0
+    spiky = np.zeros(100)
+    spiky[50] = 1.0
+    assert post.mean_jerk(post.ema_zero_lag(spiky, 0.4), 0.02) < post.mean_jerk(spiky, 0.02)
+
+
+def test_ground_offset_and_foot_lock():
+    lowest = np.array([0.02, 0.01, 0.03, 0.10, 0.20, 0.05, -0.01])
+    contact = np.array([1, 1, 1, 0, 0, 1, 1], dtype=bool)
+    off = post.ground_offset(lowest, contact)
+    np.testing.assert_allclose((lowest + off)[contact], 0.0)
+    assert np.all(lowest + off >= -1e-12)
+    sole = np.column_stack([np.linspace(0, 0.1, 7), np.zeros(7), np.full(7, 0.01)])
+    corr = post.lock_feet(sole, contact, 0.0)
+    locked = sole + corr
+    assert np.ptp(locked[:3, 0]) == 0 and np.all(locked[contact, 2] == 0)
+    assert np.all(corr[~contact] == 0)
+    assert rotation_angle(np.eye(3)) == 0
