@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -13,7 +14,10 @@ from rich.console import Console
 
 from hmimic.errors import HmimicError
 
-console = Console(highlight=False)
+# Tables are wider than 80 columns: when output is not a terminal (pipes, logs, CI) print
+# them at 120 columns instead of rich's default 80, unless COLUMNS says otherwise.
+_WIDTH = None if sys.stdout.isatty() or os.environ.get("COLUMNS") else 120
+console = Console(highlight=False, width=_WIDTH)
 err_console = Console(stderr=True, highlight=False)
 
 F = TypeVar("F", bound=Callable[..., Any])

@@ -17,12 +17,11 @@ from hmimic.stages.common import default_urdf
 from hmimic.stages.retarget import run_retarget
 
 COLUMNS = [("clip", "clip", "{}"), ("T", "frames", "{}"),
-           ("key cm", "key_joint_err_mean_m", "{:.2f}"),
-           ("rot deg", "ee_rot_err_mean_rad", "{:.1f}"),
-           ("skate cm/s", "foot_skate_mean_m_s", "{:.1f}"),
-           ("pen mm", "penetration_max_m", "{:.1f}"),
-           ("q viol", "joint_limit_violations", "{}"), ("dq viol", "joint_vel_limit_violations",
-                                                        "{}"),
+           ("key\ncm", "key_joint_err_mean_m", "{:.2f}"),
+           ("rot\ndeg", "ee_rot_err_mean_rad", "{:.1f}"),
+           ("skate\ncm/s", "foot_skate_mean_m_s", "{:.1f}"),
+           ("pen\nmm", "penetration_max_m", "{:.1f}"),
+           ("q/dq\nviol", "violations", "{}"),
            ("fail", "solver_failures", "{}"), ("fr/s", "solve_frames_per_s", "{:.0f}"),
            ("flag", "flagged", "{}")]
 SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_max_m": 1000,
@@ -65,10 +64,13 @@ def retarget(
                                       keep_flagged, lambda r: bar.advance(task))
     table = Table(title=f"retarget -> {output} ({cfg.weights} weights, {cfg.solver})")
     for head, _, _ in COLUMNS:
-        table.add_column(head, justify="left" if head == "clip" else "right")
+        table.add_column(head, justify="left" if head == "clip" else "right",
+                         no_wrap=head == "clip")
     for r in reports:
+        r = r | {"violations": r["joint_limit_violations"] + r["joint_vel_limit_violations"]}
         cells = [fmt.format(r[k] * SCALE.get(k, 1)) for _, k, fmt in COLUMNS]
-        cells[0] = Path(cells[0]).stem[:18]
+        cells[0] = Path(cells[0]).stem
+        cells[-1] = "yes" if r["flagged"] else "no"
         table.add_row(*cells)
     console.print(table)
     console.print(f"dataset index: {index}")

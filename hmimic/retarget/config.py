@@ -34,13 +34,15 @@ class RetargetConfig(BaseModel):
     bone_mode: Literal["aligned", "paper"] = "aligned"
     rot_weight_m_per_rad: float = Field(1.0, ge=0, description="pose goal: metres per radian")
     solver: Literal["gn", "ipopt"] = "gn"
-    max_iter: int = Field(4, ge=1, description="Gauss-Newton iterations per frame")
+    max_iter: int = Field(8, ge=1, description="Gauss-Newton iterations per frame")
+    max_iter_hard: int = Field(60, ge=1, description="more iterations for unconverged frames")
     jit: bool = True
     vel_limit_scale: float = Field(1.0, gt=0, description="scales the URDF velocity limits")
     smoothing: Literal["zero_lag", "ema", "none"] = "zero_lag"
     smoothing_alpha: float = Field(0.6, gt=0, le=1)
     drop_tpose: Literal["auto", "yes", "no"] = "auto"
     foot_lock: bool = True
+    contact_sole_weight: float = Field(3.0, ge=0, description="sole goal weight in contact")
     contact_height_m: float = Field(0.04, gt=0, description="sole above floor still in contact")
     contact_speed_m_s: float = Field(0.35, gt=0, description="sole slower than this: contact")
     feet: tuple[str, str] = ("l_ankle", "r_ankle")  # end-effector names of the soles

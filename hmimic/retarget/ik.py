@@ -2,7 +2,7 @@
 
     C1 = sum_k |p_k(theta) - p^_k|^2                      key-joint positions [m^2]
     C2 = sum_e |p_e(theta) - p^_e|^2 + w_rot^2 |e_R|^2     end-effector poses
-                                                 with e_R = vee(R^_e^T R_e - R_e^T R^_e) / 2
+                                                 with |e_R|^2 = |R_e - R^_e|_F^2 / 2
     C3 = |theta - theta_prev|^2                            minimal displacement [rad^2]
 
 subject to the hard bounds max(q_min, theta_prev - v_max dt) <= theta <= min(q_max, theta_prev +
@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.retarget.casadi_fk import fk_frames_sx
+from hmimic.retarget.compiled import compile_functions
 from hmimic.robot.kinematics import KinematicTree
 
 Array = NDArray[np.float64]
@@ -45,7 +46,8 @@ class IkProblem:
     n_key: int
     n_ee: int
     residual: ca.Function  # (theta, params) -> (r, J)
-    normal: ca.Function  # (theta, params) -> (cost |r|^2, gradient J^T r, Gauss-Newton J^T J)
+    normal: Any  # (theta, params) -> (cost |r|^2, gradient J^T r, Gauss-Newton J^T J)
+    cost: Any  # (theta, params) -> cost, for the line search
     n_params: int
     jit: bool
 
@@ -54,22 +56,28 @@ class IkProblem:
         return len(self.tree.joint_names)
 
     def params(self, key_pos: Array, ee_pos: Array, ee_rot: Array, q_prev: Array,
-               w: IkWeights, key_weight: Array | None = None) -> Array:
+               w: IkWeights, key_weight: Array | None = None,
+               ee_weight: Array | None = None) -> Array:
+        """Parameter vector; key_weight / ee_weight scale each residual (default 1)."""
         kw = np.ones(self.n_key) if key_weight is None else key_weight
+        ew = np.ones(self.n_ee) if ee_weight is None else ee_weight
         return np.concatenate([key_pos.ravel(), ee_pos.ravel(), ee_rot.reshape(-1), q_prev,
-                               np.sqrt([w.key, w.ee, w.displacement]), [w.rot_m_per_rad], kw])
+                               np.sqrt([w.key, w.ee, w.displacement]), [w.rot_m_per_rad], kw,
+                               ew])
 
 
-def _vee_err(r_target: ca.SX, r: ca.SX) -> ca.SX:
-    m = r_target.T @ r - r.T @ r_target
-    return 0.5 * ca.vertcat(m[2, 1], m[0, 2], m[1, 0])
+def _rot_err(r_target: ca.SX, r: ca.SX) -> ca.SX:
+    """(R - R^)/sqrt(2), flattened: |.|^2 = 2 (1 - cos angle) ~ angle^2, and unlike the vee of
+    the skew part it has no spurious zero at 180 degrees."""
+    return ca.vec(r - r_target) / np.sqrt(2.0)
 
 
 def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
     """Build the residual function; `tree` frames are the n_key key joints then the EEs.
 
-    jit compiles the normal-equation function with the system C compiler (about 2 s, once);
-    without a compiler it falls back to CasADi's SX virtual machine."""
+    jit compiles the normal-equation and cost functions to C (about 2 s the first time, then
+    cached) and calls them through ctypes; without a compiler it falls back to CasADi's SX
+    virtual machine."""
     n_q, n_ee = len(tree.joint_names), len(tree.frame_names) - n_key
     q = ca.SX.sym("q", n_q)
     key_t = ca.SX.sym("key", 3, n_key)
@@ -79,13 +87,14 @@ def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
     sw = ca.SX.sym("sw", 3)
     w_rot = ca.SX.sym("w_rot")
     kw = ca.SX.sym("kw", n_key)
+    ew = ca.SX.sym("ew", n_ee)
     rot, pos = fk_frames_sx(tree, q)
     res = []
     for k in range(n_key):
         res.append(sw[0] * kw[k] * (pos[k] - key_t[:, k]))
     for e in range(n_ee):
-        res.append(sw[1] * (pos[n_key + e] - ee_p[:, e]))
-        res.append(sw[1] * w_rot * _vee_err(ee_r[:, 3 * e:3 * e + 3], rot[n_key + e]))
+        res.append(sw[1] * ew[e] * (pos[n_key + e] - ee_p[:, e]))
+        res.append(sw[1] * ew[e] * w_rot * _rot_err(ee_r[:, 3 * e:3 * e + 3], rot[n_key + e]))
     res.append(sw[2] * (q - q_prev))
     r = ca.vertcat(*res)
     # parameters in the order of IkProblem.params (ee_r given row-major per EE)
@@ -95,24 +104,16 @@ def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
         blk = ca.reshape(ee_r_flat[9 * e:9 * e + 9], 3, 3).T  # row-major -> matrix
         subs.append(blk)
     r = ca.substitute(r, ee_r, ca.horzcat(*subs)) if n_ee else r
-    p = ca.vertcat(ca.vec(key_t), ca.vec(ee_p), ee_r_flat, q_prev, sw, w_rot, kw)
+    p = ca.vertcat(ca.vec(key_t), ca.vec(ee_p), ee_r_flat, q_prev, sw, w_rot, kw, ew)
     jac = ca.jacobian(r, q)
     fn = ca.Function("ik_residual", [q, p], [r, jac], ["q", "p"], ["r", "J"])
-    outs = [ca.sumsqr(r), jac.T @ r, jac.T @ jac]
-    normal, used_jit = _normal_function(q, p, outs, jit)
-    return IkProblem(tree, n_key, n_ee, fn, normal, int(p.shape[0]), used_jit)
-
-
-def _normal_function(q: ca.SX, p: ca.SX, outs: list[ca.SX], jit: bool) -> tuple[ca.Function, bool]:
-    names = (["q", "p"], ["cost", "g", "H"])
-    if jit:
-        opts: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_cleanup": True,
-                "jit_options": {"flags": ["-O2"], "verbose": False}}
-        try:
-            return ca.Function("ik_normal", [q, p], outs, *names, opts), True
-        except RuntimeError:
-            pass
-    return ca.Function("ik_normal", [q, p], outs, *names), False
+    normal = ca.Function("ik_normal", [q, p], [ca.sumsqr(r), jac.T @ r, jac.T @ jac],
+                         ["q", "p"], ["cost", "g", "H"])
+    cost = ca.Function("ik_cost", [q, p], [ca.sumsqr(r)], ["q", "p"], ["cost"])
+    compiled = compile_functions([normal, cost], "hmimic_ik") if jit else None
+    if compiled is not None:
+        return IkProblem(tree, n_key, n_ee, fn, compiled[0], compiled[1], int(p.shape[0]), True)
+    return IkProblem(tree, n_key, n_ee, fn, normal, cost, int(p.shape[0]), False)
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,13 @@ class SolveStats:
     success: bool
 
 
+def _scalar(x: Any) -> float:
+    """First element of a CasADi DM, a numpy array or a list of them, as a float."""
+    if isinstance(x, list):
+        x = x[0]
+    return float(np.asarray(x).ravel()[0])
+
+
 def _projected(g: Array, q: Array, lb: Array, ub: Array) -> tuple[Array, NDArray[np.bool_]]:
     """Gradient with the components that push against an active bound removed; free mask."""
     free = ~(((q <= lb + 1e-12) & (g > 0)) | ((q >= ub - 1e-12) & (g < 0)))
@@ -129,31 +137,41 @@ def _projected(g: Array, q: Array, lb: Array, ub: Array) -> tuple[Array, NDArray
 
 
 def solve_gn(prob: IkProblem, q0: Array, params: Array, lb: Array, ub: Array,
-             max_iter: int = 4, step_tol: float = 1e-7, grad_tol: float = 1e-6,
-             damping: float = 1e-9) -> tuple[Array, SolveStats]:
-    """Projected Gauss-Newton with an active set on the bounds; the result is inside [lb, ub].
+             max_iter: int = 6, rel_tol: float = 1e-6, grad_tol: float = 1e-6,
+             damping: float = 1e-6) -> tuple[Array, SolveStats]:
+    """Projected Gauss-Newton (Levenberg-Marquardt damped) with an active set on the bounds and
+    an Armijo backtracking line search along the projected path; the result is in [lb, ub].
 
-    Success: the projected gradient of the cost is below grad_tol at the returned point."""
+    Success: the projected gradient is below grad_tol, or the cost stopped decreasing (relative
+    change below rel_tol) within max_iter iterations."""
     q = np.clip(q0, lb, ub)
-    it = 0
+    out = prob.normal(q, params)
+    cost = _scalar(out[0])
     for it in range(1, max_iter + 1):
-        out = prob.normal(q, params)
-        cost, g, h = float(out[0]), np.asarray(out[1]).ravel(), np.asarray(out[2])
+        g, h = np.asarray(out[1]).ravel(), np.asarray(out[2])
         pg, free = _projected(g, q, lb, ub)
         if np.max(np.abs(pg)) < grad_tol:
-            return q, SolveStats(it - 1, float(cost), True)
-        hf = h[np.ix_(free, free)] + damping * np.eye(int(free.sum()))
+            return q, SolveStats(it - 1, cost, True)
+        hf = h[np.ix_(free, free)]
+        hf = hf + damping * (np.diag(np.diag(hf)) + np.eye(len(hf)))
         step = np.zeros_like(q)
         step[free] = -np.linalg.solve(hf, g[free])
-        q_new = np.clip(q + step, lb, ub)
-        small = np.max(np.abs(q_new - q)) < step_tol
-        q = q_new
-        if small:
-            break
-    out = prob.normal(q, params)
-    cost = float(out[0])
+        alpha, q_new, c_new = 1.0, q, cost
+        while alpha > 1e-3:
+            q_new = np.clip(q + alpha * step, lb, ub)
+            c_new = _scalar(prob.cost(q_new, params))
+            if c_new <= cost + 1e-4 * float(g @ (q_new - q)):
+                break
+            alpha *= 0.5
+        if c_new > cost:  # no decrease along the projected path: stationary for this model
+            return q, SolveStats(it, cost, True)
+        q, decrease = q_new, cost - c_new
+        out = prob.normal(q, params)
+        cost = _scalar(out[0])
+        if decrease <= rel_tol * max(cost, 1e-12):
+            return q, SolveStats(it, cost, True)
     pg, _ = _projected(np.asarray(out[1]).ravel(), q, lb, ub)
-    return q, SolveStats(it, float(cost), bool(np.max(np.abs(pg)) < grad_tol))
+    return q, SolveStats(max_iter, cost, bool(np.max(np.abs(pg)) < grad_tol))
 
 
 class IpoptSolver:

@@ -46,9 +46,11 @@ class RetargetOutput:
 
 
 def is_tpose_frame(motion_row: Array, rot_cols: Array) -> bool:
-    """cgspeed conversions start with a T-pose frame: root rotation zero, most channels 0."""
+    """cgspeed conversions start with a T-pose frame: the root rotation exactly zero and the
+    joint rotations mostly zero (MotionBuilder rigs) or all within a degree (DAZ rigs)."""
     vals = motion_row[rot_cols]
-    return bool(np.all(vals[:3] == 0) and np.mean(vals == 0) > 0.8)
+    return bool(np.all(vals[:3] == 0) and (np.mean(vals == 0) > 0.8
+                                           or np.mean(np.abs(vals)) < 1.0))
 
 
 def _foot_indices(binding: Binding, cfg: RetargetConfig) -> list[tuple[int, list[int]]]:
@@ -86,7 +88,8 @@ def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig,
 
 
 def solve_sequence(prob: IkProblem, tg: Targets, lim: RobotLimits, cfg: RetargetConfig,
-                   dt: float) -> tuple[Array, int, float]:
+                   dt: float, ee_weight: Array | None = None) -> tuple[Array, int, float]:
+    """Sequential, warm-started IK; ee_weight (T, n_ee) scales each end-effector goal."""
     key, eep, eer = tg.local()
     kap = cfg.kappa
     w = IkWeights(kap[0], kap[1], kap[2], cfg.rot_weight_m_per_rad)
@@ -100,11 +103,15 @@ def solve_sequence(prob: IkProblem, tg: Targets, lim: RobotLimits, cfg: Retarget
         lb, ub = lim.q_lower, lim.q_upper
         if t > 0:  # hard velocity limits from the previous frame
             lb, ub = np.maximum(lb, q - step), np.minimum(ub, q + step)
-        p = prob.params(key[t, 1:], eep[t], eer[t], q, w)
+        p = prob.params(key[t, 1:], eep[t], eer[t], q, w,
+                        ee_weight=None if ee_weight is None else ee_weight[t])
         if ipopt is not None:
             q, st = ipopt(q, p, lb, ub)
         else:
-            q, st = solve_gn(prob, q, p, lb, ub, max_iter=cfg.max_iter if t else 30)
+            q_in = q
+            q, st = solve_gn(prob, q_in, p, lb, ub, max_iter=cfg.max_iter if t else 50)
+            if not st.success:  # rare hard frames: keep iterating from where it stopped
+                q, st = solve_gn(prob, q, p, lb, ub, max_iter=cfg.max_iter_hard)
         fails += not st.success
         out[t] = q
     return out, fails, len(key) / (time.perf_counter() - t0)
@@ -118,17 +125,29 @@ def _smooth(x: Array, cfg: RetargetConfig) -> Array:
     return x
 
 
+def smooth_targets(tg: Targets, cfg: RetargetConfig) -> Targets:
+    """Smooth the targets before the IK (not the joint output, which would undo foot locks)."""
+    def sm(x: Array) -> Array:
+        return _smooth(x, cfg)
+    return Targets(tg.t_s, sm(tg.root_pos_m), post.smooth_rotations(tg.root_rot, sm),
+                   sm(tg.key_pos_world_m), sm(tg.ee_pos_world_m),
+                   post.smooth_rotations(tg.ee_rot_world, sm), tg.src_pos_world_m)
+
+
 def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: RobotLimits,
                     sole_corners_m: Array, cfg: RetargetConfig, skip_first: int = 0
                     ) -> RetargetOutput:
     """Retarget one clip. sole_corners_m: (2, c, 3) sole outline points in each sole frame."""
     dt = 1.0 / cfg.fps
-    tg = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
-    tg, _ = _lock(tg, binding, cfg, dt)
-    q_raw, fails, fps_solve = solve_sequence(prob, tg, lim, cfg, dt)
-    q = _smooth(q_raw, cfg)
-    root_rot = tg.root_rot
-    root_pos = _smooth(tg.root_pos_m, cfg)
+    raw = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
+    tg = smooth_targets(raw, cfg)
+    jerk = (post.mean_jerk(raw.key_pos_world_m, dt), post.mean_jerk(tg.key_pos_world_m, dt))
+    tg, contact_in = _lock(tg, binding, cfg, dt)
+    ew = np.ones((len(tg.t_s), prob.n_ee))
+    for i, (e, _) in enumerate(_foot_indices(binding, cfg)):
+        ew[contact_in[:, i], e] = cfg.contact_sole_weight
+    q, fails, fps_solve = solve_sequence(prob, tg, lim, cfg, dt, ew)
+    root_rot, root_pos = tg.root_rot, tg.root_pos_m
     fr, fp = fk_frames(prob.tree, q, root_rot, root_pos)
     feet = _foot_indices(binding, cfg)
     sole_ids = [prob.n_key + e for e, _ in feet]
@@ -145,7 +164,7 @@ def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: Robo
     out = RetargetOutput(tg.t_s, root_pos, root_rot, q, post.differentiate(q, dt),
                          post.differentiate(root_pos, dt),
                          post.angular_velocity_world(root_rot, dt), fp, contact, tg)
-    out.quality = quality(out, prob, lim, cfg, q_raw, fails, fps_solve, lowest, sole_ids)
+    out.quality = quality(out, prob, lim, cfg, jerk, fails, fps_solve, lowest, sole_ids)
     return out
 
 
@@ -156,8 +175,10 @@ def _lowest_sole_points(rot: Array, pos: Array, corners: Array) -> Array:
 
 
 def quality(o: RetargetOutput, prob: IkProblem, lim: RobotLimits, cfg: RetargetConfig,
-            q_raw: Array, fails: int, fps_solve: float, lowest: Array, sole_ids: list[int]
-            ) -> dict[str, Any]:
+            jerk: tuple[float, float], fails: int, fps_solve: float, lowest: Array,
+            sole_ids: list[int]) -> dict[str, Any]:
+    """Per-clip report. jerk_before/after: mean |d^3 p / dt^3| of the key-joint targets
+    [m/s^3] before and after smoothing; joint_jerk_rad_s3: the same of the output joints."""
     dt = 1.0 / cfg.fps
     fr, fp = fk_frames(prob.tree, o.q)  # root frame, smoothed output
     key, eep, eer = o.targets.local()
@@ -179,7 +200,8 @@ def quality(o: RetargetOutput, prob: IkProblem, lim: RobotLimits, cfg: RetargetC
         "foot_skate_mean_m_s": float(skate_all.mean()) if len(skate_all) else 0.0,
         "contact_fraction": float(o.contact.mean()),
         "penetration_max_m": float(max(0.0, -lowest.min())),
-        "jerk_before": post.mean_jerk(q_raw, dt), "jerk_after": post.mean_jerk(o.q, dt),
+        "jerk_before": jerk[0], "jerk_after": jerk[1],
+        "joint_jerk_rad_s3": post.mean_jerk(o.q, dt),
         "solver_failures": int(fails), "solve_frames_per_s": float(fps_solve),
     }
     th = cfg.thresholds

@@ -62,6 +62,16 @@ def ema_zero_lag(x: Array, alpha: float) -> Array:
     return ema(ema(x, alpha)[::-1], alpha)[::-1]
 
 
+def smooth_rotations(rot: Array, smooth) -> Array:
+    """Smooth rotation matrices (F, ..., 3, 3) by filtering hemisphere-aligned quaternions."""
+    q = matrix_to_quat_wxyz(rot)
+    for t in range(1, len(q)):  # keep consecutive quaternions on the same hemisphere
+        flip = np.sum(q[t] * q[t - 1], axis=-1) < 0
+        q[t][flip] *= -1
+    q = smooth(q)
+    return quat_wxyz_to_matrix(q / np.linalg.norm(q, axis=-1, keepdims=True))
+
+
 def differentiate(x: Array, dt: float) -> Array:
     """Finite-difference velocity (central inside, one-sided at the ends) along axis 0."""
     if len(x) < 2:

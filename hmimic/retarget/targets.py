@@ -70,3 +70,4 @@ def build_targets(motion: Motion, binding: Binding, fps_out: float,
     ee_pos = np.stack([keys[:, e.anchor] + ee_rot[:, i] @ e.offset_m
                        for i, e in enumerate(binding.end_effectors)], axis=1)
     return Targets(t, root_pos, root_rot, keys, ee_pos, ee_rot, pos_r @ fr.T)
+
