@@ -34,6 +34,15 @@ class RetargetConfig(BaseModel):
     bone_mode: Literal["aligned", "paper"] = "aligned"
     rot_weight_m_per_rad: float = Field(1.0, ge=0, description="pose goal: metres per radian")
     solver: Literal["gn", "ipopt"] = "gn"
+    # Root pose: "carry" keeps the paper's root (scaled position, carried-over orientation);
+    # "refine" lets the IK correct it within bounds, regularised towards the carried-over pose.
+    root: Literal["carry", "refine"] = "carry"
+    root_rot_weight_per_rad: float = Field(1.0, ge=0)
+    root_pos_weight_per_m: float = Field(10.0, ge=0)
+    root_rot_max_rad: float = Field(0.35, gt=0)
+    root_pos_max_m: float = Field(0.10, gt=0)
+    root_rot_rate_rad_s: float = Field(3.0, gt=0)
+    root_pos_rate_m_s: float = Field(1.0, gt=0)
     max_iter: int = Field(8, ge=1, description="Gauss-Newton iterations per frame")
     max_iter_hard: int = Field(60, ge=1, description="more iterations for unconverged frames")
     jit: bool = True

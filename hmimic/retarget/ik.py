@@ -38,6 +38,8 @@ class IkWeights:
     ee: float = 1.0
     displacement: float = 0.2
     rot_m_per_rad: float = 0.1
+    root_rot_per_rad: float = 1.0  # regulariser of the root correction (root_dofs = 6)
+    root_pos_per_m: float = 10.0
 
 
 @dataclass
@@ -50,20 +52,26 @@ class IkProblem:
     cost: Any  # (theta, params) -> cost, for the line search
     n_params: int
     jit: bool
+    n_root: int = 0  # 6: the root pose is refined (rotation rho, translation tau) in the IK
 
     @property
     def n_q(self) -> int:
         return len(self.tree.joint_names)
 
+    @property
+    def n_x(self) -> int:
+        return self.n_q + self.n_root
+
     def params(self, key_pos: Array, ee_pos: Array, ee_rot: Array, q_prev: Array,
                w: IkWeights, key_weight: Array | None = None,
                ee_weight: Array | None = None) -> Array:
-        """Parameter vector; key_weight / ee_weight scale each residual (default 1)."""
+        """Parameter vector; key_weight / ee_weight scale each residual (default 1).
+        q_prev holds the previous solution x = [theta, rho, tau] (n_x values)."""
         kw = np.ones(self.n_key) if key_weight is None else key_weight
         ew = np.ones(self.n_ee) if ee_weight is None else ee_weight
         return np.concatenate([key_pos.ravel(), ee_pos.ravel(), ee_rot.reshape(-1), q_prev,
                                np.sqrt([w.key, w.ee, w.displacement]), [w.rot_m_per_rad], kw,
-                               ew])
+                               ew, [w.root_rot_per_rad, w.root_pos_per_m]])
 
 
 def _rot_err(r_target: ca.SX, r: ca.SX) -> ca.SX:
@@ -72,30 +80,60 @@ def _rot_err(r_target: ca.SX, r: ca.SX) -> ca.SX:
     return ca.vec(r - r_target) / np.sqrt(2.0)
 
 
-def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
+def root_rotation_sx(rho: ca.SX) -> ca.SX:
+    """R_z(rho_2) R_y(rho_1) R_x(rho_0): the root correction (smooth at zero)."""
+    cx, sx_, cy, sy, cz, sz = (ca.cos(rho[0]), ca.sin(rho[0]), ca.cos(rho[1]), ca.sin(rho[1]),
+                               ca.cos(rho[2]), ca.sin(rho[2]))
+    rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cx, -sx_), ca.horzcat(0, sx_, cx))
+    ry = ca.vertcat(ca.horzcat(cy, 0, sy), ca.horzcat(0, 1, 0), ca.horzcat(-sy, 0, cy))
+    rz = ca.vertcat(ca.horzcat(cz, -sz, 0), ca.horzcat(sz, cz, 0), ca.horzcat(0, 0, 1))
+    return rz @ ry @ rx
+
+
+def root_rotation(rho: Array) -> Array:
+    """numpy twin of root_rotation_sx for (T, 3) corrections; (T, 3, 3)."""
+    from hmimic.skeleton.rotations import euler_to_matrix
+
+    return euler_to_matrix(np.asarray(rho)[..., ::-1], "ZYX")
+
+
+def build_ik(tree: KinematicTree, n_key: int, jit: bool = True,
+             root_dofs: int = 0) -> IkProblem:
     """Build the residual function; `tree` frames are the n_key key joints then the EEs.
 
     jit compiles the normal-equation and cost functions to C (about 2 s the first time, then
     cached) and calls them through ctypes; without a compiler it falls back to CasADi's SX
-    virtual machine."""
+    virtual machine. root_dofs = 6 adds a bounded, regularised correction of the root pose
+    (rotation rho, translation tau, applied as p -> R(rho) p + tau) to the variables."""
+    if root_dofs not in (0, 6):
+        raise ValueError("root_dofs must be 0 or 6")
     n_q, n_ee = len(tree.joint_names), len(tree.frame_names) - n_key
-    q = ca.SX.sym("q", n_q)
+    x = ca.SX.sym("x", n_q + root_dofs)
+    q = x[:n_q]
     key_t = ca.SX.sym("key", 3, n_key)
     ee_p = ca.SX.sym("ee_p", 3, n_ee)
     ee_r = ca.SX.sym("ee_r", 3, 3 * n_ee)  # row-major 3x3 blocks, flattened per EE below
-    q_prev = ca.SX.sym("q_prev", n_q)
+    q_prev = ca.SX.sym("q_prev", n_q + root_dofs)
     sw = ca.SX.sym("sw", 3)
     w_rot = ca.SX.sym("w_rot")
     kw = ca.SX.sym("kw", n_key)
     ew = ca.SX.sym("ew", n_ee)
+    w_root = ca.SX.sym("w_root", 2)
     rot, pos = fk_frames_sx(tree, q)
+    if root_dofs:
+        r_root = root_rotation_sx(x[n_q:n_q + 3])
+        rot = [r_root @ r for r in rot]
+        pos = [r_root @ p_ + x[n_q + 3:n_q + 6] for p_ in pos]
     res = []
     for k in range(n_key):
         res.append(sw[0] * kw[k] * (pos[k] - key_t[:, k]))
     for e in range(n_ee):
         res.append(sw[1] * ew[e] * (pos[n_key + e] - ee_p[:, e]))
         res.append(sw[1] * ew[e] * w_rot * _rot_err(ee_r[:, 3 * e:3 * e + 3], rot[n_key + e]))
-    res.append(sw[2] * (q - q_prev))
+    res.append(sw[2] * (x - q_prev))
+    if root_dofs:
+        res.append(w_root[0] * x[n_q:n_q + 3])
+        res.append(w_root[1] * x[n_q + 3:n_q + 6])
     r = ca.vertcat(*res)
     # parameters in the order of IkProblem.params (ee_r given row-major per EE)
     ee_r_flat = ca.SX.sym("ee_r_flat", 9 * n_ee)
@@ -104,16 +142,17 @@ def build_ik(tree: KinematicTree, n_key: int, jit: bool = True) -> IkProblem:
         blk = ca.reshape(ee_r_flat[9 * e:9 * e + 9], 3, 3).T  # row-major -> matrix
         subs.append(blk)
     r = ca.substitute(r, ee_r, ca.horzcat(*subs)) if n_ee else r
-    p = ca.vertcat(ca.vec(key_t), ca.vec(ee_p), ee_r_flat, q_prev, sw, w_rot, kw, ew)
-    jac = ca.jacobian(r, q)
-    fn = ca.Function("ik_residual", [q, p], [r, jac], ["q", "p"], ["r", "J"])
-    normal = ca.Function("ik_normal", [q, p], [ca.sumsqr(r), jac.T @ r, jac.T @ jac],
+    p = ca.vertcat(ca.vec(key_t), ca.vec(ee_p), ee_r_flat, q_prev, sw, w_rot, kw, ew, w_root)
+    jac = ca.jacobian(r, x)
+    fn = ca.Function("ik_residual", [x, p], [r, jac], ["q", "p"], ["r", "J"])
+    normal = ca.Function("ik_normal", [x, p], [ca.sumsqr(r), jac.T @ r, jac.T @ jac],
                          ["q", "p"], ["cost", "g", "H"])
-    cost = ca.Function("ik_cost", [q, p], [ca.sumsqr(r)], ["q", "p"], ["cost"])
+    cost = ca.Function("ik_cost", [x, p], [ca.sumsqr(r)], ["q", "p"], ["cost"])
     compiled = compile_functions([normal, cost], "hmimic_ik") if jit else None
+    n_p = int(p.shape[0])
     if compiled is not None:
-        return IkProblem(tree, n_key, n_ee, fn, compiled[0], compiled[1], int(p.shape[0]), True)
-    return IkProblem(tree, n_key, n_ee, fn, normal, cost, int(p.shape[0]), False)
+        return IkProblem(tree, n_key, n_ee, fn, compiled[0], compiled[1], n_p, True, root_dofs)
+    return IkProblem(tree, n_key, n_ee, fn, normal, cost, n_p, False, root_dofs)
 
 
 @dataclass(frozen=True)
@@ -178,7 +217,7 @@ class IpoptSolver:
     """The same problem through CasADi's IPOPT; built once, reused for every frame."""
 
     def __init__(self, prob: IkProblem, max_iter: int = 50):
-        q = ca.SX.sym("q", prob.n_q)
+        q = ca.SX.sym("q", prob.n_x)
         p = ca.SX.sym("p", prob.n_params)
         r, _ = prob.residual(q, p)
         opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False,

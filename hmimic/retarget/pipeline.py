@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from hmimic.retarget import post
 from hmimic.retarget.config import RetargetConfig
-from hmimic.retarget.ik import IkProblem, IkWeights, IpoptSolver, solve_gn
+from hmimic.retarget.ik import IkProblem, IkWeights, IpoptSolver, root_rotation, solve_gn
 from hmimic.retarget.targets import Targets, build_targets
 from hmimic.robot.kinematics import fk_frames
 from hmimic.skeleton.binding import Binding
@@ -67,19 +67,27 @@ def _foot_indices(binding: Binding, cfg: RetargetConfig) -> list[tuple[int, list
     return out
 
 
-def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig,
-          dt: float) -> tuple[Targets, NDArray[np.bool_]]:
+def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig, dt: float,
+          corners: Array) -> tuple[Targets, NDArray[np.bool_]]:
+    """Contact labels of the sole goals and, with foot_lock, goals held still during contact.
+
+    Heights are those of each sole's lowest outline point (a toe or heel strike counts)."""
     feet = _foot_indices(binding, cfg)
-    soles = np.stack([tg.ee_pos_world_m[:, e] for e, _ in feet], axis=1)
-    floor = float(np.percentile(soles[..., 2].min(axis=1), 2)) if len(feet) else 0.0
-    contact = np.stack([post.contact_labels(soles[:, i], dt, floor, cfg.contact_height_m,
+    if not feet:
+        return tg, np.zeros((len(tg.t_s), 0), dtype=bool)
+    ids = [e for e, _ in feet]
+    soles = tg.ee_pos_world_m[:, ids]
+    lowest = _lowest_sole_points(tg.ee_rot_world[:, ids], soles, corners[:len(ids)])
+    floor = float(np.percentile(lowest.min(axis=1), 2))
+    track = np.concatenate([soles[..., :2], lowest[..., None]], axis=-1)
+    contact = np.stack([post.contact_labels(track[:, i], dt, floor, cfg.contact_height_m,
                                             cfg.contact_speed_m_s) for i in range(len(feet))],
                        axis=1)
     if not cfg.foot_lock:
         return tg, contact
     key, ee = tg.key_pos_world_m.copy(), tg.ee_pos_world_m.copy()
     for i, (e, ks) in enumerate(feet):
-        corr = post.lock_feet(soles[:, i], contact[:, i], floor)
+        corr = post.lock_feet(track[:, i], contact[:, i], floor)
         ee[:, e] += corr
         for k in ks:
             key[:, k] += corr
@@ -87,20 +95,34 @@ def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig,
                    tg.src_pos_world_m), contact
 
 
+def _bounds(prob: IkProblem, lim: RobotLimits, cfg: RetargetConfig,
+            dt: float) -> tuple[Array, Array, Array]:
+    """Position bounds and per-frame step bounds of x = [theta, rho, tau]."""
+    step = lim.v_max * cfg.vel_limit_scale * dt
+    if not prob.n_root:
+        return lim.q_lower, lim.q_upper, step
+    r, p = cfg.root_rot_max_rad, cfg.root_pos_max_m
+    lo = np.concatenate([lim.q_lower, [-r] * 3, [-p] * 3])
+    hi = np.concatenate([lim.q_upper, [r] * 3, [p] * 3])
+    root_step = np.array([cfg.root_rot_rate_rad_s] * 3 + [cfg.root_pos_rate_m_s] * 3) * dt
+    return lo, hi, np.concatenate([step, root_step])
+
+
 def solve_sequence(prob: IkProblem, tg: Targets, lim: RobotLimits, cfg: RetargetConfig,
                    dt: float, ee_weight: Array | None = None) -> tuple[Array, int, float]:
     """Sequential, warm-started IK; ee_weight (T, n_ee) scales each end-effector goal."""
     key, eep, eer = tg.local()
     kap = cfg.kappa
-    w = IkWeights(kap[0], kap[1], kap[2], cfg.rot_weight_m_per_rad)
+    w = IkWeights(kap[0], kap[1], kap[2], cfg.rot_weight_m_per_rad, cfg.root_rot_weight_per_rad,
+                  cfg.root_pos_weight_per_m)
     ipopt = IpoptSolver(prob) if cfg.solver == "ipopt" else None
-    step = lim.v_max * cfg.vel_limit_scale * dt
-    q = lim.nominal_q.copy()
+    lo, hi, step = _bounds(prob, lim, cfg, dt)
+    q = np.concatenate([lim.nominal_q, np.zeros(prob.n_root)])
     out = np.empty((len(key), len(q)))
     fails = 0
     t0 = time.perf_counter()
     for t in range(len(key)):
-        lb, ub = lim.q_lower, lim.q_upper
+        lb, ub = lo, hi
         if t > 0:  # hard velocity limits from the previous frame
             lb, ub = np.maximum(lb, q - step), np.minimum(ub, q + step)
         p = prob.params(key[t, 1:], eep[t], eer[t], q, w,
@@ -142,30 +164,41 @@ def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: Robo
     raw = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
     tg = smooth_targets(raw, cfg)
     jerk = (post.mean_jerk(raw.key_pos_world_m, dt), post.mean_jerk(tg.key_pos_world_m, dt))
-    tg, contact_in = _lock(tg, binding, cfg, dt)
+    tg, contact_in = _lock(tg, binding, cfg, dt, sole_corners_m)
     ew = np.ones((len(tg.t_s), prob.n_ee))
     for i, (e, _) in enumerate(_foot_indices(binding, cfg)):
         ew[contact_in[:, i], e] = cfg.contact_sole_weight
-    q, fails, fps_solve = solve_sequence(prob, tg, lim, cfg, dt, ew)
+    x, fails, fps_solve = solve_sequence(prob, tg, lim, cfg, dt, ew)
+    q = x[:, :prob.n_q]
     root_rot, root_pos = tg.root_rot, tg.root_pos_m
+    if prob.n_root:  # refined root: R = R_src R(rho), p = p_src + R_src tau
+        root_pos = root_pos + np.einsum("tab,tb->ta", root_rot, x[:, prob.n_q + 3:])
+        root_rot = root_rot @ root_rotation(x[:, prob.n_q:prob.n_q + 3])
     fr, fp = fk_frames(prob.tree, q, root_rot, root_pos)
+    errors = _target_errors(fr, fp, tg, prob.n_key)
     feet = _foot_indices(binding, cfg)
     sole_ids = [prob.n_key + e for e, _ in feet]
     lowest = _lowest_sole_points(fr[:, sole_ids], fp[:, sole_ids], sole_corners_m)
-    contact = np.stack([post.contact_labels(np.column_stack([fp[:, s, :2], lowest[:, i]]), dt,
-                                            float(np.percentile(lowest.min(axis=1), 2)),
-                                            cfg.contact_height_m, cfg.contact_speed_m_s)
-                        for i, s in enumerate(sole_ids)], axis=1)
+    # Contacts are those of the (locked) goals; the ground offset puts the lowest sole point of
+    # the feet in contact on z = 0 and keeps every sole above the floor.
+    contact = contact_in
     off = post.ground_offset(lowest.min(axis=1), np.asarray(contact.any(axis=1), dtype=bool))
     root_pos = root_pos + np.column_stack([np.zeros((len(off), 2)), off])
     fp = fp + np.column_stack([np.zeros((len(off), 2)), off])[:, None]
     lowest = lowest + off[:, None]
-    contact = np.stack([lowest[:, i] < 0.01 for i in range(len(sole_ids))], axis=1) & contact
     out = RetargetOutput(tg.t_s, root_pos, root_rot, q, post.differentiate(q, dt),
                          post.differentiate(root_pos, dt),
                          post.angular_velocity_world(root_rot, dt), fp, contact, tg)
-    out.quality = quality(out, prob, lim, cfg, jerk, fails, fps_solve, lowest, sole_ids)
+    out.quality = quality(out, lim, cfg, errors, jerk, fails, fps_solve, lowest, sole_ids)
     return out
+
+
+def _target_errors(fr: Array, fp: Array, tg: Targets, n_key: int) -> tuple[Array, Array, Array]:
+    """Key-joint and end-effector position errors [m] and EE rotation errors [rad], (T, k)."""
+    kerr = np.linalg.norm(fp[:, :n_key] - tg.key_pos_world_m[:, 1:], axis=-1)
+    perr = np.linalg.norm(fp[:, n_key:] - tg.ee_pos_world_m, axis=-1)
+    rerr = rotation_angle(np.swapaxes(tg.ee_rot_world, -1, -2) @ fr[:, n_key:])
+    return kerr, perr, rerr
 
 
 def _lowest_sole_points(rot: Array, pos: Array, corners: Array) -> Array:
@@ -174,21 +207,17 @@ def _lowest_sole_points(rot: Array, pos: Array, corners: Array) -> Array:
     return pts[..., 2].min(axis=2)
 
 
-def quality(o: RetargetOutput, prob: IkProblem, lim: RobotLimits, cfg: RetargetConfig,
-            jerk: tuple[float, float], fails: int, fps_solve: float, lowest: Array,
-            sole_ids: list[int]) -> dict[str, Any]:
+def quality(o: RetargetOutput, lim: RobotLimits, cfg: RetargetConfig,
+            errors: tuple[Array, Array, Array], jerk: tuple[float, float], fails: int,
+            fps_solve: float, lowest: Array, sole_ids: list[int]) -> dict[str, Any]:
     """Per-clip report. jerk_before/after: mean |d^3 p / dt^3| of the key-joint targets
     [m/s^3] before and after smoothing; joint_jerk_rad_s3: the same of the output joints."""
     dt = 1.0 / cfg.fps
-    fr, fp = fk_frames(prob.tree, o.q)  # root frame, smoothed output
-    key, eep, eer = o.targets.local()
-    kerr = np.linalg.norm(fp[:, :prob.n_key] - key[:, 1:], axis=-1)
-    perr = np.linalg.norm(fp[:, prob.n_key:] - eep, axis=-1)
-    rerr = rotation_angle(np.swapaxes(eer, -1, -2) @ fr[:, prob.n_key:])
+    kerr, perr, rerr = errors
     vel = np.diff(o.q, axis=0) / dt
     vmax = lim.v_max * cfg.vel_limit_scale
-    skate = [np.linalg.norm(post.differentiate(o.frame_pos_world_m[:, s, :2], dt), axis=1)
-             [o.contact[:, i]] for i, s in enumerate(sole_ids)]
+    skate = [post.contact_slip_speed(o.frame_pos_world_m[:, s, :2], o.contact[:, i], dt)
+             for i, s in enumerate(sole_ids)]
     skate_all = np.concatenate(skate) if skate else np.zeros(0)
     q_metrics: dict[str, Any] = {
         "frames": int(len(o.q)), "fps": cfg.fps,

@@ -104,10 +104,26 @@ def mean_jerk(x: Array, dt: float) -> float:
 
 def contact_labels(sole_pos: Array, dt: float, floor_z: float, height_m: float,
                    speed_m_s: float) -> NDArray[np.bool_]:
-    """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally."""
+    """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally,
+    in runs of at least 3 frames."""
     vel = differentiate(sole_pos[:, :2], dt)
     speed = np.linalg.norm(vel, axis=1)
-    return (sole_pos[:, 2] - floor_z < height_m) & (speed < speed_m_s)
+    return debounce((sole_pos[:, 2] - floor_z < height_m) & (speed < speed_m_s), 3)
+
+
+def contact_slip_speed(xy: Array, contact: NDArray[np.bool_], dt: float) -> Array:
+    """Horizontal speeds [m/s] between consecutive frames that are both in contact."""
+    both = contact[1:] & contact[:-1]
+    return np.linalg.norm(np.diff(xy, axis=0), axis=1)[both] / dt
+
+
+def debounce(contact: NDArray[np.bool_], min_frames: int) -> NDArray[np.bool_]:
+    """Drop contact runs shorter than min_frames."""
+    out = contact.copy()
+    for a, b in contact_segments(contact):
+        if b - a < min_frames:
+            out[a:b] = False
+    return out
 
 
 def contact_segments(contact: NDArray[np.bool_]) -> list[tuple[int, int]]:
@@ -116,14 +132,15 @@ def contact_segments(contact: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
 
 
-def lock_feet(sole_pos: Array, contact: NDArray[np.bool_], floor_z: float) -> Array:
-    """Per-frame correction (F, 3) that holds the sole at its mean position on the floor
-    throughout each contact run (removes skating); zero outside contact."""
-    corr = np.zeros_like(sole_pos)
+def lock_feet(track: Array, contact: NDArray[np.bool_], floor_z: float) -> Array:
+    """Per-frame correction (F, 3) during each contact run: the sole's horizontal position is
+    held at its mean over the run (no skating) and its lowest point is put on the floor.
+
+    track: (F, 3) horizontal sole position and the height of its lowest point."""
+    corr = np.zeros_like(track)
     for a, b in contact_segments(contact):
-        target = sole_pos[a:b].mean(axis=0)
-        target[2] = floor_z
-        corr[a:b] = target - sole_pos[a:b]
+        corr[a:b, :2] = track[a:b, :2].mean(axis=0) - track[a:b, :2]
+        corr[a:b, 2] = floor_z - track[a:b, 2]
     return corr
 
 

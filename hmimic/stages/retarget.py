@@ -90,11 +90,12 @@ def _sole_corners(robot: RobotModel, urdf: Path) -> np.ndarray:
 _CACHE: dict[tuple, tuple[RobotModel, IkProblem]] = {}
 
 
-def _problem(urdf: Path, frames: tuple[str, ...], n_key: int, jit: bool):
-    key = (str(urdf), frames, jit)
+def _problem(urdf: Path, frames: tuple[str, ...], n_key: int, jit: bool, root_dofs: int):
+    key = (str(urdf), frames, jit, root_dofs)
     if key not in _CACHE:
         robot = load_robot(load_robot_config(), urdf)
-        _CACHE[key] = (robot, build_ik(tree_from_robot(robot, list(frames)), n_key, jit))
+        tree = tree_from_robot(robot, list(frames))
+        _CACHE[key] = (robot, build_ik(tree, n_key, jit, root_dofs))
     return _CACHE[key]
 
 
@@ -109,7 +110,8 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
     binding = _binding_for(job, robot0, skel)
     frames = tuple([k.robot for k in binding.key_joints[1:]] +
                    [e.robot_frame for e in binding.end_effectors])
-    robot, prob = _problem(job.urdf, frames, len(binding.key_joints) - 1, job.config.jit)
+    robot, prob = _problem(job.urdf, frames, len(binding.key_joints) - 1, job.config.jit,
+                           6 if job.config.root == "refine" else 0)
     rot_cols = np.array([j.channel_start + k for j in clip.joints
                          for k, c in enumerate(j.channels) if c.endswith("rotation")])
     drop = job.config.drop_tpose
