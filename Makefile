@@ -25,6 +25,7 @@ lint: $(STAMP)
 
 bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
+	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)

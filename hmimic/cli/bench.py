@@ -10,7 +10,8 @@ from rich.table import Table
 from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.io.datadir import find_clips, resolve_data_dir
-from hmimic.stages.bench import bench_bvh
+from hmimic.stages.bench import bench_bvh, bench_retarget
+from hmimic.stages.common import default_urdf
 
 app = typer.Typer(help="Benchmarks (throughput against a stated limit).", no_args_is_help=True)
 
@@ -34,3 +35,27 @@ def bvh(clips: list[Path] = typer.Argument(None, help="BVH files (default: all i
     console.print(t)
     if summary:
         write_json(summary, rows)
+
+
+@app.command("retarget")
+@user_errors
+def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_01_walk.bvh)"),
+             robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+             summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
+             data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """IK frames/s on one core, against a per-frame mink differential-IK baseline."""
+    root = resolve_data_dir(data_dir)
+    res = bench_retarget(clip or root / "mocap/cmu_02_01_walk.bvh",
+                         robot or default_urdf(data_dir))
+    t = Table(title=f"retarget IK on {res['clip']} ({res['frames']} frames, one core)")
+    for col in ("solver", "frames/s", "key err mean cm", "q viol", "dq viol"):
+        t.add_column(col, justify="left" if col == "solver" else "right")
+    for name in ("hmimic", "mink"):
+        r = res[name]
+        t.add_row(name, f"{r['frames_per_s']:,.0f}", f"{100 * r['key_joint_err_mean_m']:.2f}",
+                  str(r["joint_limit_violations"]), str(r["joint_vel_limit_violations"]))
+    console.print(t)
+    ratio = res["hmimic"]["frames_per_s"] / res["mink"]["frames_per_s"]
+    console.print(f"speed-up over mink: {ratio:.1f}x")
+    if summary:
+        write_json(summary, res)

@@ -45,6 +45,8 @@ def retarget(
     binding: list[Path] = typer.Option(None, "--binding", help="Binding artifact(s)"),
     output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output"),
     fps: float = typer.Option(50.0, "--fps", help="Output rate [Hz]"),
+    stand_seconds: float = typer.Option(5.1, "--stand-seconds",
+                                        help="Length of the synthesised stand clip (0: none)"),
     jobs: int = typer.Option(1, "--jobs", help="Parallel processes"),
     force: bool = typer.Option(False, "--force", help="Redo clips whose inputs are unchanged"),
     keep_flagged: bool = typer.Option(False, "--keep-flagged"),
@@ -61,12 +63,13 @@ def retarget(
                   TimeElapsedColumn(), console=console, transient=True) as bar:
         task = bar.add_task("retargeting", total=len(clips))
         reports, index = run_retarget(clips, urdf, output, cfg, binding or None, jobs, force,
-                                      keep_flagged, lambda r: bar.advance(task))
+                                      keep_flagged, lambda r: bar.advance(task), stand_seconds)
     table = Table(title=f"retarget -> {output} ({cfg.weights} weights, {cfg.solver})")
     for head, _, _ in COLUMNS:
         table.add_column(head, justify="left" if head == "clip" else "right",
                          no_wrap=head == "clip")
     for r in reports:
+        r = {k: 0 for _, k, _ in COLUMNS} | r
         r = r | {"violations": r["joint_limit_violations"] + r["joint_vel_limit_violations"]}
         cells = [fmt.format(r[k] * SCALE.get(k, 1)) for _, k, fmt in COLUMNS]
         cells[0] = Path(cells[0]).stem

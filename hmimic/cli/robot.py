@@ -26,7 +26,7 @@ def info(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in t
     r = res.robot
     t = Table(title=f"{r.config.name}: {r.num_actuated} actuated joints, "
               f"{r.total_mass_kg:.1f} kg (URDF)")
-    for col in ("joint", "lower [rad]", "upper [rad]", "vel [rad/s]", "effort [Nm]", "armature"):
+    for col in ("joint", "lower rad", "upper rad", "vel rad/s", "effort Nm", "armature kg m2"):
         t.add_column(col, justify="left" if col == "joint" else "right")
     for i, name in enumerate(r.actuated_joints):
         vj = res.vrml.joints.get(name) if res.vrml else None

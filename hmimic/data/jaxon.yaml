@@ -57,3 +57,13 @@ end_effectors:
   l_ankle: L_SOLE
   r_ankle: R_SOLE
   head: HEAD_LINK1
+# Standing pose of the synthesised stand clip (HumanMimic's hand-designed stand motion) [rad]:
+# the torso's centre of mass sits about 11 cm behind the hips, so a symmetric crouch tips
+# backwards; this bent-knee stance keeps it over the feet.
+stand_q:
+  LLEG_JOINT2: -0.265
+  LLEG_JOINT3: 0.70
+  LLEG_JOINT4: -0.435
+  RLEG_JOINT2: -0.265
+  RLEG_JOINT3: 0.70
+  RLEG_JOINT4: -0.435

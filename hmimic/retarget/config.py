@@ -45,6 +45,7 @@ class RetargetConfig(BaseModel):
     root_pos_rate_m_s: float = Field(1.0, gt=0)
     max_iter: int = Field(8, ge=1, description="Gauss-Newton iterations per frame")
     max_iter_hard: int = Field(60, ge=1, description="more iterations for unconverged frames")
+    rel_tol: float = Field(1e-4, gt=0, description="converged: relative cost decrease below")
     jit: bool = True
     vel_limit_scale: float = Field(1.0, gt=0, description="scales the URDF velocity limits")
     smoothing: Literal["zero_lag", "ema", "none"] = "zero_lag"
@@ -56,6 +57,7 @@ class RetargetConfig(BaseModel):
     contact_speed_m_s: float = Field(0.35, gt=0, description="sole slower than this: contact")
     feet: tuple[str, str] = ("l_ankle", "r_ankle")  # end-effector names of the soles
     thresholds: QualityThresholds = QualityThresholds()
+    filmstrip: bool = True  # PNG of source beside robot for a few frames, next to the clip
 
     @property
     def kappa(self) -> tuple[float, float, float]:

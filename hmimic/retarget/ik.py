@@ -176,7 +176,7 @@ def _projected(g: Array, q: Array, lb: Array, ub: Array) -> tuple[Array, NDArray
 
 
 def solve_gn(prob: IkProblem, q0: Array, params: Array, lb: Array, ub: Array,
-             max_iter: int = 6, rel_tol: float = 1e-6, grad_tol: float = 1e-6,
+             max_iter: int = 6, rel_tol: float = 1e-4, grad_tol: float = 1e-6,
              damping: float = 1e-6) -> tuple[Array, SolveStats]:
     """Projected Gauss-Newton (Levenberg-Marquardt damped) with an active set on the bounds and
     an Armijo backtracking line search along the projected path; the result is in [lb, ub].

@@ -28,6 +28,7 @@ class RobotLimits:
     q_upper: Array
     v_max: Array
     nominal_q: Array
+    joint_names: tuple[str, ...] = ()
 
 
 @dataclass
@@ -131,9 +132,11 @@ def solve_sequence(prob: IkProblem, tg: Targets, lim: RobotLimits, cfg: Retarget
             q, st = ipopt(q, p, lb, ub)
         else:
             q_in = q
-            q, st = solve_gn(prob, q_in, p, lb, ub, max_iter=cfg.max_iter if t else 50)
+            q, st = solve_gn(prob, q_in, p, lb, ub, max_iter=cfg.max_iter if t else 50,
+                             rel_tol=cfg.rel_tol)
             if not st.success:  # rare hard frames: keep iterating from where it stopped
-                q, st = solve_gn(prob, q, p, lb, ub, max_iter=cfg.max_iter_hard)
+                q, st = solve_gn(prob, q, p, lb, ub, max_iter=cfg.max_iter_hard,
+                                 rel_tol=cfg.rel_tol)
         fails += not st.success
         out[t] = q
     return out, fails, len(key) / (time.perf_counter() - t0)
@@ -190,6 +193,12 @@ def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: Robo
                          post.differentiate(root_pos, dt),
                          post.angular_velocity_world(root_rot, dt), fp, contact, tg)
     out.quality = quality(out, lim, cfg, errors, jerk, fails, fps_solve, lowest, sole_ids)
+    names = [k.role or k.robot for k in binding.key_joints[1:]]
+    out.quality["key_joint_err_mean_by_key_m"] = {
+        n: float(e) for n, e in zip(names, errors[0].mean(axis=0), strict=True)}
+    at = (q <= lim.q_lower + 1e-6) | (q >= lim.q_upper - 1e-6)
+    out.quality["at_position_limit_fraction"] = {
+        n: float(f) for n, f in zip(lim.joint_names, at.mean(axis=0), strict=True) if f > 0.05}
     return out
 
 

@@ -34,6 +34,7 @@ class RobotConfig(BaseModel):
     extra_frames: dict[str, ExtraFrame] = Field(default_factory=dict)
     roles: dict[str, str] = Field(default_factory=dict)
     end_effectors: dict[str, str] = Field(default_factory=dict)
+    stand_q: dict[str, float] = Field(default_factory=dict, description="stand clip pose [rad]")
 
 
 def _format_validation(err: ValidationError, source: str) -> str:

@@ -55,6 +55,13 @@ class RobotModel:
     effort_max: Array  # (n,) [N m]
     nominal_q: Array  # (n,) [rad]
 
+    def stand_q(self) -> Array:
+        """The nominal configuration with the config's stand_q overrides [rad]."""
+        q = self.nominal_q.copy()
+        for name, val in self.config.stand_q.items():
+            q[self.actuated_joints.index(name)] = val
+        return np.clip(q, self.q_lower, self.q_upper)
+
     @property
     def num_actuated(self) -> int:
         return len(self.actuated_joints)
@@ -156,6 +163,9 @@ def _finish(config: RobotConfig, urdf: str, full: pin.Model, model: pin.Model,
         if jn not in joints:
             raise UnknownNameError("actuated joint", jn, joints, f"{where}: nominal_q")
         nominal[joints.index(jn)] = val
+    for jn in config.stand_q:
+        if jn not in joints:
+            raise UnknownNameError("actuated joint", jn, joints, f"{where}: stand_q")
     for role, frame in {**config.roles, **config.end_effectors}.items():
         if not model.existFrame(frame):
             raise UnknownNameError("robot frame", frame, [f.name for f in model.frames],

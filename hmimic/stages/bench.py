@@ -50,3 +50,44 @@ def bench_bvh(clips: list[Path], repeat: int = 5) -> list[dict[str, Any]]:
                      "parse_ratio": t_raw / t_parse, "fk_frames_per_s": f / t_fk,
                      "fk_joint_transforms_per_s": f * j / t_fk})
     return rows
+
+
+def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, Any]:
+    """IK frames/s of hmimic's solver and of a mink baseline on the same targets and model."""
+    from hmimic.eval.ik_baseline import mujoco_fixed_base, run_mink, trajectory_metrics
+    from hmimic.retarget import pipeline as pl
+    from hmimic.retarget.config import RetargetConfig
+    from hmimic.robot.kinematics import fk_frames
+    from hmimic.robot.model import urdf_without_geometry
+    from hmimic.stages import retarget as st
+
+    cfg = cfg or RetargetConfig(filmstrip=False)
+    clip = read_bvh(clip_path)
+    skel, motion, _ = skeleton_from_bvh(clip)
+    robot0 = st.load_robot(st.load_robot_config(), urdf)
+    job = st.ClipJob(clip_path, urdf, Path("/dev/null"), None, cfg, True)
+    binding = st._binding_for(job, robot0, skel)
+    frames = tuple([k.robot for k in binding.key_joints[1:]] +
+                   [e.robot_frame for e in binding.end_effectors])
+    robot, prob = st._problem(urdf, frames, len(binding.key_joints) - 1, cfg.jit, 0)
+    lim = pl.RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
+                         robot.actuated_joints)
+    corners = st._sole_corners(robot, urdf)
+    dt = 1.0 / cfg.fps
+    skip = st.frames_to_skip(clip, cfg)
+    tg = pl.smooth_targets(pl.build_targets(motion, binding, cfg.fps, skip), cfg)
+    tg, contact = pl._lock(tg, binding, cfg, dt, corners)
+    x, fails, ours_fps = pl.solve_sequence(prob, tg, lim, cfg, dt)
+    key, eep, eer = tg.local()
+    model = mujoco_fixed_base(urdf_without_geometry(urdf), robot.config)
+    q_mink, mink_fps = run_mink(model, robot.actuated_joints, robot.nominal_q, robot.v_max,
+                                list(frames[:prob.n_key]), list(frames[prob.n_key:]), key[:, 1:],
+                                eep, eer, dt, cfg.rot_weight_m_per_rad)
+    rows = {}
+    for name, q, fps in (("hmimic", x, ours_fps), ("mink", q_mink, mink_fps)):
+        _, fp = fk_frames(prob.tree, q)
+        err = np.linalg.norm(fp[:, :prob.n_key] - key[:, 1:], axis=-1)
+        rows[name] = {"frames_per_s": fps, **trajectory_metrics(q, err, robot.q_lower,
+                                                                 robot.q_upper, robot.v_max,
+                                                                 dt)}
+    return {"clip": clip_path.name, "frames": len(key), "solver_failures": fails, **rows}

@@ -14,15 +14,16 @@ import numpy as np
 import yaml
 
 from hmimic.errors import ConfigError
-from hmimic.io.artifacts import make_meta, sha256_file, write_json
+from hmimic.io.artifacts import atomic_path, make_meta, sha256_file, write_json
 from hmimic.io.binding_artifact import binding_to_dict, load_binding
-from hmimic.io.bvh import read_bvh
+from hmimic.io.bvh import BvhClip, read_bvh
 from hmimic.io.clip_artifact import clip_frame, read_clip_meta, write_clip
 from hmimic.retarget.config import RetargetConfig
 from hmimic.retarget.ik import IkProblem, build_ik
 from hmimic.retarget.pipeline import RobotLimits, is_tpose_frame, retarget_motion
+from hmimic.retarget.stand import standstill
 from hmimic.robot.config import load_robot_config
-from hmimic.robot.kinematics import tree_from_robot
+from hmimic.robot.kinematics import fk_joints, tree_from_robot
 from hmimic.robot.model import RobotModel, load_robot
 from hmimic.robot.vrml import read_hull
 from hmimic.skeleton.binding import Binding, build_binding
@@ -30,6 +31,8 @@ from hmimic.skeleton.rotations import matrix_to_quat_wxyz
 from hmimic.skeleton.tree import skeleton_from_bvh
 from hmimic.stages.bind import resolve_map, robot_side, source_side
 from hmimic.stages.common import robot_sibling
+from hmimic.viz.filmstrip import filmstrip_figure
+from hmimic.viz.skeletons import save_figure
 
 MANIFEST = Path(__file__).resolve().parents[2] / "pipelines/clips.yaml"
 
@@ -99,6 +102,14 @@ def _problem(urdf: Path, frames: tuple[str, ...], n_key: int, jit: bool, root_do
     return _CACHE[key]
 
 
+def frames_to_skip(clip: BvhClip, cfg: RetargetConfig) -> int:
+    """1 when the clip starts with a conversion T-pose frame (config drop_tpose), else 0."""
+    rot_cols = np.array([j.channel_start + k for j in clip.joints
+                         for k, c in enumerate(j.channels) if c.endswith("rotation")])
+    drop = cfg.drop_tpose
+    return int(drop == "yes" or (drop == "auto" and is_tpose_frame(clip.motion[0], rot_cols)))
+
+
 def retarget_clip(job: ClipJob) -> dict[str, Any]:
     """Retarget one clip and write its Parquet file; returns the quality report."""
     skipped = _up_to_date(job)
@@ -112,11 +123,9 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
                    [e.robot_frame for e in binding.end_effectors])
     robot, prob = _problem(job.urdf, frames, len(binding.key_joints) - 1, job.config.jit,
                            6 if job.config.root == "refine" else 0)
-    rot_cols = np.array([j.channel_start + k for j in clip.joints
-                         for k, c in enumerate(j.channels) if c.endswith("rotation")])
-    drop = job.config.drop_tpose
-    skip = int(drop == "yes" or (drop == "auto" and is_tpose_frame(clip.motion[0], rot_cols)))
-    lim = RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q)
+    skip = frames_to_skip(clip, job.config)
+    lim = RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
+                      robot.actuated_joints)
     out = retarget_motion(motion, binding, prob, lim, _sole_corners(robot, job.urdf), job.config,
                           skip)
     names = [("key", k.robot) for k in binding.key_joints[1:]]
@@ -136,7 +145,52 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
             "config_hash": _config_hash(job.config), "binding": binding_to_dict(binding),
             "fps": job.config.fps, "quaternion_order": "wxyz"}
     write_clip(job.out, df, meta)
-    return quality | {"output": str(job.out)}
+    png = job.out.with_suffix(".png") if job.config.filmstrip else None
+    if png is not None:
+        _filmstrip(out, skel.parents, robot, png, f"{job.bvh.name} -> {robot.config.name}")
+    return quality | {"output": str(job.out), "png": str(png) if png else None}
+
+
+def _filmstrip(out, src_parents, robot: RobotModel, png: Path, title: str) -> None:
+    tree = tree_from_robot(robot, frames=[])
+    _, jp = fk_joints(tree, out.q, out.root_rot, out.root_pos_m)
+    rob = np.concatenate([out.root_pos_m[:, None], jp], axis=1)
+    parents = [-1] + [int(p) + 1 for p in tree.parents]
+    frames = [int(i) for i in np.linspace(0, len(out.q) - 1, 6)]
+    fig = filmstrip_figure(out.targets.src_pos_world_m, src_parents, rob, parents, out.t_s,
+                           frames, title)
+    with atomic_path(png) as tmp:
+        save_figure(fig, tmp)
+
+
+def retarget_stand(urdf: Path, out: Path, cfg: RetargetConfig, duration_s: float
+                   ) -> dict[str, Any]:
+    """Write the synthesised stand clip (the robot config's stand_q held still)."""
+    robot = load_robot(load_robot_config(), urdf)
+    rc = robot.config
+    keys = [f for role, f in rc.roles.items() if f != rc.base_link]
+    effs = list(rc.end_effectors.values())
+    tree = tree_from_robot(robot, keys + effs)
+    soles = [rc.end_effectors[n] for n in cfg.feet]
+    clip = standstill(tree, robot.stand_q(), soles, _sole_corners(robot, urdf), duration_s,
+                      cfg.fps)
+    n = len(clip.t_s)
+    zeros3 = np.zeros((n, 3))
+    names = [("key", k) for k in keys] + [("ee", e) for e in effs]
+    df = clip_frame(clip.t_s, clip.root_pos_m, clip.root_quat_wxyz, zeros3, zeros3,
+                    robot.actuated_joints, clip.q, np.zeros_like(clip.q), names,
+                    clip.frame_pos_world_m, clip.contact)
+    lo, hi = robot.q_lower, robot.q_upper
+    quality = {"clip": "stand", "frames": n, "fps": cfg.fps, "synthesised": True,
+               "duration_s": duration_s, "speed_range_m_s": [0.0, 0.0], "flagged": False,
+               "joint_limit_violations": int(np.sum((clip.q < lo) | (clip.q > hi))),
+               "joint_vel_limit_violations": 0, "penetration_max_m": 0.0}
+    meta = {"meta": make_meta(cfg.model_dump() | {"stand_seconds": duration_s},
+                              {"urdf": urdf}),
+            "quality": quality, "config_hash": _config_hash(cfg), "fps": cfg.fps,
+            "quaternion_order": "wxyz"}
+    write_clip(out, df, meta)
+    return quality | {"output": str(out)}
 
 
 def load_manifest(path: Path = MANIFEST) -> dict[str, Any]:
@@ -150,7 +204,8 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
         stem = Path(r["clip"]).stem
         if r.get("flagged") and not keep_flagged:
             continue
-        clips.append({"clip": r["output"], "label": man["labels"].get(stem, "unlabelled"),
+        label = "stand" if r.get("synthesised") else man["labels"].get(stem, "unlabelled")
+        clips.append({"clip": r["output"], "label": label,
                       "speed_range_m_s": r.get("speed_range_m_s"), "frames": r["frames"],
                       "flagged": r.get("flagged", False)})
     index = {"schema": {"name": "hmimic.dataset_index", "version": 1}, "clips": clips,
@@ -163,8 +218,8 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
 def run_retarget(clips: list[Path], urdf: Path, out_dir: Path, cfg: RetargetConfig,
                  bindings: list[Path] | None = None, jobs: int = 1, force: bool = False,
                  keep_flagged: bool = False,
-                 progress: Callable[[dict[str, Any]], None] | None = None
-                 ) -> tuple[list[dict[str, Any]], Path]:
+                 progress: Callable[[dict[str, Any]], None] | None = None,
+                 stand_seconds: float = 0.0) -> tuple[list[dict[str, Any]], Path]:
     if bindings and len(bindings) not in (1, len(clips)):
         raise ConfigError(f"--binding: give one file or one per clip ({len(clips)}), "
                           f"got {len(bindings)}")
@@ -184,6 +239,8 @@ def run_retarget(clips: list[Path], urdf: Path, out_dir: Path, cfg: RetargetConf
             reports.append(rep)
             if progress:
                 progress(rep)
+    if stand_seconds > 0:
+        reports.append(retarget_stand(urdf, out_dir / "stand.parquet", cfg, stand_seconds))
     return reports, write_index(out_dir, reports, keep_flagged)
 
 

@@ -43,6 +43,13 @@ def test_retarget_crouch_walk_end_to_end(data_dir, urdf, robot, tmp_path):
     np.testing.assert_allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-9)
     index = json.loads((out / "index.json").read_text())
     assert index["label_probabilities"]["walk"] == 0.35
+    assert "stand" in [c["label"] for c in index["clips"]]
+    assert (out / "cmu_136_10_crouch_walk.png").is_file()
+    stand, _ = read_clip(out / "stand.parquet")
+    assert len(stand) == int(round(5.1 * 50)) + 1 and stand["contact_left"].all()
+    assert list(stand.columns) == list(df.columns)
+    qs = as_array(stand, "q_", "_rad", names)
+    assert np.ptp(qs, axis=0).max() == 0.0
     again = runner.invoke(app, ["retarget", str(clip), "--robot", str(urdf), "-o", str(out),
                                 "--summary", str(summ)])
     assert again.exit_code == 0 and json.loads(summ.read_text())[0].get("skipped") is True

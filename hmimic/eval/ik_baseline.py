@@ -1,0 +1,86 @@
+"""A per-frame differential-IK baseline with mink (the approach of GMR), on the same targets.
+
+mink is optional (`pip install 'hmimic[bench]'`); it solves one QP per step for joint
+velocities under velocity and position limits. The robot model is MuJoCo's import of the same
+URDF with the root welded, the locked joints made fixed and sites for hmimic's extra frames.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.robot.config import RobotConfig
+from hmimic.skeleton.rotations import matrix_to_quat_wxyz
+
+Array = NDArray[np.float64]
+
+
+def mujoco_fixed_base(urdf_xml: str, config: RobotConfig) -> mujoco.MjModel:
+    """MuJoCo model of the URDF (root welded) with locked joints fixed and extra-frame sites."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(urdf_xml)
+    for j in root.findall("joint"):
+        if j.get("name") in config.locked_joints:
+            j.set("type", "fixed")
+    ET.SubElement(ET.SubElement(root, "mujoco"), "compiler", {"fusestatic": "false"})
+    spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    for name, fr in config.extra_frames.items():
+        from hmimic.skeleton.rotations import euler_to_matrix
+
+        quat = matrix_to_quat_wxyz(euler_to_matrix(np.array(fr.rpy)[::-1], "ZYX"))
+        spec.body(fr.parent).add_site(name=name, pos=list(fr.xyz), quat=list(quat))
+    return spec.compile()
+
+
+def _frame(model: mujoco.MjModel, name: str) -> tuple[str, str]:
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name) >= 0:
+        return name, "site"
+    return name.replace("JOINT", "LINK"), "body"  # URDF joint frame = child link frame
+
+
+def run_mink(model: mujoco.MjModel, joint_names: tuple[str, ...], q0: Array, v_max: Array,
+             key_frames: list[str], ee_frames: list[str], key_local: Array, ee_pos: Array,
+             ee_rot: Array, dt: float, rot_m_per_rad: float, substeps: int = 3,
+             damping: float = 1e-3) -> tuple[Array, float]:
+    """Joint trajectory (T, n) in hmimic's joint order and frames/s."""
+    import mink
+
+    adr = np.array([model.joint(n).qposadr[0] for n in joint_names])
+    cfg = mink.Configuration(model)
+    q = cfg.q.copy()
+    q[adr] = q0
+    cfg.update(q)
+    tasks = [mink.FrameTask(*_frame(model, f), position_cost=1.0, orientation_cost=0.0)
+             for f in key_frames]
+    tasks += [mink.FrameTask(*_frame(model, f), position_cost=1.0,
+                             orientation_cost=rot_m_per_rad) for f in ee_frames]
+    vel = {n: v for n, v in zip(joint_names, v_max, strict=True)}
+    limits = [mink.ConfigurationLimit(model), mink.VelocityLimit(model, vel)]
+    out = np.empty((len(key_local), len(joint_names)))
+    t0 = time.perf_counter()
+    for t in range(len(key_local)):
+        targets = [mink.SE3.from_translation(p) for p in key_local[t]]
+        targets += [mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p)
+                    for r, p in zip(ee_rot[t], ee_pos[t], strict=True)]
+        for task, target in zip(tasks, targets, strict=True):
+            task.set_target(target)
+        for _ in range(substeps):
+            v = mink.solve_ik(cfg, tasks, dt / substeps, solver="daqp", damping=damping,
+                              limits=limits)
+            cfg.integrate_inplace(v, dt / substeps)
+        out[t] = cfg.q[adr]
+    return out, len(key_local) / (time.perf_counter() - t0)
+
+
+def trajectory_metrics(q: Array, key_err: Array, q_lower: Array, q_upper: Array, v_max: Array,
+                       dt: float) -> dict[str, Any]:
+    vel = np.abs(np.diff(q, axis=0)) / dt
+    return {"key_joint_err_mean_m": float(key_err.mean()),
+            "joint_limit_violations": int(np.sum((q < q_lower - 1e-9) | (q > q_upper + 1e-9))),
+            "joint_vel_limit_violations": int(np.sum(vel > v_max * (1 + 1e-9) + 1e-12))}
