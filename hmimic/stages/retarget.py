@@ -147,18 +147,24 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
     write_clip(job.out, df, meta)
     png = job.out.with_suffix(".png") if job.config.filmstrip else None
     if png is not None:
-        _filmstrip(out, skel.parents, robot, png, f"{job.bvh.name} -> {robot.config.name}")
+        keys = [skel.index(k.source) for k in binding.key_joints]
+        mask = np.zeros(len(skel.names), dtype=bool)
+        for k in keys:
+            mask[[k, *skel.ancestors(k)]] = True
+        _filmstrip(out, skel.parents, mask, robot, png, f"{job.bvh.name} -> {robot.config.name}")
     return quality | {"output": str(job.out), "png": str(png) if png else None}
 
 
-def _filmstrip(out, src_parents, robot: RobotModel, png: Path, title: str) -> None:
+def _filmstrip(out, src_parents, src_mask, robot: RobotModel, png: Path, title: str) -> None:
     tree = tree_from_robot(robot, frames=[])
     _, jp = fk_joints(tree, out.q, out.root_rot, out.root_pos_m)
     rob = np.concatenate([out.root_pos_m[:, None], jp], axis=1)
     parents = [-1] + [int(p) + 1 for p in tree.parents]
     frames = [int(i) for i in np.linspace(0, len(out.q) - 1, 6)]
+    fwd = out.root_rot[:, :2, 0].mean(axis=0)  # mean heading of the robot's root x axis
+    heading = fwd / max(float(np.linalg.norm(fwd)), 1e-9)
     fig = filmstrip_figure(out.targets.src_pos_world_m, src_parents, rob, parents, out.t_s,
-                           frames, title)
+                           frames, title, heading, src_mask=src_mask)
     with atomic_path(png) as tmp:
         save_figure(fig, tmp)
 
