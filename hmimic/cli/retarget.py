@@ -29,12 +29,17 @@ SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_m
 
 
 def _overrides(sets: list[str]) -> dict:
-    out = {}
+    """--set key=value pairs (values parsed as YAML; dotted keys reach nested fields)."""
+    out: dict = {}
     for s in sets or []:
         if "=" not in s:
             raise ConfigError(f"--set {s!r}: expected key=value")
         k, v = s.split("=", 1)
-        out[k] = yaml.safe_load(v)
+        *path, last = k.split(".")
+        node = out
+        for part in path:
+            node = node.setdefault(part, {})
+        node[last] = yaml.safe_load(v)
     return out
 
 

@@ -1,0 +1,275 @@
+"""Vectorised JAXON environment on CPU MuJoCo, with an explicit batch API.
+
+All environments advance together: one `mujoco.rollout` call per policy step runs `substeps`
+physics steps for every environment on a thread pool (the GIL is released). Per-environment
+models carry the domain randomisation. A simulation that goes unstable (NaN, huge velocities)
+is reset and counted in `info["unstable_resets"]`; it never stops the batch.
+
+The backend is a small seam (`_physics_step`): a GPU backend (MuJoCo Warp) can replace it
+behind the same reset/step API.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+from numpy.typing import NDArray
+
+from hmimic.sim import rewards as R
+from hmimic.sim.env_config import EnvConfig
+from hmimic.sim.model import SENSORS
+from hmimic.sim.reference import ReferenceMotions
+from hmimic.sim.spaces import policy_observation, projected_gravity, style_features
+
+Array = NDArray[np.float64]
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass
+class StepResult:
+    obs: Array  # (N, 102)
+    style: Array  # (N, 78) style feature after the step
+    reward: Array  # (N,) weighted sum of the terms below (style reward added by the trainer)
+    terms: dict[str, Array]  # unweighted terms, (N,) each
+    done: NDArray[np.bool_]  # terminated (fall) or timed out; those envs were reset
+    timeout: NDArray[np.bool_]
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def _sensor_slices() -> dict[str, slice]:
+    out, i = {}, 0
+    for name, width in SENSORS:
+        out[name] = slice(i, i + width)
+        i += width
+    return out
+
+
+class VecEnv:
+    def __init__(self, model: mujoco.MjModel, cfg: EnvConfig, stand_q: Array,
+                 reference: ReferenceMotions | None = None, seed: int = 0):
+        self.cfg, self.model, self.reference = cfg, model, reference
+        self.n, self.nu = cfg.num_envs, model.nu
+        self.rng = np.random.default_rng(seed)
+        self.dt = cfg.sim.timestep_s * cfg.sim.substeps
+        self.max_steps = int(round(cfg.episode_length_s / self.dt))
+        self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
+        self.models = [copy.copy(model) for _ in range(self.n)]
+        self._nominal = {k: getattr(model, k).copy() for k in (
+            "geom_friction", "geom_solref", "dof_frictionloss", "body_mass", "body_inertia",
+            "dof_armature", "actuator_gainprm", "actuator_biasprm", "actuator_forcerange")}
+        self.datas = [mujoco.MjData(model) for _ in range(max(cfg.nthread, 1))]
+        self.runner = rollout.Rollout(nthread=cfg.nthread)
+        self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.sens = _sensor_slices()
+        self._stand_state = self._make_stand_state(stand_q)
+        self.state = np.tile(self._stand_state, (self.n, 1))
+        self._out_state = np.zeros((self.n, cfg.sim.substeps, self.nstate))
+        self._out_sens = np.zeros((self.n, cfg.sim.substeps, model.nsensordata))
+        self.sensordata = np.zeros((self.n, model.nsensordata))
+        self._ctrl = np.zeros((self.n, cfg.sim.substeps, model.nu))
+        self._alloc_buffers()
+        if cfg.randomization.enabled:
+            self.randomize(np.arange(self.n))
+
+    # ------------------------------------------------------------------ state helpers
+    def _make_stand_state(self, stand_q: Array) -> Array:
+        d = mujoco.MjData(self.model)
+        d.qpos[7:] = stand_q
+        d.qpos[3:7] = [1, 0, 0, 0]
+        mujoco.mj_kinematics(self.model, d)
+        feet = [g for g in range(self.model.ngeom) if self.model.geom_type[g] ==
+                mujoco.mjtGeom.mjGEOM_BOX and self.model.geom_bodyid[g] > 0]
+        bottom = min(d.geom_xpos[g][2] - self.model.geom_size[g][2] for g in feet[:2])
+        d.qpos[2] -= bottom - 0.002
+        state = np.empty(self.nstate)
+        mujoco.mj_getState(self.model, d, state, STATE_SPEC)
+        return state
+
+    @property
+    def qpos(self) -> Array:
+        return self.state[:, 1:1 + self.model.nq]
+
+    @property
+    def qvel(self) -> Array:
+        i = 1 + self.model.nq
+        return self.state[:, i:i + self.model.nv]
+
+    def set_state(self, ids: Array, qpos: Array, qvel: Array) -> None:
+        """Put environments `ids` into the given states (time reset, warm start cleared)."""
+        s = np.tile(self._stand_state, (len(ids), 1))
+        s[:, 1:1 + self.model.nq] = qpos
+        s[:, 1 + self.model.nq:1 + self.model.nq + self.model.nv] = qvel
+        self.state[ids] = s
+        self._forward_sensors(ids)
+
+    def _forward_sensors(self, ids: Array) -> None:
+        d = self.datas[0]
+        for i in ids:
+            mujoco.mj_setState(self.models[i], d, self.state[i], STATE_SPEC)
+            mujoco.mj_forward(self.models[i], d)
+            self.sensordata[i] = d.sensordata
+
+    def _alloc_buffers(self) -> None:
+        n, nu = self.n, self.nu
+        self.action = np.zeros((n, nu))
+        self.last_action = np.zeros((n, nu))
+        self.last_last_action = np.zeros((n, nu))
+        self.last_dq = np.zeros((n, nu))
+        self.command = np.zeros((n, 3))
+        self.steps = np.zeros(n, dtype=int)
+        self.next_push = np.full(n, np.inf)
+        self.unstable_resets = 0
+
+    # ------------------------------------------------------------------ randomisation
+    def randomize(self, ids: Array) -> None:
+        rc, rng = self.cfg.randomization, self.rng
+        nom = self._nominal
+        for i in ids:
+            m = self.models[i]
+            m.geom_friction[:, 0] = nom["geom_friction"][:, 0] * rng.uniform(*rc.friction)
+            m.geom_solref[:, 1] = rng.uniform(*rc.restitution_damping_ratio)
+            m.dof_frictionloss[6:] = rng.uniform(*rc.joint_friction_nm, size=m.nv - 6)
+            s = rng.uniform(*rc.mass_scale, size=m.nbody)
+            m.body_mass[:] = nom["body_mass"] * s
+            m.body_inertia[:] = nom["body_inertia"] * s[:, None]
+            m.dof_armature[6:] = nom["dof_armature"][6:] * rng.uniform(*rc.inertia_scale)
+            kp = rng.uniform(*rc.kp_scale, size=m.nu)
+            kd = rng.uniform(*rc.kd_scale, size=m.nu)
+            m.actuator_gainprm[:, 0] = nom["actuator_gainprm"][:, 0] * kp
+            m.actuator_biasprm[:, 1] = nom["actuator_biasprm"][:, 1] * kp
+            m.actuator_biasprm[:, 2] = nom["actuator_biasprm"][:, 2] * kd
+            m.actuator_forcerange[:] = nom["actuator_forcerange"] * rng.uniform(
+                *rc.motor_strength, size=(m.nu, 1))
+
+    # ------------------------------------------------------------------ API
+    def reset(self, ids: Array | None = None) -> Array:
+        """Reset environments (all by default): RSI or stand pose, new commands."""
+        ids = np.arange(self.n) if ids is None else np.asarray(ids)
+        if len(ids) == 0:
+            return self.observe()
+        use_ref = (self.rng.random(len(ids)) < self.cfg.reference_init_prob
+                   if self.reference is not None else np.zeros(len(ids), dtype=bool))
+        qpos = np.tile(self._stand_state[1:1 + self.model.nq], (len(ids), 1))
+        qvel = np.zeros((len(ids), self.model.nv))
+        if use_ref.any():
+            rq, rv, _ = self.reference.sample_states(self.rng, int(use_ref.sum()))
+            rq[:, :2] = 0.0  # start every episode at the origin
+            qpos[use_ref], qvel[use_ref] = rq, rv
+        self.set_state(ids, qpos, qvel)
+        self.action[ids] = self.last_action[ids] = self.last_last_action[ids] = qpos[:, 7:]
+        self.last_dq[ids] = qvel[:, 6:]
+        self.steps[ids] = 0
+        self._sample_commands(ids)
+        rc = self.cfg.randomization
+        self.next_push[ids] = (self.rng.uniform(*rc.push_interval_s, size=len(ids)) / self.dt
+                               if rc.pushes else np.inf)
+        return self.observe()
+
+    def _sample_commands(self, ids: Array) -> None:
+        c = self.cfg.commands
+        hi = min(c.lin_vel_x[1], c.max_lin_vel_x)
+        self.command[ids, 0] = self.rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
+        self.command[ids, 1] = self.rng.uniform(*c.lin_vel_y, size=len(ids))
+        self.command[ids, 2] = self.rng.uniform(*c.yaw_rate, size=len(ids))
+
+    def observe(self) -> Array:
+        """(N, 102) actor/critic observation of the current state."""
+        qp, qv = self.qpos, self.qvel
+        return policy_observation(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]),
+                                  qp[:, 7:], qv[:, 6:], self.action)
+
+    def style(self) -> Array:
+        """(N, 78) style features of the current state."""
+        qp, qv, s = self.qpos, self.qvel, self.sensordata
+        feet = np.concatenate([s[:, self.sens["l_sole_pos_base"]],
+                               s[:, self.sens["r_sole_pos_base"]]], axis=1)
+        return style_features(qp[:, 2], s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
+                              projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:], feet)
+
+    def _physics_step(self, ctrl: Array) -> None:
+        self._ctrl[:] = ctrl[:, None, :]  # zero-order hold over the substeps
+        self.runner.rollout(self.models, self.datas, self.state, self._ctrl,
+                            nstep=self.cfg.sim.substeps, state=self._out_state,
+                            sensordata=self._out_sens, skip_checks=True)
+        self.state = self._out_state[:, -1].copy()
+        self.sensordata = self._out_sens[:, -1].copy()
+
+    def step(self, action: Array) -> StepResult:
+        """Apply target joint positions (clipped to the joint limits) for one policy step."""
+        self.last_last_action, self.last_action = self.last_action, self.action
+        self.action = np.clip(np.asarray(action, dtype=np.float64), self.q_lo, self.q_hi)
+        self._push()
+        self._physics_step(self.action)
+        self.steps += 1
+        unstable = ~np.isfinite(self.state).all(axis=1) | (
+            np.abs(self.qvel).max(axis=1) > self.cfg.max_joint_vel_rad_s)
+        self.state[unstable] = self._stand_state  # sanitise before any maths
+        terms, fell = self._rewards(unstable)
+        w = self.cfg.rewards
+        reward = (w.mu_vel * (terms["vel_lin"] + terms["vel_yaw"]) + w.action_rate *
+                  terms["action_rate"] + w.action_jerk * terms["action_jerk"] + w.torque *
+                  terms["torque"] + w.joint_acceleration * terms["joint_acc"] +
+                  w.termination * terms["termination"])
+        style = self.style()
+        timeout = self.steps >= self.max_steps
+        done = fell | timeout | unstable
+        self.last_dq = self.qvel[:, 6:].copy()
+        self._resample_due()
+        info = {"unstable": int(unstable.sum()), "fell": int(fell.sum())}
+        self.unstable_resets += int(unstable.sum())
+        if done.any():
+            self.reset(np.flatnonzero(done))
+        return StepResult(self.observe(), style, reward, terms, done, timeout & ~fell, info)
+
+    def _rewards(self, unstable: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
+        w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
+        quat = qp[:, 3:7]
+        lin_local = s[:, self.sens["base_lin_vel_local"]]
+        yaw_rate = _rotate(quat, qv[:, 3:6])[:, 2]
+        lin, yaw = R.velocity_tracking(self.command[:, :2], lin_local[:, :2], self.command[:, 2],
+                                       yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
+                                       w.lambda_yaw, w.min_command)
+        kp = self.model.actuator_gainprm[:, 0]
+        kd = -self.model.actuator_biasprm[:, 2]
+        tau = R.pd_torque(self.action, qp[:, 7:], qv[:, 6:], kp, kd,
+                          self.model.actuator_forcerange[:, 1])
+        others = (s[:, self.sens["floor_contacts_all"]][:, 0]
+                  - s[:, self.sens["l_sole_contact"]][:, 0] - s[:, self.sens["r_sole_contact"]][:, 0])
+        fell = R.fallen(qp[:, 2], self.cfg.min_base_height_m, others) & ~unstable
+        terms = {"vel_lin": lin, "vel_yaw": yaw,
+                 "action_rate": R.action_rate(self.action, self.last_action),
+                 "action_jerk": R.action_jerk(self.action, self.last_action,
+                                              self.last_last_action),
+                 "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
+                                                                            self.last_dq, self.dt),
+                 "termination": fell.astype(np.float64)}
+        return terms, fell
+
+    def _push(self) -> None:
+        due = self.steps >= self.next_push
+        if not due.any():
+            return
+        rc = self.cfg.randomization
+        i = 1 + self.model.nq
+        kick = self.rng.uniform(-rc.push_velocity_m_s, rc.push_velocity_m_s, size=(due.sum(), 2))
+        self.state[due, i:i + 2] += kick
+        self.next_push[due] = self.steps[due] + self.rng.uniform(
+            *rc.push_interval_s, size=due.sum()) / self.dt
+
+    def _resample_due(self) -> None:
+        every = int(round(self.cfg.commands.resample_s / self.dt))
+        due = np.flatnonzero((self.steps % every == 0) & (self.steps > 0))
+        if len(due):
+            self._sample_commands(due)
+
+
+def _rotate(q: Array, v: Array) -> Array:
+    """R(q) v for batches (base -> world)."""
+    w, u = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)

@@ -1,0 +1,71 @@
+"""Typed configuration of the vectorised environment."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from hmimic.sim.config import SimConfig
+
+
+class CommandConfig(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    lin_vel_x: tuple[float, float] = (0.0, 5.0)  # [m/s]
+    lin_vel_y: tuple[float, float] = (0.0, 0.0)
+    yaw_rate: tuple[float, float] = (-1.0, 1.0)  # [rad/s]
+    resample_s: float = Field(10.0, gt=0, description="new command every ... seconds")
+    max_lin_vel_x: float = Field(5.0, description="curriculum hook: upper bound in use")
+
+
+class RewardConfig(BaseModel):
+    """r = mu_vel r^V + (trainer) mu_style r^S + sum of weighted regularisers."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    beta_lin: float = 1.0
+    beta_yaw: float = 0.5
+    lambda_lin: float = 0.25
+    lambda_yaw: float = 0.25
+    min_command: float = 0.1
+    mu_vel: float = 1.0
+    action_rate: float = -0.01
+    action_jerk: float = -0.005
+    torque: float = -1e-6
+    joint_acceleration: float = -1e-7
+    termination: float = -5.0
+
+
+class RandomizationConfig(BaseModel):
+    """Per-environment ranges, drawn at construction and on re-randomisation."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    enabled: bool = False
+    friction: tuple[float, float] = (0.5, 1.25)
+    restitution_damping_ratio: tuple[float, float] = (0.8, 1.0)  # solref[1] of floor contacts
+    joint_friction_nm: tuple[float, float] = (0.0, 2.0)
+    mass_scale: tuple[float, float] = (0.9, 1.1)
+    inertia_scale: tuple[float, float] = (0.9, 1.1)  # joint armature ("joint inertia")
+    kp_scale: tuple[float, float] = (0.9, 1.1)
+    kd_scale: tuple[float, float] = (0.9, 1.1)
+    motor_strength: tuple[float, float] = (0.9, 1.1)  # scales the effort limits
+    push_interval_s: tuple[float, float] = (4.0, 8.0)
+    push_velocity_m_s: float = 0.5  # max horizontal base velocity change per push
+    pushes: bool = False
+
+
+class EnvConfig(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    num_envs: int = Field(64, ge=1)
+    nthread: int = Field(2, ge=0, description="MuJoCo rollout threads (0: calling thread)")
+    backend: Literal["mujoco"] = "mujoco"  # room for "mjwarp" (GPU) behind the same API
+    episode_length_s: float = 20.0
+    min_base_height_m: float = 0.5
+    max_joint_vel_rad_s: float = 100.0  # beyond this a state counts as unstable
+    reference_init_prob: float = 0.5  # reset into reference frames (RSI), else the stand pose
+    terrain: Literal["flat", "stairs", "rough"] = "flat"
+    stair_height_m: float = 0.05
+    style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
+    sim: SimConfig = SimConfig()
+    commands: CommandConfig = CommandConfig()
+    rewards: RewardConfig = RewardConfig()
+    randomization: RandomizationConfig = RandomizationConfig()

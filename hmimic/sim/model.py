@@ -1,0 +1,182 @@
+"""MuJoCo model of the robot, built from its URDF with MjSpec.
+
+- free-floating base (the URDF's root link gets a free joint), a floor plane;
+- the config's locked joints (head, fingers, lidar) become fixed; the 31 others keep the URDF's
+  limits and damping, plus armature gear_ratio^2 x rotor_inertia read from the VRML main model
+  (the URDF has none; without it explicit PD at 5 ms goes unstable);
+- collision geometry: primitives fitted to the per-link convex hulls: a box for each sole (the
+  hull's bounding box), a capsule along the principal axis for every other link; contacts only
+  between the robot and the floor (no self-collision);
+- one position actuator per actuated joint: tau = kp (q* - q) - kd qdot, clipped at the URDF
+  effort (forcerange), target within the joint range.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.robot.config import RobotConfig
+from hmimic.robot.vrml import VrmlModel, read_hull
+from hmimic.sim.config import SimConfig
+
+Array = NDArray[np.float64]
+
+ROBOT_CONTYPE, FLOOR_CONTYPE = 2, 1  # robot-floor contacts only
+
+
+def _urdf_for_mujoco(urdf_xml: str, config: RobotConfig) -> str:
+    root = ET.fromstring(urdf_xml)
+    for j in root.findall("joint"):
+        if j.get("name") in config.locked_joints:
+            j.set("type", "fixed")
+    ET.SubElement(ET.SubElement(root, "mujoco"), "compiler",
+                  {"fusestatic": "false", "discardvisual": "true", "balanceinertia": "true"})
+    return ET.tostring(root, encoding="unicode")
+
+
+def _hull_file(hull_dir: Path | None, link: str) -> Path | None:
+    if hull_dir is None:
+        return None
+    for cand in (f"{link}.wrl", f"{link}_JVRC.wrl", f"{link}_detail.wrl"):
+        if (hull_dir / cand).is_file():
+            return hull_dir / cand
+    return None
+
+
+def fit_capsule(v: Array) -> tuple[Array, Array, float]:
+    """Capsule (end points a, b and radius) along the principal axis of hull vertices."""
+    c = v.mean(axis=0)
+    _, _, vt = np.linalg.svd(v - c, full_matrices=False)
+    axis = vt[0]
+    t = (v - c) @ axis
+    perp = np.linalg.norm((v - c) - np.outer(t, axis), axis=1)
+    r = float(np.percentile(perp, 75))
+    lo, hi = t.min() + r, t.max() - r
+    if hi < lo:
+        lo = hi = 0.5 * (t.min() + t.max())
+    return c + lo * axis, c + hi * axis, max(r, 0.01)
+
+
+def _add_geoms(spec: mujoco.MjSpec, config: RobotConfig, hull_dir: Path | None,
+               sole_links: set[str], friction: float) -> None:
+    for body in spec.bodies[1:]:
+        hull = _hull_file(hull_dir, body.name)
+        if hull is None:
+            continue
+        v = read_hull(hull)
+        g = body.add_geom()
+        g.name = f"{body.name}_col"
+        g.contype, g.conaffinity = ROBOT_CONTYPE, FLOOR_CONTYPE
+        g.friction = [friction, 0.005, 0.0001]
+        g.rgba = [0.7, 0.7, 0.75, 1.0]
+        if body.name in sole_links:
+            lo, hi = v.min(axis=0), v.max(axis=0)
+            g.type = mujoco.mjtGeom.mjGEOM_BOX
+            g.size = list((hi - lo) / 2)
+            g.pos = list((hi + lo) / 2)
+        else:
+            a, b, r = fit_capsule(v)
+            g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+            g.fromto = list(a) + list(b)
+            g.size = [r, 0, 0]
+        g.mass = 0.0  # collision only: masses and inertias stay the URDF's
+        g.density = 0.0
+
+
+def build_spec(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlModel | None,
+               hull_dir: Path | None) -> mujoco.MjSpec:
+    spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(urdf_xml, config))
+    spec.modelname = config.name
+    base = spec.body(config.base_link)
+    base.add_freejoint().name = "root"
+    _options(spec, sim)
+    floor = spec.worldbody.add_geom()
+    floor.name, floor.type, floor.size = "floor", mujoco.mjtGeom.mjGEOM_PLANE, [0, 0, 0.05]
+    floor.contype, floor.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
+    floor.friction = [sim.floor_friction, 0.005, 0.0001]
+    floor.solref = list(sim.contact_solref)
+    floor.rgba = [0.8, 0.8, 0.8, 1]
+    light = spec.worldbody.add_light()
+    light.pos, light.dir = [0, 0, 4], [0, 0, -1]
+    soles = {config.extra_frames[n].parent for n in config.extra_frames if n.endswith("SOLE")}
+    _add_geoms(spec, config, hull_dir, soles, sim.floor_friction)
+    _joints_and_actuators(spec, sim, vrml)
+    _add_sites(spec, config)
+    return spec
+
+
+def _add_sites(spec: mujoco.MjSpec, config: RobotConfig) -> None:
+    """Sites for the config's extra frames (soles, toes, hands) and an IMU site at the base."""
+    from hmimic.skeleton.rotations import euler_to_matrix, matrix_to_quat_wxyz
+
+    for name, fr in config.extra_frames.items():
+        quat = matrix_to_quat_wxyz(euler_to_matrix(np.array(fr.rpy)[::-1], "ZYX"))
+        s = spec.body(fr.parent).add_site()
+        s.name, s.pos, s.quat = name, list(fr.xyz), list(quat)
+    imu = spec.body(config.base_link).add_site()
+    imu.name = "base_imu"
+
+
+#: Sensor layout: name -> width. Foot positions are in the base frame; contact "found" counts
+#: contacts with the floor (all robot bodies, and each sole), "force" is the net contact force.
+SENSORS: tuple[tuple[str, int], ...] = (
+    ("l_sole_pos_base", 3), ("r_sole_pos_base", 3), ("base_lin_vel_local", 3),
+    ("base_ang_vel_local", 3), ("floor_contacts_all", 1), ("l_sole_contact", 4),
+    ("r_sole_contact", 4))
+
+
+def sensor_xml(config: RobotConfig, foot_geoms: tuple[str, str]) -> str:
+    base = config.base_link
+    return f"""<sensor>
+    <framepos name="l_sole_pos_base" objtype="site" objname="L_SOLE" reftype="xbody" refname="{base}"/>
+    <framepos name="r_sole_pos_base" objtype="site" objname="R_SOLE" reftype="xbody" refname="{base}"/>
+    <velocimeter name="base_lin_vel_local" site="base_imu"/>
+    <gyro name="base_ang_vel_local" site="base_imu"/>
+    <contact name="floor_contacts_all" subtree1="{base}" geom2="floor" data="found"/>
+    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" geom2="floor" data="found force" reduce="netforce"/>
+    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" geom2="floor" data="found force" reduce="netforce"/>
+  </sensor>"""
+
+
+def to_mjcf(spec: mujoco.MjSpec, config: RobotConfig) -> str:
+    """MJCF text of the model with the sensors hmimic reads (openable in MuJoCo's viewer)."""
+    feet = tuple(f"{config.extra_frames[n].parent}_col" for n in ("L_SOLE", "R_SOLE"))
+    xml = spec.to_xml()
+    return xml.replace("</mujoco>", sensor_xml(config, feet) + "\n</mujoco>", 1)
+
+
+def _options(spec: mujoco.MjSpec, sim: SimConfig) -> None:
+    o = spec.option
+    o.timestep = sim.timestep_s
+    o.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{sim.integrator.upper()}")
+    o.iterations, o.ls_iterations = sim.solver_iterations, sim.ls_iterations
+    o.cone = getattr(mujoco.mjtCone, f"mjCONE_{sim.cone.upper()}")
+    o.impratio = sim.impratio
+
+
+def _joints_and_actuators(spec: mujoco.MjSpec, sim: SimConfig, vrml: VrmlModel | None) -> None:
+    for j in spec.joints:
+        if j.type != mujoco.mjtJoint.mjJNT_HINGE:
+            continue
+        if sim.armature == "vrml" and vrml is not None and j.name in vrml.joints:
+            j.armature = vrml.joints[j.name].armature_kgm2
+        j.frictionloss = sim.joint_frictionloss
+        gain = sim.gains_for(j.name)
+        act = spec.add_actuator()
+        act.name, act.target = j.name, j.name
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.set_to_position(kp=gain.kp, kv=gain.kd)
+        act.ctrlrange, act.ctrllimited = list(j.range), True
+        act.forcerange, act.forcelimited = list(j.actfrcrange), True
+
+
+def build_model(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlModel | None,
+                hull_dir: Path | None) -> tuple[mujoco.MjModel, str]:
+    """The compiled model and its MJCF text."""
+    xml = to_mjcf(build_spec(urdf_xml, config, sim, vrml, hull_dir), config)
+    return mujoco.MjModel.from_xml_string(xml), xml

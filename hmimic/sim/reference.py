@@ -1,0 +1,91 @@
+"""Reference motions for reset (reference state initialisation) and for the motion critic.
+
+Built from retargeted clips (arrays, as read by the stage layer): per frame a MuJoCo state
+(qpos with the free joint, qvel with the base angular velocity in the base frame, as MuJoCo's
+free joint wants) and the 78-d style feature, with the clip's label for label-weighted sampling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.sim.spaces import projected_gravity, quat_rotate_inverse, style_features
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ClipArrays:
+    """One retargeted clip (world frame, quaternions wxyz) at the control rate."""
+
+    name: str
+    label: str
+    fps: float
+    root_pos_m: Array  # (T, 3)
+    root_quat_wxyz: Array  # (T, 4)
+    root_lin_vel_world: Array  # (T, 3)
+    root_ang_vel_world: Array  # (T, 3)
+    q: Array  # (T, n)
+    dq: Array  # (T, n)
+    feet_pos_world_m: Array  # (T, 2, 3) left, right sole
+
+
+def clip_style_features(c: ClipArrays) -> Array:
+    """(T, 78) style features of a reference clip."""
+    quat = c.root_quat_wxyz
+    feet_rel = c.feet_pos_world_m - c.root_pos_m[:, None]
+    feet_base = np.stack([quat_rotate_inverse(quat, feet_rel[:, i]) for i in range(2)], axis=1)
+    return style_features(c.root_pos_m[:, 2], quat_rotate_inverse(quat, c.root_lin_vel_world),
+                          quat_rotate_inverse(quat, c.root_ang_vel_world),
+                          projected_gravity(quat), c.q, c.dq, feet_base)
+
+
+def clip_mujoco_state(c: ClipArrays) -> tuple[Array, Array]:
+    """qpos (T, 7 + n) and qvel (T, 6 + n) for MuJoCo's free joint conventions."""
+    qpos = np.concatenate([c.root_pos_m, c.root_quat_wxyz, c.q], axis=1)
+    ang_local = quat_rotate_inverse(c.root_quat_wxyz, c.root_ang_vel_world)
+    qvel = np.concatenate([c.root_lin_vel_world, ang_local, c.dq], axis=1)
+    return qpos, qvel
+
+
+@dataclass
+class ReferenceMotions:
+    clips: list[ClipArrays]
+    label_probabilities: dict[str, float]
+
+    def __post_init__(self) -> None:
+        self.features = [clip_style_features(c) for c in self.clips]
+        self.states = [clip_mujoco_state(c) for c in self.clips]
+        labels = sorted({c.label for c in self.clips})
+        p = np.array([self.label_probabilities.get(lbl, 0.0) for lbl in labels])
+        if p.sum() <= 0:
+            p = np.ones(len(labels))
+        self.labels = labels
+        self.label_p = p / p.sum()  # renormalised over the labels present
+
+    def _pick(self, rng: np.random.Generator, n: int, margin: int) -> tuple[Array, Array]:
+        lab = rng.choice(len(self.labels), size=n, p=self.label_p)
+        clip_idx = np.empty(n, dtype=int)
+        frame = np.empty(n, dtype=int)
+        for i, li in enumerate(lab):
+            cands = [k for k, c in enumerate(self.clips) if c.label == self.labels[li]]
+            k = cands[rng.integers(len(cands))]
+            clip_idx[i] = k
+            frame[i] = rng.integers(max(len(self.clips[k].q) - margin, 1))
+        return clip_idx, frame
+
+    def sample_states(self, rng: np.random.Generator, n: int) -> tuple[Array, Array, Array]:
+        """qpos (n, nq), qvel (n, nv) of random frames (label-weighted), and their clip ids."""
+        ci, fr = self._pick(rng, n, 1)
+        qpos = np.stack([self.states[k][0][f] for k, f in zip(ci, fr, strict=True)])
+        qvel = np.stack([self.states[k][1][f] for k, f in zip(ci, fr, strict=True)])
+        return qpos, qvel, ci
+
+    def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> Array:
+        """(n, 78 (steps + 1)) stacks of consecutive style features, label-weighted."""
+        ci, fr = self._pick(rng, n, steps + 1)
+        return np.stack([self.features[k][f:f + steps + 1].reshape(-1)
+                         for k, f in zip(ci, fr, strict=True)])

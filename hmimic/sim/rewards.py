@@ -1,0 +1,54 @@
+"""Reward terms as pure functions of explicit arrays; each returns (N,) values.
+
+`velocity_tracking` is HumanMimic's r^V:
+    r^V = beta_1 exp(-|v*_xy - v_xy|^2 / (lambda_l |v*_xy|)) + beta_2 exp(-(w*_z - w_z)^2 /
+          (lambda_h |w*_z|)),
+with |v*| floored at `min_command` so that a zero command (standing) stays defined. The style
+reward r^S = exp(D) is the trainer's (hmimic.rl); the environment leaves it as a hook.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def velocity_tracking(cmd_xy: Array, vel_xy: Array, cmd_yaw: Array, yaw_rate: Array,
+                      beta_lin: float, beta_yaw: float, lambda_lin: float, lambda_yaw: float,
+                      min_command: float = 0.1) -> tuple[Array, Array]:
+    """The paper's two normalised exponential terms (linear, heading), each (N,)."""
+    lin_norm = np.maximum(np.linalg.norm(cmd_xy, axis=-1), min_command)
+    yaw_norm = np.maximum(np.abs(cmd_yaw), min_command)
+    err_lin = np.sum((cmd_xy - vel_xy) ** 2, axis=-1)
+    err_yaw = (cmd_yaw - yaw_rate) ** 2
+    return (beta_lin * np.exp(-err_lin / (lambda_lin * lin_norm)),
+            beta_yaw * np.exp(-err_yaw / (lambda_yaw * yaw_norm)))
+
+
+def action_rate(action: Array, last_action: Array) -> Array:
+    return np.sum((action - last_action) ** 2, axis=-1)
+
+
+def action_jerk(action: Array, last_action: Array, last_last_action: Array) -> Array:
+    """Second difference of the actions: |a_t - 2 a_{t-1} + a_{t-2}|^2."""
+    return np.sum((action - 2.0 * last_action + last_last_action) ** 2, axis=-1)
+
+
+def torque(tau: Array) -> Array:
+    return np.sum(tau**2, axis=-1)
+
+
+def joint_acceleration(dq: Array, last_dq: Array, dt: float) -> Array:
+    return np.sum(((dq - last_dq) / dt) ** 2, axis=-1)
+
+
+def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: Array) -> Array:
+    """tau = kp (q* - q) - kd dq, clipped at the effort limits (target velocity 0)."""
+    return np.clip(kp * (target - q) - kd * dq, -effort, effort)
+
+
+def fallen(base_height_m: Array, min_height_m: float, non_foot_contacts: Array) -> Array:
+    """Termination: base below min_height_m, or any body but the soles touching the floor."""
+    return (base_height_m < min_height_m) | (non_foot_contacts > 0)

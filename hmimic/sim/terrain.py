@@ -1,0 +1,45 @@
+"""Terrain added to the model: flat floor (default), stairs, rough patches. Static boxes."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from hmimic.sim.model import FLOOR_CONTYPE, ROBOT_CONTYPE
+
+
+def _box(spec: mujoco.MjSpec, name: str, pos, half) -> None:
+    g = spec.worldbody.add_geom()
+    g.name, g.type = name, mujoco.mjtGeom.mjGEOM_BOX
+    g.pos, g.size = list(pos), list(half)
+    g.contype, g.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
+    g.rgba = [0.6, 0.6, 0.65, 1]
+
+
+def add_stairs(spec: mujoco.MjSpec, step_height_m: float = 0.05, step_depth_m: float = 0.3,
+               n_steps: int = 6, start_x_m: float = 1.0, width_m: float = 4.0) -> None:
+    """A flight of n_steps up, a landing, and n_steps down, along +X."""
+    top = n_steps * step_height_m
+    for i in range(n_steps):
+        h = (i + 1) * step_height_m
+        _box(spec, f"stair_up_{i}", (start_x_m + (i + 0.5) * step_depth_m, 0, h / 2),
+             (step_depth_m / 2, width_m / 2, h / 2))
+    landing = start_x_m + n_steps * step_depth_m
+    _box(spec, "stair_landing", (landing + step_depth_m, 0, top / 2),
+         (step_depth_m, width_m / 2, top / 2))
+    down = landing + 2 * step_depth_m
+    for i in range(n_steps):
+        h = top - (i + 1) * step_height_m
+        if h > 0:
+            _box(spec, f"stair_down_{i}", (down + (i + 0.5) * step_depth_m, 0, h / 2),
+                 (step_depth_m / 2, width_m / 2, h / 2))
+
+
+def add_rough(spec: mujoco.MjSpec, rng: np.random.Generator, n: int = 60,
+              max_height_m: float = 0.03, extent_m: float = 6.0) -> None:
+    """Random low boxes scattered over [-extent, extent]^2, at most max_height_m high."""
+    for i in range(n):
+        x, y = rng.uniform(-extent_m, extent_m, size=2)
+        h = rng.uniform(0.005, max_height_m)
+        sx, sy = rng.uniform(0.1, 0.4, size=2)
+        _box(spec, f"rough_{i}", (x, y, h / 2), (sx, sy, h / 2))
