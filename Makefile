@@ -26,6 +26,7 @@ lint: $(STAMP)
 bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
 	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)

@@ -56,3 +56,25 @@ def robot(urdf: Path):
 @pytest.fixture(scope="session")
 def walk_bvh(data_dir: Path) -> Path:
     return data_dir / "mocap/cmu_02_01_walk.bvh"
+
+
+@pytest.fixture(scope="session")
+def retargeted(data_dir: Path, urdf: Path, tmp_path_factory) -> Path:
+    """Index of a small retargeted dataset (walk + crouch walk + stand), made once."""
+    from hmimic.retarget.config import RetargetConfig
+    from hmimic.stages.retarget import run_retarget
+
+    out = tmp_path_factory.mktemp("retargeted")
+    clips = [data_dir / "mocap/cmu_02_01_walk.bvh", data_dir / "mocap/cmu_136_10_crouch_walk.bvh"]
+    _, index = run_retarget(clips, urdf, out, RetargetConfig(filmstrip=False),
+                            keep_flagged=True, stand_seconds=2.0)
+    return index
+
+
+@pytest.fixture(scope="session")
+def sim_model(urdf: Path):
+    from hmimic.sim.config import SimConfig
+    from hmimic.stages.sim import load_sim
+
+    robot, model, _ = load_sim(urdf, SimConfig())
+    return robot, model

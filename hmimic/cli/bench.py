@@ -59,3 +59,26 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
     console.print(f"speed-up over mink: {ratio:.1f}x")
     if summary:
         write_json(summary, res)
+
+
+@app.command("sim")
+@user_errors
+def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
+        seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side"),
+        threads: int = typer.Option(2, "--threads", help="Rollout threads"),
+        robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+        summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
+        data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """Env policy steps/s against raw batched MuJoCo stepping of the same model."""
+    from hmimic.stages.sim import bench_sim
+
+    res = bench_sim(robot or default_urdf(data_dir), envs, seconds, threads)
+    t = Table(title=f"sim: {envs} envs, {threads} threads, {res['substeps']} x "
+              f"{res['timestep_s'] * 1000:.0f} ms per policy step")
+    for col in ("env steps/s", "raw rollout policy steps/s", "ratio"):
+        t.add_column(col, justify="right")
+    t.add_row(f"{res['env_steps_per_s']:,.0f}", f"{res['raw_policy_steps_per_s']:,.0f}",
+              f"{res['ratio']:.2f}")
+    console.print(t)
+    if summary:
+        write_json(summary, res)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from hmimic import __version__
-from hmimic.cli import bench, bind, data, retarget, robot
+from hmimic.cli import bench, bind, data, replay, retarget, robot
 
 app = typer.Typer(
     name="hmimic",
@@ -19,6 +19,7 @@ app.add_typer(robot.app, name="robot")
 app.add_typer(bench.app, name="bench")
 app.command("bind")(bind.bind)
 app.command("retarget")(retarget.retarget)
+app.command("replay")(replay.replay)
 
 
 def _version(value: bool) -> None:

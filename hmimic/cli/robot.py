@@ -37,3 +37,16 @@ def info(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in t
     if res.vrml:
         console.print(f"VRML main model mass {res.vrml.total_mass_kg:.1f} kg "
                       f"(URDF {r.total_mass_kg:.1f} kg, used)")
+
+
+@app.command("export")
+@user_errors
+def export(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
+           output: Path = typer.Option(Path("jaxon.xml"), "-o", "--output", help="MJCF file"),
+           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """Write the MuJoCo model (MJCF) hmimic simulates, for MuJoCo's viewer."""
+    from hmimic.sim.config import SimConfig
+    from hmimic.stages.sim import export_mjcf
+
+    out = export_mjcf(urdf or default_urdf(data_dir), output, SimConfig())
+    console.print(f"wrote {out} (open it with: python -m mujoco.viewer --mjcf {out})")

@@ -27,6 +27,7 @@ from hmimic.sim.reference import ReferenceMotions
 from hmimic.sim.spaces import policy_observation, projected_gravity, style_features
 
 Array = NDArray[np.float64]
+Ids = np.ndarray  # integer indices of environments
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
@@ -99,7 +100,7 @@ class VecEnv:
         i = 1 + self.model.nq
         return self.state[:, i:i + self.model.nv]
 
-    def set_state(self, ids: Array, qpos: Array, qvel: Array) -> None:
+    def set_state(self, ids: Ids, qpos: Array, qvel: Array) -> None:
         """Put environments `ids` into the given states (time reset, warm start cleared)."""
         s = np.tile(self._stand_state, (len(ids), 1))
         s[:, 1:1 + self.model.nq] = qpos
@@ -107,7 +108,7 @@ class VecEnv:
         self.state[ids] = s
         self._forward_sensors(ids)
 
-    def _forward_sensors(self, ids: Array) -> None:
+    def _forward_sensors(self, ids: Ids) -> None:
         d = self.datas[0]
         for i in ids:
             mujoco.mj_setState(self.models[i], d, self.state[i], STATE_SPEC)
@@ -126,7 +127,7 @@ class VecEnv:
         self.unstable_resets = 0
 
     # ------------------------------------------------------------------ randomisation
-    def randomize(self, ids: Array) -> None:
+    def randomize(self, ids: Ids) -> None:
         rc, rng = self.cfg.randomization, self.rng
         nom = self._nominal
         for i in ids:
@@ -147,16 +148,16 @@ class VecEnv:
                 *rc.motor_strength, size=(m.nu, 1))
 
     # ------------------------------------------------------------------ API
-    def reset(self, ids: Array | None = None) -> Array:
+    def reset(self, env_ids: Ids | None = None) -> Array:
         """Reset environments (all by default): RSI or stand pose, new commands."""
-        ids = np.arange(self.n) if ids is None else np.asarray(ids)
+        ids = np.arange(self.n) if env_ids is None else np.asarray(env_ids)
         if len(ids) == 0:
             return self.observe()
         use_ref = (self.rng.random(len(ids)) < self.cfg.reference_init_prob
-                   if self.reference is not None else np.zeros(len(ids), dtype=bool))
+                   if self.reference is not None else np.zeros(len(ids), dtype=np.bool_))
         qpos = np.tile(self._stand_state[1:1 + self.model.nq], (len(ids), 1))
         qvel = np.zeros((len(ids), self.model.nv))
-        if use_ref.any():
+        if use_ref.any() and self.reference is not None:
             rq, rv, _ = self.reference.sample_states(self.rng, int(use_ref.sum()))
             rq[:, :2] = 0.0  # start every episode at the origin
             qpos[use_ref], qvel[use_ref] = rq, rv
@@ -170,7 +171,7 @@ class VecEnv:
                                if rc.pushes else np.inf)
         return self.observe()
 
-    def _sample_commands(self, ids: Array) -> None:
+    def _sample_commands(self, ids: Ids) -> None:
         c = self.cfg.commands
         hi = min(c.lin_vel_x[1], c.max_lin_vel_x)
         self.command[ids, 0] = self.rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
@@ -204,10 +205,13 @@ class VecEnv:
         self.last_last_action, self.last_action = self.last_action, self.action
         self.action = np.clip(np.asarray(action, dtype=np.float64), self.q_lo, self.q_hi)
         self._push()
+        t_before = self.state[:, 0].copy()
         self._physics_step(self.action)
         self.steps += 1
-        unstable = ~np.isfinite(self.state).all(axis=1) | (
-            np.abs(self.qvel).max(axis=1) > self.cfg.max_joint_vel_rad_s)
+        # MuJoCo resets a diverging simulation itself (time restarts at 0): count that too
+        unstable = (~np.isfinite(self.state).all(axis=1)
+                    | (np.abs(self.qvel).max(axis=1) > self.cfg.max_joint_vel_rad_s)
+                    | (self.state[:, 0] < t_before + 0.5 * self.dt))
         self.state[unstable] = self._stand_state  # sanitise before any maths
         terms, fell = self._rewards(unstable)
         w = self.cfg.rewards
@@ -238,8 +242,9 @@ class VecEnv:
         kd = -self.model.actuator_biasprm[:, 2]
         tau = R.pd_torque(self.action, qp[:, 7:], qv[:, 6:], kp, kd,
                           self.model.actuator_forcerange[:, 1])
-        others = (s[:, self.sens["floor_contacts_all"]][:, 0]
-                  - s[:, self.sens["l_sole_contact"]][:, 0] - s[:, self.sens["r_sole_contact"]][:, 0])
+        sole_contacts = (s[:, self.sens["l_sole_contact"]][:, 0]
+                         + s[:, self.sens["r_sole_contact"]][:, 0])
+        others = s[:, self.sens["floor_contacts_all"]][:, 0] - sole_contacts
         fell = R.fallen(qp[:, 2], self.cfg.min_base_height_m, others) & ~unstable
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),

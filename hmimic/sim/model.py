@@ -133,19 +133,24 @@ SENSORS: tuple[tuple[str, int], ...] = (
 def sensor_xml(config: RobotConfig, foot_geoms: tuple[str, str]) -> str:
     base = config.base_link
     return f"""<sensor>
-    <framepos name="l_sole_pos_base" objtype="site" objname="L_SOLE" reftype="xbody" refname="{base}"/>
-    <framepos name="r_sole_pos_base" objtype="site" objname="R_SOLE" reftype="xbody" refname="{base}"/>
+    <framepos name="l_sole_pos_base" objtype="site" objname="L_SOLE"
+              reftype="xbody" refname="{base}"/>
+    <framepos name="r_sole_pos_base" objtype="site" objname="R_SOLE"
+              reftype="xbody" refname="{base}"/>
     <velocimeter name="base_lin_vel_local" site="base_imu"/>
     <gyro name="base_ang_vel_local" site="base_imu"/>
     <contact name="floor_contacts_all" subtree1="{base}" geom2="floor" data="found"/>
-    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" geom2="floor" data="found force" reduce="netforce"/>
-    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" geom2="floor" data="found force" reduce="netforce"/>
+    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" geom2="floor" data="found force"
+             reduce="netforce"/>
+    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" geom2="floor" data="found force"
+             reduce="netforce"/>
   </sensor>"""
 
 
 def to_mjcf(spec: mujoco.MjSpec, config: RobotConfig) -> str:
     """MJCF text of the model with the sensors hmimic reads (openable in MuJoCo's viewer)."""
-    feet = tuple(f"{config.extra_frames[n].parent}_col" for n in ("L_SOLE", "R_SOLE"))
+    feet = (f"{config.extra_frames['L_SOLE'].parent}_col",
+            f"{config.extra_frames['R_SOLE'].parent}_col")
     xml = spec.to_xml()
     return xml.replace("</mujoco>", sensor_xml(config, feet) + "\n</mujoco>", 1)
 

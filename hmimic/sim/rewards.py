@@ -49,6 +49,7 @@ def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: 
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)
 
 
-def fallen(base_height_m: Array, min_height_m: float, non_foot_contacts: Array) -> Array:
+def fallen(base_height_m: Array, min_height_m: float,
+           non_foot_contacts: Array) -> NDArray[np.bool_]:
     """Termination: base below min_height_m, or any body but the soles touching the floor."""
     return (base_height_m < min_height_m) | (non_foot_contacts > 0)

@@ -1,0 +1,39 @@
+"""`hmimic replay CLIP.parquet`: play a retargeted clip in the sim model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.io.artifacts import write_json
+from hmimic.sim.config import SimConfig
+from hmimic.stages.common import default_urdf
+from hmimic.stages.sim import replay as run_replay
+
+
+@user_errors
+def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
+           robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+           physics: bool = typer.Option(False, "--physics", help="Track it with the PD control"),
+           hold_base: bool = typer.Option(False, "--hold-base",
+                                          help="With --physics: the base follows the clip"),
+           video: Path = typer.Option(None, "--video", help="Write an MP4 (MuJoCo rendering)"),
+           summary: Path = typer.Option(None, "--summary", help="Write the report as JSON"),
+           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """Play a clip kinematically, or track it in physics and report the tracking error."""
+    rep = run_replay(clip, robot or default_urdf(data_dir), SimConfig(), physics, hold_base,
+                     video)
+    if physics:
+        console.print(f"{clip.name}: {rep['frames']} frames tracked "
+                      f"({'base held' if hold_base else 'base free'}); joint error mean "
+                      f"{rep['joint_err_mean_rad']:.4f} rad, max {rep['joint_err_max_rad']:.3f}"
+                      f" rad; lowest base {rep['min_base_height_m']:.2f} m; finite "
+                      f"{rep['finite']}")
+    else:
+        console.print(f"{clip.name}: {rep['frames']} frames played kinematically")
+    if video:
+        console.print(f"video: {rep['video']}")
+    if summary:
+        write_json(summary, rep)

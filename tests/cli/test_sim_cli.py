@@ -1,0 +1,61 @@
+"""`hmimic robot export`, `hmimic replay`, `hmimic bench sim` through the CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import mujoco
+import pytest
+from typer.testing import CliRunner
+
+from hmimic.cli.main import app
+
+runner = CliRunner()
+
+
+def test_export_writes_a_loadable_mjcf(urdf, tmp_path):
+    out = tmp_path / "jaxon.xml"
+    res = runner.invoke(app, ["robot", "export", str(urdf), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nu == 31 and m.nsensordata == 21
+
+
+def test_replay_kinematic_and_physics(urdf, retargeted, tmp_path):
+    clip = retargeted.parent / "cmu_02_01_walk.parquet"
+    res = runner.invoke(app, ["replay", str(clip), "--robot", str(urdf)])
+    assert res.exit_code == 0 and "played kinematically" in res.output
+    summ = tmp_path / "r.json"
+    res = runner.invoke(app, ["replay", str(clip), "--robot", str(urdf), "--physics",
+                              "--hold-base", "--summary", str(summ)])
+    assert res.exit_code == 0, res.output
+    rep = json.loads(summ.read_text())
+    assert rep["finite"] and rep["joint_err_mean_rad"] < 0.06
+    bad = runner.invoke(app, ["replay", str(tmp_path / "none.parquet"), "--robot", str(urdf)])
+    assert bad.exit_code == 2 and "file not found" in bad.output
+
+
+def test_replay_video(urdf, retargeted, tmp_path):
+    clip = retargeted.parent / "cmu_136_10_crouch_walk.parquet"
+    out = tmp_path / "crouch.mp4"
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    proc = subprocess.run([sys.executable, "-m", "hmimic.cli.main", "replay", str(clip),
+                           "--robot", str(urdf), "--video", str(out)], capture_output=True,
+                          text=True, env=env, timeout=120)
+    if proc.returncode == 2 and "rendering unavailable" in proc.stderr:
+        pytest.skip("no offscreen GL on this machine: " + proc.stderr.strip())
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 10_000
+
+
+def test_bench_sim_summary(urdf, tmp_path):
+    summ = tmp_path / "b.json"
+    res = runner.invoke(app, ["bench", "sim", "--envs", "8", "--seconds", "0.3", "--robot",
+                              str(urdf), "--summary", str(summ)])
+    assert res.exit_code == 0, res.output
+    s = json.loads(summ.read_text())
+    assert {"env_steps_per_s", "raw_policy_steps_per_s", "ratio"} <= set(s)
+    assert s["env_steps_per_s"] > 0 and 0 < s["ratio"] < 2

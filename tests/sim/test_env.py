@@ -1,0 +1,150 @@
+"""The MuJoCo model and the vectorised environment."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from hmimic.sim.config import SimConfig
+from hmimic.sim.env import VecEnv
+from hmimic.sim.env_config import EnvConfig, RandomizationConfig
+from hmimic.sim.reference import clip_style_features
+from hmimic.sim.replay import track
+from hmimic.sim.spaces import STYLE_DIM
+from hmimic.stages.sim import load_reference, load_sim
+
+
+def test_model_structure_matches_the_robot(sim_model, data_dir):
+    robot, m = sim_model
+    assert m.nu == 31 and m.nq == 7 + 31 and m.nv == 6 + 31
+    assert [m.actuator(i).name for i in range(m.nu)] == list(robot.actuated_joints)
+    assert m.body_subtreemass[1] == pytest.approx(131.742, abs=1e-3)
+    knee = m.joint("LLEG_JOINT3")
+    assert m.dof_armature[knee.dofadr[0]] == pytest.approx(240**2 * 7e-6)
+    np.testing.assert_allclose(m.actuator_forcerange[:, 1], robot.effort_max)
+    np.testing.assert_allclose(m.jnt_range[1:], np.column_stack([robot.q_lower, robot.q_upper]))
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+
+
+def test_kinematics_agree_with_pinocchio(sim_model):
+    robot, m = sim_model
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(4)
+    q = rng.uniform(robot.q_lower, robot.q_upper)
+    quat = rng.normal(size=4)
+    quat /= np.linalg.norm(quat)
+    d.qpos[:3], d.qpos[3:7], d.qpos[7:] = [0.3, -0.2, 1.1], quat, q
+    mujoco.mj_kinematics(m, d)
+    names = [m.body(b).name for b in range(1, m.nbody)]
+    rot, pos = robot.frame_poses(q, names, d.qpos[:3], quat)
+    np.testing.assert_allclose(pos, d.xpos[1:], atol=1e-6)
+    np.testing.assert_allclose(rot, d.xmat[1:].reshape(-1, 3, 3), atol=1e-6)
+    sites = ["L_SOLE", "R_SOLE", "L_TOE"]
+    _, spos = robot.frame_poses(q, sites, d.qpos[:3], quat)
+    np.testing.assert_allclose(spos, np.stack([d.site(s).xpos for s in sites]), atol=1e-6)
+
+
+@pytest.mark.parametrize("timestep", [0.005, 0.002])
+def test_pd_holds_the_stand_pose(sim_model, urdf, timestep):
+    """At 5 ms (the default, 4 substeps per 50 Hz step) and 2 ms the stance holds 10 s."""
+    robot, _ = sim_model
+    _, m, _ = load_sim(urdf, SimConfig(timestep_s=timestep))
+    cfg = EnvConfig(num_envs=2, nthread=0, sim=SimConfig(timestep_s=timestep,
+                                                         substeps=int(0.02 / timestep)))
+    env = VecEnv(m, cfg, robot.stand_q(), None, seed=0)
+    env.reset()
+    z0 = env.qpos[:, 2].copy()
+    target = np.tile(robot.stand_q(), (2, 1))
+    for _ in range(500):
+        res = env.step(target)
+        assert not res.done.any()
+    assert np.all(np.abs(env.qpos[:, 2] - z0) < 0.02)
+    assert np.all(np.abs(env.qpos[:, 7:] - target).max() < 0.05)
+
+
+def test_tracking_a_walk_clip_with_the_base_held(sim_model, retargeted):
+    """The timestep/substeps/gains choice: PD tracking of a retargeted walk stays finite and
+    within 0.06 rad mean joint error (measured 0.036) with the base held on the clip."""
+    _, m = sim_model
+    ref = load_reference(retargeted)
+    walk = next(i for i, c in enumerate(ref.clips) if c.name == "cmu_02_01_walk")
+    qpos, qvel = ref.states[walk]
+    rep = track(m, qpos, qvel, ref.clips[walk].fps, hold_base=True)
+    assert rep.finite and rep.frames == len(qpos) - 1
+    assert rep.joint_err_mean_rad < 0.06
+
+
+def test_reference_style_features_match_the_simulator(sim_model, retargeted):
+    robot, m = sim_model
+    ref = load_reference(retargeted)
+    env = VecEnv(m, EnvConfig(num_envs=3, nthread=0), robot.stand_q(), ref, seed=1)
+    for k, clip in enumerate(ref.clips[:2]):
+        qpos, qvel = ref.states[k]
+        frames = np.array([0, len(qpos) // 2, len(qpos) - 1])
+        env.set_state(np.arange(3), qpos[frames], qvel[frames])
+        np.testing.assert_allclose(env.style(), clip_style_features(clip)[frames], atol=1e-5)
+
+
+def test_shapes_finiteness_and_determinism(sim_model, retargeted):
+    robot, m = sim_model
+    ref = load_reference(retargeted)
+    cfg = EnvConfig(num_envs=4, nthread=2)
+
+    def run(seed):
+        env = VecEnv(m, cfg, robot.stand_q(), ref, seed=seed)
+        obs = env.reset()
+        rng = np.random.default_rng(seed)
+        out = []
+        for _ in range(20):
+            a = robot.stand_q() + rng.normal(0, 0.05, size=(4, 31))
+            res = env.step(a)
+            out.append((res.obs, res.reward))
+        assert obs.shape == (4, 102) and res.style.shape == (4, STYLE_DIM)
+        assert all(np.isfinite(o).all() and np.isfinite(r).all() for o, r in out)
+        assert set(res.terms) >= {"vel_lin", "vel_yaw", "action_rate", "torque", "joint_acc"}
+        return out
+
+    a, b, c = run(7), run(7), run(8)
+    for (oa, ra), (ob, rb) in zip(a, b, strict=True):
+        np.testing.assert_array_equal(oa, ob)
+        np.testing.assert_array_equal(ra, rb)
+    assert not np.array_equal(a[-1][0], c[-1][0])
+
+
+def test_unstable_environment_is_reset_and_counted(sim_model):
+    robot, m = sim_model
+    env = VecEnv(m, EnvConfig(num_envs=3, nthread=0), robot.stand_q(), None, seed=0)
+    env.reset()
+    env.state[1, 1 + m.nq + 10] = np.nan  # corrupt one joint velocity
+    res = env.step(np.tile(robot.stand_q(), (3, 1)))
+    assert res.done[1] and not res.done[0] and res.info["unstable"] == 1
+    assert np.isfinite(env.state).all() and env.unstable_resets == 1
+
+
+def test_randomization_ranges_and_pushes(sim_model):
+    robot, m = sim_model
+    rc = RandomizationConfig(enabled=True, pushes=True, push_interval_s=(0.1, 0.2))
+    env = VecEnv(m, EnvConfig(num_envs=8, nthread=0, randomization=rc), robot.stand_q(), None,
+                 seed=3)
+    fr = np.array([e.geom_friction[0, 0] / m.geom_friction[0, 0] for e in env.models])
+    assert fr.min() >= rc.friction[0] and fr.max() <= rc.friction[1] and np.ptp(fr) > 0
+    kp = np.array([e.actuator_gainprm[:, 0] / m.actuator_gainprm[:, 0] for e in env.models])
+    assert kp.min() >= rc.kp_scale[0] - 1e-12 and kp.max() <= rc.kp_scale[1] + 1e-12
+    ms = np.array([e.body_mass[1:] / m.body_mass[1:] for e in env.models])
+    assert ms.min() >= rc.mass_scale[0] - 1e-12 and ms.max() <= rc.mass_scale[1] + 1e-12
+    env.reset()
+    v0 = env.qvel[:, :2].copy()
+    for _ in range(12):  # pushes every 0.1-0.2 s must have happened by 0.24 s
+        env.step(np.tile(robot.stand_q(), (8, 1)))
+    assert np.all(env.next_push > 10)  # rescheduled after firing
+    assert not np.allclose(env.qvel[:, :2], v0)
+
+
+def test_stairs_are_in_the_model(urdf):
+    _, m, _ = load_sim(urdf, SimConfig(), terrain="stairs", stair_height_m=0.05)
+    names = [m.geom(i).name for i in range(m.ngeom)]
+    steps = [n for n in names if n.startswith("stair_up")]
+    assert len(steps) == 6
+    top = m.geom("stair_up_5")
+    assert 2 * top.size[2] == pytest.approx(0.30)
