@@ -59,7 +59,10 @@ class VecEnv:
         self.dt = cfg.sim.timestep_s * cfg.sim.substeps
         self.max_steps = int(round(cfg.episode_length_s / self.dt))
         self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
-        self.models = [copy.copy(model) for _ in range(self.n)]
+        # one model per environment only when they differ (randomisation): a shared model is
+        # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
+        self.models = ([copy.copy(model) for _ in range(self.n)]
+                       if cfg.randomization.enabled else [model] * self.n)
         self._nominal = {k: getattr(model, k).copy() for k in (
             "geom_friction", "geom_solref", "dof_frictionloss", "body_mass", "body_inertia",
             "dof_armature", "actuator_gainprm", "actuator_biasprm", "actuator_forcerange")}
