@@ -27,6 +27,8 @@ bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
 	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
+	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)

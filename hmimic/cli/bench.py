@@ -82,3 +82,28 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
     console.print(t)
     if summary:
         write_json(summary, res)
+
+
+@app.command("train")
+@user_errors
+def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index"),
+          iterations: int = typer.Option(10, "--iterations"),
+          envs: int = typer.Option(64, "--envs"),
+          preset: str = typer.Option("demo", "--preset", help="demo or paper"),
+          robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+          summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
+          data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """Training samples/s against env-only stepping, and the update cost per sample."""
+    from hmimic.stages.bench import bench_train
+
+    res = bench_train(robot or default_urdf(data_dir), index, iterations, envs, preset)
+    t = Table(title=f"train ({preset}): {envs} envs x {res['steps_per_env']} steps per iteration")
+    for col in ("train samples/s", "env-only steps/s", "ratio", "collect s/it", "update s/it",
+                "update us/sample"):
+        t.add_column(col, justify="right")
+    t.add_row(f"{res['train_samples_per_s']:,.0f}", f"{res['env_only_steps_per_s']:,.0f}",
+              f"{res['ratio']:.2f}", f"{res['collect_s_per_iteration']:.3f}",
+              f"{res['update_s_per_iteration']:.3f}", f"{res['update_us_per_sample']:.1f}")
+    console.print(t)
+    if summary:
+        write_json(summary, res)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from hmimic import __version__
-from hmimic.cli import bench, bind, data, replay, retarget, robot
+from hmimic.cli import bench, bind, data, evaluate, export, replay, retarget, robot, train
 
 app = typer.Typer(
     name="hmimic",
@@ -20,6 +20,9 @@ app.add_typer(bench.app, name="bench")
 app.command("bind")(bind.bind)
 app.command("retarget")(retarget.retarget)
 app.command("replay")(replay.replay)
+app.command("train")(train.train)
+app.command("export")(export.export)
+app.command("evaluate")(evaluate.evaluate)
 
 
 def _version(value: bool) -> None:

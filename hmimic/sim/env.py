@@ -258,6 +258,20 @@ class VecEnv:
                  "termination": fell.astype(np.float64)}
         return terms, fell
 
+    _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
+                   "last_dq", "command", "steps", "next_push", "unstable_resets")
+
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue exactly: physics states, buffers, counters, RNG."""
+        out = {k: copy.deepcopy(getattr(self, k)) for k in self._STATE_KEYS}
+        out["rng"] = self.rng.bit_generator.state
+        return out
+
+    def set_full_state(self, s: dict[str, Any]) -> None:
+        for k in self._STATE_KEYS:
+            setattr(self, k, copy.deepcopy(s[k]))
+        self.rng.bit_generator.state = s["rng"]
+
     def _push(self) -> None:
         due = self.steps >= self.next_push
         if not due.any():
@@ -281,3 +295,4 @@ def _rotate(q: Array, v: Array) -> Array:
     w, u = q[:, :1], q[:, 1:]
     t = 2.0 * np.cross(u, v)
     return v + w * t + np.cross(u, t)
+

@@ -91,3 +91,30 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
                                                                  robot.q_upper, robot.v_max,
                                                                  dt)}
     return {"clip": clip_path.name, "frames": len(key), "solver_failures": fails, **rows}
+
+
+def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int = 64,
+                preset: str = "demo") -> dict[str, Any]:
+    """Training samples/s against env-only stepping of the same envs, and update cost."""
+    from hmimic.rl.runner import Runner
+    from hmimic.sim.env import VecEnv
+    from hmimic.stages.sim import bench_sim, load_reference, load_sim
+    from hmimic.stages.train import resolve_config
+
+    cfg = resolve_config(preset, None, {"env": {"num_envs": num_envs}})
+    robot, model, _ = load_sim(urdf, cfg.env.sim)
+    ref = load_reference(index)
+    env = VecEnv(model, cfg.env, robot.stand_q(), ref, cfg.seed)
+    runner = Runner(env, ref, cfg, robot.stand_q())
+    runner.train_iteration()  # warm-up
+    ms = [runner.train_iteration() for _ in range(iterations)]
+    n = num_envs * cfg.steps_per_env
+    total = sum(m["collect_s"] + m["update_s"] for m in ms)
+    env_only = bench_sim(urdf, num_envs, 3.0)["env_steps_per_s"]
+    train_rate = n * len(ms) / total
+    return {"preset": preset, "num_envs": num_envs, "steps_per_env": cfg.steps_per_env,
+            "train_samples_per_s": train_rate, "env_only_steps_per_s": env_only,
+            "ratio": train_rate / env_only,
+            "collect_s_per_iteration": float(np.mean([m["collect_s"] for m in ms])),
+            "update_s_per_iteration": float(np.mean([m["update_s"] for m in ms])),
+            "update_us_per_sample": 1e6 * float(np.mean([m["update_s"] for m in ms])) / n}

@@ -211,7 +211,7 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
         if r.get("flagged") and not keep_flagged:
             continue
         label = "stand" if r.get("synthesised") else man["labels"].get(stem, "unlabelled")
-        clips.append({"clip": r["output"], "label": label,
+        clips.append({"clip": Path(r["output"]).name, "label": label,  # relative to the index
                       "speed_range_m_s": r.get("speed_range_m_s"), "frames": r["frames"],
                       "flagged": r.get("flagged", False)})
     index = {"schema": {"name": "hmimic.dataset_index", "version": 1}, "clips": clips,

@@ -80,7 +80,7 @@ def load_reference(index_path: Path) -> ReferenceMotions:
     if not index_path.is_file():
         raise InputFileError(index_path, "dataset index not found; run 'hmimic retarget'")
     index = json.loads(index_path.read_text())
-    clips = [clip_arrays(Path(c["clip"]), c["label"]) for c in index["clips"]]
+    clips = [clip_arrays(index_path.parent / c["clip"], c["label"]) for c in index["clips"]]
     if not clips:
         raise HmimicError(f"{index_path}: the dataset index lists no clips")
     return ReferenceMotions(clips, index["label_probabilities"])

@@ -1,0 +1,57 @@
+"""`hmimic train --loss wgan-sb`: PPO with an adversarial motion critic."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.cli.retarget import _overrides
+from hmimic.io.artifacts import write_json
+from hmimic.stages.common import default_urdf
+from hmimic.stages.train import resolve_config, run_train
+
+
+@user_errors
+def train(
+    loss: str = typer.Option("wgan-sb", "--loss", help="bce, lsgan, wgan or wgan-sb"),
+    preset: str = typer.Option("demo", "--preset", help="demo (fast on CPU) or paper"),
+    config: Path = typer.Option(None, "--config", help="Training config YAML"),
+    set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),
+    iterations: int = typer.Option(100, "--iterations", help="Iterations to run (now)"),
+    num_envs: int = typer.Option(None, "--num-envs", help="Number of environments"),
+    seed: int = typer.Option(0, "--seed"),
+    output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
+    resume: bool = typer.Option(False, "--resume", help="Continue the run in --output"),
+    index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
+                               help="Dataset index of the retargeted clips"),
+    robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+    summary: Path = typer.Option(None, "--summary", help="Write the summary as JSON"),
+    data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
+) -> None:
+    """Train a velocity-conditioned policy against the motion critic."""
+    over = _overrides(set_)
+    base: dict = {"loss": loss, "seed": seed}
+    if num_envs:
+        base["env"] = {"num_envs": num_envs}
+    cfg = resolve_config(preset, config, over, base)
+    with Progress(TextColumn("[bold]train[/] it {task.completed}/{task.total}"), BarColumn(),
+                  MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
+                  TimeRemainingColumn(), console=console) as bar:
+        task = bar.add_task("train", total=iterations, info="")
+
+        def show(m: dict) -> None:
+            bar.update(task, advance=1, info=(
+                f"{m['samples_per_s']:,.0f} samples/s | ep len {m['episode_length']:.0f} | "
+                f"r_vel {m.get('reward/vel_lin', 0):.2f} | r_style "
+                f"{m.get('reward/style_reward', 0):.2f}"))
+
+        res = run_train(output, cfg, robot or default_urdf(data_dir), index, iterations,
+                        resume, show)
+    console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
+                  f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "
+                  f"checkpoint {res['checkpoint']}")
+    if summary:
+        write_json(summary, res)

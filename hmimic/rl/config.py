@@ -1,0 +1,55 @@
+"""Typed training configuration. `paper` is HumanMimic's network and learning-rate setting;
+the default is a smaller, faster one for this 2-core CPU."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from hmimic.sim.env_config import CommandConfig, EnvConfig, RandomizationConfig
+
+
+class TrainConfig(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    loss: Literal["bce", "lsgan", "wgan", "wgan-sb"] = "wgan-sb"
+    seed: int = 0
+    device: str = "cpu"
+    torch_threads: int = Field(2, ge=1)
+    iterations: int = Field(200, ge=1)
+    steps_per_env: int = Field(24, ge=1, description="rollout length per iteration")
+    actor_hidden: tuple[int, ...] = (256, 128, 64)
+    critic_hidden: tuple[int, ...] = (256, 128, 64)
+    motion_critic_hidden: tuple[int, ...] = (256, 128)
+    learning_rate: float = Field(5e-4, gt=0)
+    init_std: float = Field(0.5, gt=0, description="initial action std (scaled units)")
+    action_scale: float = Field(0.25, gt=0, description="target = stand pose + scale * a [rad]")
+    gamma: float = 0.99
+    lam: float = 0.95
+    clip: float = 0.2
+    epochs: int = 5
+    minibatches: int = 4
+    entropy_coef: float = 0.0
+    desired_kl: float | None = 0.01
+    mu_vel: float = 0.5  # r = mu_vel r_env + mu_style r^S
+    mu_style: float = 0.5
+    eta: float = 0.3
+    gp_weight: float = 10.0
+    critic_lr: float = Field(1e-4, gt=0)
+    critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
+    critic_batch: int = Field(512, ge=8)
+    buffer_size: int = Field(100_000, ge=1000)
+    style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
+    checkpoint_every: int = Field(25, ge=1)
+    env: EnvConfig = EnvConfig(
+        num_envs=64, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
+        randomization=RandomizationConfig(enabled=False, pushes=True))
+
+
+#: Named presets applied before --set overrides.
+PRESETS: dict[str, dict] = {
+    "demo": {},
+    "paper": {"actor_hidden": (1024, 512, 256), "critic_hidden": (1024, 512, 256),
+              "motion_critic_hidden": (1024, 512, 256), "learning_rate": 3e-5,
+              "desired_kl": None},
+}

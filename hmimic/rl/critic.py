@@ -1,0 +1,126 @@
+"""Adversarial motion critic D on N+1 stacked 78-d style features, its four losses and the
+style reward.
+
+    bce     (AMP/GAIL)  BCE(D(x_r), 1) + BCE(D(x_g), 0) + w_gp/2 E|grad D(x_r)|^2,
+                        r^S = -log(1 - sigmoid(D)), clipped
+    lsgan   (AMP)       E(D(x_r) - 1)^2 + E(D(x_g) + 1)^2 + w_gp/2 E|grad D(x_r)|^2,
+                        r^S = max(0, 1 - (D - 1)^2 / 4)
+    wgan                -E D(x_r) + E D(x_g) + lambda E(|grad D(x^)| - 1)^2,   x^ interpolates
+    wgan-sb (HumanMimic) -E tanh(eta D(x_r)) + E tanh(eta D(x_g))
+                        + lambda E max(0, |grad D(x^)| - 1)^2
+    Wasserstein losses: r^S = exp(D), as in the paper (D clamped at `max_logit` against overflow).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import torch
+import torch.nn.functional as F  # noqa: N812
+from torch import nn
+
+from hmimic.rl.networks import Normalizer, mlp
+
+Loss = Literal["bce", "lsgan", "wgan", "wgan-sb"]
+
+
+class MotionCritic(nn.Module):
+    def __init__(self, in_dim: int, hidden: tuple[int, ...]):
+        super().__init__()
+        self.norm = Normalizer(in_dim)
+        self.net = mlp(in_dim, hidden, 1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(self.norm(x)).squeeze(-1)
+
+
+@dataclass(frozen=True)
+class CriticParams:
+    loss: Loss = "wgan-sb"
+    eta: float = 0.3  # soft boundary (paper: 0.1-0.5)
+    gp_weight: float = 10.0  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
+    max_logit: float = 10.0
+    bce_reward_clip: float = 10.0
+
+
+def gradient_penalty(critic: nn.Module, x: torch.Tensor, one_sided: bool) -> tuple[
+        torch.Tensor, torch.Tensor]:
+    """E (|grad D(x)| - 1)^2 (or its one-sided max(0, .) form) and the gradient norms."""
+    x = x.detach().requires_grad_(True)
+    out = critic(x)
+    (grad,) = torch.autograd.grad(out.sum(), x, create_graph=True)
+    norm = grad.norm(dim=-1)
+    gap = norm - 1.0
+    if one_sided:
+        gap = torch.clamp(gap, min=0.0)
+    return (gap**2).mean(), norm
+
+
+def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
+                generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
+    d_r, d_g = critic(ref), critic(gen)
+    stats: dict[str, float] = {}
+    if p.loss in ("bce", "lsgan"):
+        if p.loss == "bce":
+            main = (F.binary_cross_entropy_with_logits(d_r, torch.ones_like(d_r))
+                    + F.binary_cross_entropy_with_logits(d_g, torch.zeros_like(d_g)))
+        else:
+            main = ((d_r - 1.0) ** 2).mean() + ((d_g + 1.0) ** 2).mean()
+        x = ref.detach().requires_grad_(True)
+        (grad,) = torch.autograd.grad(critic(x).sum(), x, create_graph=True)
+        norm = grad.norm(dim=-1)
+        gp = (norm**2).mean()
+        loss = main + 0.5 * p.gp_weight * gp
+        stats["accuracy"] = float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
+    else:
+        alpha = torch.rand(ref.shape[0], 1, generator=generator, device=ref.device)
+        x_hat = alpha * ref + (1 - alpha) * gen
+        gp, norm = gradient_penalty(critic, x_hat, one_sided=p.loss == "wgan-sb")
+        if p.loss == "wgan":
+            main = -d_r.mean() + d_g.mean()
+        else:
+            main = -torch.tanh(p.eta * d_r).mean() + torch.tanh(p.eta * d_g).mean()
+        loss = main + p.gp_weight * gp
+        stats["accuracy"] = float(0.5 * ((d_r > d_g.mean()).float().mean()
+                                         + (d_g < d_r.mean()).float().mean()))
+    loss_v, main_v, gp_v = float(loss.detach()), float(main.detach()), float(gp.detach())
+    stats |= {"critic_loss": loss_v, "critic_main": main_v, "grad_penalty": gp_v,
+              "grad_norm_mean": float(norm.detach().mean()),
+              "penalty_active_fraction": float((norm.detach() > 1.0).float().mean()),
+              "d_ref_mean": float(d_r.mean()), "d_ref_std": float(d_r.std()),
+              "d_ref_min": float(d_r.min()), "d_ref_max": float(d_r.max()),
+              "d_gen_mean": float(d_g.mean()), "d_gen_std": float(d_g.std()),
+              "d_gen_min": float(d_g.min()), "d_gen_max": float(d_g.max()),
+              "critic_gap": float(d_r.mean() - d_g.mean())}
+    return loss, stats
+
+
+def style_reward(d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    """r^S from critic outputs (no gradient)."""
+    with torch.no_grad():
+        if p.loss == "bce":
+            prob = torch.sigmoid(d)
+            return torch.clamp(-torch.log(torch.clamp(1 - prob, min=1e-6)), max=p.bce_reward_clip)
+        if p.loss == "lsgan":
+            return torch.clamp(1.0 - 0.25 * (d - 1.0) ** 2, min=0.0)
+        return torch.exp(torch.clamp(d, max=p.max_logit))
+
+
+class TransitionBuffer:
+    """Circular buffer of policy transitions (critic inputs) on the training device."""
+
+    def __init__(self, capacity: int, dim: int, device: torch.device):
+        self.data = torch.zeros(capacity, dim, device=device)
+        self.capacity, self.size, self.pos = capacity, 0, 0
+
+    def add(self, x: torch.Tensor) -> None:
+        n = x.shape[0]
+        idx = (torch.arange(n, device=x.device) + self.pos) % self.capacity
+        self.data[idx] = x
+        self.pos = (self.pos + n) % self.capacity
+        self.size = min(self.size + n, self.capacity)
+
+    def sample(self, n: int, generator: torch.Generator) -> torch.Tensor:
+        idx = torch.randint(0, self.size, (n,), generator=generator)
+        return self.data[idx.to(self.data.device)]

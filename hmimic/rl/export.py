@@ -1,0 +1,54 @@
+"""Deployment export: the actor with the observation normaliser folded in, as TorchScript and
+ONNX, plus a JSON of the observation/action layout, joint order and PD gains."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from torch import nn
+
+from hmimic.rl.networks import ActorCritic, Normalizer
+
+
+class DeployedPolicy(nn.Module):
+    """raw 102-d observation -> target joint positions [rad] (deterministic mean action)."""
+
+    mean: torch.Tensor
+    inv_std: torch.Tensor
+    stand_q: torch.Tensor
+    lo: torch.Tensor
+    hi: torch.Tensor
+
+    def __init__(self, ac: ActorCritic, norm: Normalizer, stand_q: torch.Tensor,
+                 action_scale: float, q_lower: torch.Tensor, q_upper: torch.Tensor):
+        super().__init__()
+        self.actor: nn.Module = ac.actor
+        self.register_buffer("mean", norm.mean.clone())
+        self.register_buffer("inv_std", 1.0 / torch.sqrt(norm.var.clone() + norm.eps))
+        self.clip = norm.clip
+        self.register_buffer("stand_q", stand_q.float())
+        self.register_buffer("lo", q_lower.float())
+        self.register_buffer("hi", q_upper.float())
+        self.scale = action_scale
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        x = torch.clamp((obs - self.mean) * self.inv_std, -self.clip, self.clip)
+        target = self.stand_q + self.scale * self.actor(x)
+        return torch.minimum(torch.maximum(target, self.lo), self.hi)
+
+
+def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
+           policy_hz: float) -> dict[str, Any]:
+    obs = [("base_ang_vel_base_rad_s", 3), ("command_vx_vy_m_s_yaw_rad_s", 3),
+           ("projected_gravity_base", 3), ("joint_pos_rad", len(joints)),
+           ("joint_vel_rad_s", len(joints)), ("last_action_rad", len(joints))]
+    start, fields = 0, []
+    for name, width in obs:
+        fields.append({"name": name, "start": start, "size": width})
+        start += width
+    return {"observation": {"size": start, "fields": fields},
+            "action": {"size": len(joints), "meaning": "target joint positions [rad]"},
+            "joint_order": joints, "pd": {"kp": kp, "kd": kd, "effort_limit_nm": effort,
+                                          "target_velocity": 0.0},
+            "policy_hz": policy_hz, "quaternion_order": "wxyz"}

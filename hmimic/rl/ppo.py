@@ -1,0 +1,60 @@
+"""PPO update (clipped surrogate, clipped value loss, entropy bonus, KL-adaptive step size)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from hmimic.rl.networks import ActorCritic
+from hmimic.rl.storage import RolloutStorage
+
+
+@dataclass(frozen=True)
+class PpoParams:
+    clip: float = 0.2
+    value_coef: float = 1.0
+    entropy_coef: float = 0.0
+    epochs: int = 5
+    minibatches: int = 4
+    max_grad_norm: float = 1.0
+    desired_kl: float | None = 0.01  # None: fixed learning rate
+    lr_min: float = 1e-5
+    lr_max: float = 1e-2
+
+
+def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStorage,
+               p: PpoParams, generator: torch.Generator) -> dict[str, float]:
+    stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
+    n = 0
+    for _ in range(p.epochs):
+        for b in storage.minibatches(p.minibatches, generator):
+            adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
+            dist = ac.distribution(b.obs)
+            log_prob = dist.log_prob(b.actions).sum(-1)
+            ratio = torch.exp(log_prob - b.log_probs)
+            surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * adv)
+            value = ac.value(b.obs)
+            v_clip = b.values + (value - b.values).clamp(-p.clip, p.clip)
+            value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
+            entropy = dist.entropy().sum(-1).mean()
+            loss = surrogate.mean() + p.value_coef * value_loss - p.entropy_coef * entropy
+            with torch.no_grad():
+                kl = (b.log_probs - log_prob).mean()  # approx KL(old || new)
+            if p.desired_kl is not None:
+                lr = opt.param_groups[0]["lr"]
+                if kl > 2.0 * p.desired_kl:
+                    lr = max(p.lr_min, lr / 1.5)
+                elif 0 < kl < p.desired_kl / 2.0:
+                    lr = min(p.lr_max, lr * 1.5)
+                for g in opt.param_groups:
+                    g["lr"] = lr
+            opt.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(ac.parameters(), p.max_grad_norm)
+            opt.step()
+            for k, v in (("surrogate", surrogate.mean()), ("value_loss", value_loss),
+                         ("entropy", entropy), ("kl", kl)):
+                stats[k] += float(v.detach())
+            n += 1
+    return {k: v / max(n, 1) for k, v in stats.items()} | {"lr": opt.param_groups[0]["lr"]}

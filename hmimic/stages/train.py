@@ -1,0 +1,88 @@
+"""Stage `train`: build env + reference motions, run PPO with the motion critic, write
+checkpoints, metrics (Parquet) and a summary; resume from the run folder."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from hmimic.errors import ConfigError
+from hmimic.io.artifacts import atomic_path, make_meta, write_json
+from hmimic.rl.config import PRESETS, TrainConfig
+from hmimic.rl.runner import Runner
+from hmimic.sim.env import VecEnv
+from hmimic.stages.sim import load_reference, load_sim
+
+
+def resolve_config(preset: str, config_file: Path | None, overrides: dict[str, Any],
+                   base: dict[str, Any] | None = None) -> TrainConfig:
+    if preset not in PRESETS:
+        raise ConfigError(f"--preset: unknown {preset!r}; valid: {', '.join(PRESETS)}")
+    data: dict[str, Any] = TrainConfig().model_dump()  # defaults, nested, then layers on top
+    _merge(data, base or {})
+    _merge(data, PRESETS[preset])
+    if config_file is not None:
+        import yaml
+
+        if not config_file.is_file():
+            raise ConfigError(f"{config_file}: config not found")
+        _merge(data, yaml.safe_load(config_file.read_text()) or {})
+    _merge(data, overrides)
+    return TrainConfig.model_validate(data)
+
+
+def _merge(dst: dict[str, Any], src: dict[str, Any]) -> None:
+    for k, v in src.items():
+        if isinstance(v, dict) and isinstance(dst.get(k), dict):
+            _merge(dst[k], v)
+        else:
+            dst[k] = v
+
+
+def write_metrics(run: Runner, out: Path) -> None:
+    rows = [m for m in run.metrics if "event" not in m]
+    with atomic_path(out / "metrics.parquet") as tmp:
+        pd.DataFrame(rows).to_parquet(tmp)
+
+
+def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: int,
+              resume: bool, on_iteration: Callable[[dict[str, Any]], None] | None = None
+              ) -> dict[str, Any]:
+    ckpt = out / "checkpoint.pt"
+    if resume:
+        if not ckpt.is_file():
+            raise ConfigError(f"--resume: no checkpoint in {out}")
+        saved = json.loads((out / "config.json").read_text())
+        cfg = TrainConfig.model_validate(saved["config"])
+    robot, model, _ = load_sim(urdf, cfg.env.sim)
+    reference = load_reference(index)
+    env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
+    runner = Runner(env, reference, cfg, robot.stand_q())
+    if resume:
+        runner.load(ckpt)
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        write_json(out / "config.json", {"config": cfg.model_dump(mode="json"),
+                                         "meta": make_meta(cfg.model_dump(mode="json"),
+                                                           {"urdf": urdf, "index": index})})
+    t0 = time.perf_counter()
+
+    def each(m: dict[str, Any]) -> None:
+        if on_iteration:
+            on_iteration(m)
+        if m["iteration"] % cfg.checkpoint_every == 0:
+            write_metrics(runner, out)
+
+    runner.learn(iterations, ckpt, each)
+    write_metrics(runner, out)
+    wall = time.perf_counter() - t0
+    final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
+    summary = {"iterations": runner.iteration, "samples": runner.samples,
+               "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
+               "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out)}
+    return summary

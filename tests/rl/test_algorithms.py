@@ -1,0 +1,97 @@
+"""PPO pieces and the motion-critic losses on hand-computed cases."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from hmimic.rl.critic import CriticParams, critic_loss, gradient_penalty, style_reward
+from hmimic.rl.networks import Normalizer
+from hmimic.rl.storage import gae
+
+
+def test_gae_hand_computed():
+    # One env, 3 steps, gamma = 0.5, lambda = 0.5, values 1, 2, 3, last value 4,
+    # rewards 1, 1, 1, the episode ends after step 2 (done at t = 1).
+    # t = 2: delta = 1 + 0.5 * 4 - 3 = 0;          A2 = 0
+    # t = 1: done -> delta = 1 + 0 - 2 = -1;       A1 = -1 (no bootstrap across the end)
+    # t = 0: delta = 1 + 0.5 * 2 - 1 = 1;          A0 = 1 + 0.25 * (-1) = 0.75
+    r = torch.tensor([[1.0], [1.0], [1.0]])
+    v = torch.tensor([[1.0], [2.0], [3.0]])
+    d = torch.tensor([[0.0], [1.0], [0.0]])
+    adv, ret = gae(r, v, d, torch.tensor([4.0]), 0.5, 0.5)
+    torch.testing.assert_close(adv[:, 0], torch.tensor([0.75, -1.0, 0.0]))
+    torch.testing.assert_close(ret, adv + v)
+
+
+class Linear(nn.Module):
+    """D(x) = w . x, gradient norm |w| everywhere."""
+
+    def __init__(self, w):
+        super().__init__()
+        self.w = nn.Parameter(torch.tensor(w, dtype=torch.float32))
+
+    def forward(self, x):
+        return x @ self.w
+
+
+def test_gradient_penalty_on_a_linear_critic():
+    x = torch.randn(16, 2)
+    for w, two, one in (([3.0, 4.0], 16.0, 16.0), ([0.3, 0.4], 0.25, 0.0)):
+        gp, norm = gradient_penalty(Linear(w), x, one_sided=False)
+        assert float(gp.detach()) == pytest.approx(two)  # (|w| - 1)^2 with |w| = 5 or 0.5
+        torch.testing.assert_close(norm, torch.full((16,), math.hypot(*w)))
+        gp1, _ = gradient_penalty(Linear(w), x, one_sided=True)
+        assert float(gp1.detach()) == pytest.approx(one)  # max(0, |w| - 1)^2
+
+
+def test_losses_on_known_inputs():
+    crit = Linear([1.0, 0.0])  # D = x_0, |grad| = 1
+    ref = torch.tensor([[2.0, 0.0], [4.0, 0.0]])  # D_r = 2, 4
+    gen = torch.tensor([[-1.0, 0.0], [1.0, 0.0]])  # D_g = -1, 1
+    loss, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan", gp_weight=10.0))
+    assert float(loss) == pytest.approx(-3.0 + 0.0)  # -E D_r + E D_g, no penalty at |grad| 1
+    loss, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan-sb", eta=0.3))
+    expected = -(math.tanh(0.6) + math.tanh(1.2)) / 2 + (math.tanh(-0.3) + math.tanh(0.3)) / 2
+    assert float(loss) == pytest.approx(expected, rel=1e-6)
+    assert s["critic_gap"] == pytest.approx(3.0)
+    loss, _ = critic_loss(crit, ref, gen, CriticParams(loss="lsgan", gp_weight=2.0))
+    # E(D_r - 1)^2 = (1 + 9)/2 = 5;  E(D_g + 1)^2 = (0 + 4)/2 = 2;  w/2 E|grad|^2 = 1
+    assert float(loss) == pytest.approx(5 + 2 + 1)
+    loss, _ = critic_loss(crit, ref, gen, CriticParams(loss="bce", gp_weight=0.0))
+    sp = lambda z: math.log1p(math.exp(z))  # noqa: E731  softplus
+    expected = (sp(-2) + sp(-4)) / 2 + (sp(-1) + sp(1)) / 2
+    assert float(loss) == pytest.approx(expected, rel=1e-6)
+
+
+def test_soft_boundary_terms_are_bounded():
+    crit = Linear([1000.0, 0.0])
+    ref, gen = torch.randn(64, 2) * 100, torch.randn(64, 2) * 100
+    _, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan-sb", gp_weight=0.0))
+    assert abs(s["critic_main"]) <= 2.0
+    _, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan", gp_weight=0.0))
+    assert abs(s["critic_main"]) > 2.0  # the plain W-1 loss is not
+
+
+def test_style_rewards():
+    d = torch.tensor([-2.0, 0.0, 1.0, 50.0])
+    torch.testing.assert_close(style_reward(d, CriticParams(loss="wgan-sb"))[:3],
+                               torch.exp(d[:3]))
+    assert torch.isfinite(style_reward(d, CriticParams(loss="wgan"))).all()
+    ls = style_reward(d, CriticParams(loss="lsgan"))
+    torch.testing.assert_close(ls, torch.tensor([0.0, 0.75, 1.0, 0.0]))
+    b = style_reward(torch.tensor([0.0]), CriticParams(loss="bce"))
+    assert float(b) == pytest.approx(math.log(2))
+
+
+def test_normalizer_matches_numpy():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(2, 3, (100, 4)), rng.normal(-1, 0.5, (50, 4))
+    n = Normalizer(4)
+    n.update(torch.tensor(a, dtype=torch.float32))
+    n.update(torch.tensor(b, dtype=torch.float32))
+    allx = np.concatenate([a, b])
+    np.testing.assert_allclose(n.mean.numpy(), allx.mean(0), rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(n.var.numpy(), allx.var(0), rtol=1e-4)

@@ -1,0 +1,105 @@
+"""Runner: determinism, save/load/resume, reference sampling, and `hmimic train` end to end."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from hmimic.cli.main import app
+from hmimic.rl.config import TrainConfig
+from hmimic.rl.runner import Runner
+from hmimic.sim.env import VecEnv
+from hmimic.sim.env_config import EnvConfig
+from hmimic.stages.sim import load_reference
+
+TINY = {"steps_per_env": 4, "actor_hidden": (32, 32), "critic_hidden": (32, 32),
+        "motion_critic_hidden": (32,), "critic_batch": 16, "buffer_size": 1000,
+        "epochs": 1, "minibatches": 2, "env": EnvConfig(num_envs=4, nthread=0)}
+
+
+def _runner(sim_model, retargeted, **kw):
+    robot, m = sim_model
+    cfg = TrainConfig(**(TINY | kw))
+    ref = load_reference(retargeted)
+    env = VecEnv(m, cfg.env, robot.stand_q(), ref, cfg.seed)
+    return Runner(env, ref, cfg, robot.stand_q())
+
+
+def _strip(ms):
+    return [{k: v for k, v in m.items() if not k.endswith("_s")} for m in ms]
+
+
+def test_same_seed_same_metrics(sim_model, retargeted):
+    a, b = _runner(sim_model, retargeted), _runner(sim_model, retargeted)
+    ma = [a.train_iteration() for _ in range(2)]
+    mb = [b.train_iteration() for _ in range(2)]
+    assert _strip(ma) == _strip(mb)
+    c = _runner(sim_model, retargeted, seed=1)
+    assert _strip([c.train_iteration()])[0] != _strip(ma[:1])[0]
+
+
+def test_resume_continues_exactly(sim_model, retargeted, tmp_path):
+    a = _runner(sim_model, retargeted)
+    a.train_iteration()
+    a.save(tmp_path / "ck.pt")
+    ref = [a.train_iteration() for _ in range(2)]
+    b = _runner(sim_model, retargeted)
+    b.load(tmp_path / "ck.pt")
+    got = [b.train_iteration() for _ in range(2)]
+    assert _strip(got) == _strip(ref)
+
+
+def test_reference_sampling_follows_label_probabilities(retargeted):
+    ref = load_reference(retargeted)
+    rng = np.random.default_rng(0)
+    _, _, clip_ids = ref.sample_states(rng, 20000)
+    labels = np.array([ref.clips[i].label for i in clip_ids])
+    for lab, p in zip(ref.labels, ref.label_p, strict=True):
+        assert np.mean(labels == lab) == pytest.approx(p, abs=0.015)
+    assert ref.sample_transitions(rng, 8, 1).shape == (8, 156)
+
+
+@pytest.mark.parametrize("loss", ["bce", "lsgan", "wgan", "wgan-sb"])
+def test_train_cli_two_tiny_iterations(loss, urdf, retargeted, tmp_path):
+    out, summ = tmp_path / "run", tmp_path / "s.json"
+    args = ["train", "--loss", loss, "--iterations", "2", "-o", str(out), "--robot", str(urdf),
+            "--index", str(retargeted), "--summary", str(summ), "--num-envs", "4",
+            "--set", "steps_per_env=4", "--set", "actor_hidden=[32,32]",
+            "--set", "critic_hidden=[32,32]", "--set", "motion_critic_hidden=[32]",
+            "--set", "critic_batch=16", "--set", "env.nthread=0"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    s = json.loads(summ.read_text())
+    assert s["iterations"] == 2 and s["samples"] == 2 * 4 * 4 and s["samples_per_s"] > 0
+    assert (out / "checkpoint.pt").is_file() and (out / "metrics.parquet").is_file()
+    assert "critic/d_ref_mean" in s["final"] and "reward/vel_lin" in s["final"]
+    bad = CliRunner().invoke(app, args[:1] + ["--loss", "hinge", "-o", str(tmp_path / "x"),
+                                              "--index", str(retargeted)])
+    assert bad.exit_code == 2 and "loss" in bad.output
+
+
+def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
+    out = tmp_path / "run"
+    res = CliRunner().invoke(app, [
+        "train", "--iterations", "1", "-o", str(out), "--robot", str(urdf), "--index",
+        str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
+        "--set", "actor_hidden=[32,32]", "--set", "critic_hidden=[32,32]",
+        "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16"])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf)])
+    assert res.exit_code == 0, res.output
+    assert "onnx_max_abs_diff" in res.output
+    import torch
+
+    pol = torch.jit.load(str(out / "policy.ts"))
+    layout = json.loads((out / "policy.json").read_text())
+    assert layout["observation"]["size"] == 102 and len(layout["joint_order"]) == 31
+    assert pol(torch.zeros(2, 102)).shape == (2, 31)
+    from hmimic.stages.evaluate import evaluate_run
+
+    ev = evaluate_run(out, urdf, num_envs=2, seed=0, speeds=(0.5,))
+    assert 0 < ev["stand_pushes"]["mean_episode_length_fraction"] <= 1
+    assert "mean_speed_m_s" in ev["forward_0.5"]
