@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup test lint bench demo data clean
+.PHONY: setup test lint bench demo data train-demo clean
 
 setup: $(STAMP)
 
@@ -39,6 +39,13 @@ demo: $(STAMP) data
 	  HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind "$$clip" --summary data/processed/bindings/$$(basename $$clip .bvh).summary.json || exit $$?; \
 	done
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged --summary data/processed/retarget/summary.json
+
+# A CPU training run of the soft-boundary Wasserstein loss (about 1 h here); resumable.
+train-demo: $(STAMP) data
+	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 10000 -o models/wgan-sb-demo \
+	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard models/wgan-sb-demo/checkpoint.pt),--resume,)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 clean:
 	rm -rf $(VENV) data/processed/* .pytest_cache .mypy_cache .ruff_cache

@@ -19,7 +19,7 @@ class PpoParams:
     minibatches: int = 4
     max_grad_norm: float = 1.0
     desired_kl: float | None = 0.01  # None: fixed learning rate
-    lr_min: float = 1e-5
+    lr_min: float = 1e-4
     lr_max: float = 1e-2
 
 
@@ -39,8 +39,9 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
             value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
             entropy = dist.entropy().sum(-1).mean()
             loss = surrogate.mean() + p.value_coef * value_loss - p.entropy_coef * entropy
-            with torch.no_grad():
-                kl = (b.log_probs - log_prob).mean()  # approx KL(old || new)
+            with torch.no_grad():  # KL(old || new), the unbiased non-negative "k3" estimate
+                log_ratio = log_prob - b.log_probs
+                kl = ((torch.exp(log_ratio) - 1.0) - log_ratio).mean()
             if p.desired_kl is not None:
                 lr = opt.param_groups[0]["lr"]
                 if kl > 2.0 * p.desired_kl:

@@ -86,3 +86,56 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
                "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
                "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out)}
     return summary
+
+
+def write_model_card(run: Path, evaluation: dict[str, Any] | None = None) -> Path:
+    """MODEL_CARD.md and learning_curve.png for a run folder."""
+    import platform
+
+    import matplotlib.pyplot as plt
+
+    from hmimic.viz.curves import learning_curves
+
+    df = pd.read_parquet(run / "metrics.parquet")
+    saved = json.loads((run / "config.json").read_text())
+    cfg = saved["config"]
+    fig = learning_curves(df, f"{run.name}: loss {cfg['loss']}")
+    with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=90)
+    plt.close(fig)
+    last = df.iloc[-20:].mean(numeric_only=True)
+    wall = float((df["collect_s"] + df["update_s"]).sum())
+    lines = [f"# Model card: {run.name}", "",
+             f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
+             f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
+             f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
+             f"(collect + update, excluding checkpoints)",
+             f"- machine: {platform.processor() or platform.machine()}, "
+             f"{__import__('os').cpu_count()} CPU cores, no GPU",
+             f"- data: `{saved['meta']['inputs']['index']['path']}` (sha256 "
+             f"{saved['meta']['inputs']['index']['sha256'][:12]}...), robot "
+             f"`{saved['meta']['inputs']['urdf']['path']}`",
+             f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
+             f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
+             f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",
+             "", "## Final metrics (mean of the last 20 iterations)", "",
+             "| metric | value |", "|---|---|"]
+    for k in ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
+              "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean", "critic/critic_gap",
+              "samples_per_s"):
+        if k in last:
+            lines.append(f"| {k} | {last[k]:.4g} |")
+    if evaluation:
+        lines += ["", "## Evaluation (`hmimic evaluate`, pushes on, 20 s episodes)", "",
+                  "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
+        for k, v in evaluation.items():
+            if isinstance(v, dict) and "mean_episode_length_fraction" in v:
+                lines.append(f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
+                             f"{v['mean_speed_m_s']:.3f} |")
+    lines += ["", "![learning curve](learning_curve.png)", "",
+              "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
+              str(run) + "`."]
+    out = run / "MODEL_CARD.md"
+    with atomic_path(out) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    return out

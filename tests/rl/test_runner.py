@@ -103,3 +103,9 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
     ev = evaluate_run(out, urdf, num_envs=2, seed=0, speeds=(0.5,))
     assert 0 < ev["stand_pushes"]["mean_episode_length_fraction"] <= 1
     assert "mean_speed_m_s" in ev["forward_0.5"]
+    from hmimic.stages.train import write_model_card
+
+    card = write_model_card(out, ev)
+    text = card.read_text()
+    assert "Final metrics" in text and "stand_pushes" in text
+    assert (out / "learning_curve.png").stat().st_size > 5000
