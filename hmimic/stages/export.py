@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from hmimic.errors import HmimicError, InputFileError
-from hmimic.io.artifacts import atomic_path, write_json
+from hmimic.io.artifacts import atomic_path, make_meta, write_json
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -44,6 +44,8 @@ def export_run(run: Path, urdf: Path, out: Path, onnx: bool = True) -> dict[str,
     gains = [cfg.env.sim.gains_for(j) for j in robot.actuated_joints]
     meta = layout(list(robot.actuated_joints), [g.kp for g in gains], [g.kd for g in gains],
                   robot.effort_max.tolist(), 1.0 / (cfg.env.sim.timestep_s * cfg.env.sim.substeps))
+    ckpt = run / "checkpoint.pt" if run.is_dir() else run
+    meta["meta"] = make_meta(cfg.model_dump(mode="json"), {"checkpoint": ckpt, "urdf": urdf})
     write_json(out.with_suffix(".json"), meta)
     res: dict[str, Any] = {"torchscript": str(ts_path), "layout": str(out.with_suffix(".json"))}
     if onnx:

@@ -203,7 +203,8 @@ def load_manifest(path: Path = MANIFEST) -> dict[str, Any]:
     return yaml.safe_load(path.read_text())
 
 
-def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool) -> Path:
+def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool,
+                cfg: RetargetConfig | None = None) -> Path:
     man = load_manifest()
     clips = []
     for r in reports:
@@ -214,7 +215,11 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
         clips.append({"clip": Path(r["output"]).name, "label": label,  # relative to the index
                       "speed_range_m_s": r.get("speed_range_m_s"), "frames": r["frames"],
                       "flagged": r.get("flagged", False)})
-    index = {"schema": {"name": "hmimic.dataset_index", "version": 1}, "clips": clips,
+    inputs: dict[str, str | Path] = {"manifest": MANIFEST}
+    inputs |= {Path(r["output"]).stem: Path(r["output"]) for r in reports}
+    config = (cfg.model_dump() if cfg else {}) | {"keep_flagged": keep_flagged}
+    index = {"schema": {"name": "hmimic.dataset_index", "version": 1},
+             "meta": make_meta(config, inputs), "clips": clips,
              "label_probabilities": man["probabilities"]}
     path = out_dir / "index.json"
     write_json(path, index)
@@ -247,7 +252,7 @@ def run_retarget(clips: list[Path], urdf: Path, out_dir: Path, cfg: RetargetConf
                 progress(rep)
     if stand_seconds > 0:
         reports.append(retarget_stand(urdf, out_dir / "stand.parquet", cfg, stand_seconds))
-    return reports, write_index(out_dir, reports, keep_flagged)
+    return reports, write_index(out_dir, reports, keep_flagged, cfg)
 
 
 def dump_config(cfg: RetargetConfig) -> str:

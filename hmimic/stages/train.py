@@ -45,9 +45,21 @@ def _merge(dst: dict[str, Any], src: dict[str, Any]) -> None:
 
 
 def write_metrics(run: Runner, out: Path) -> None:
+    """metrics.parquet (one row per iteration); events such as rollbacks in events.json."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     rows = [m for m in run.metrics if "event" not in m]
+    table = pa.Table.from_pandas(pd.DataFrame(rows), preserve_index=False)
+    info = {"schema": {"name": "hmimic.train_metrics", "version": 1},
+            "config": run.cfg.model_dump(mode="json")}
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}),
+                                           b"hmimic": json.dumps(info).encode()})
     with atomic_path(out / "metrics.parquet") as tmp:
-        pd.DataFrame(rows).to_parquet(tmp)
+        pq.write_table(table, tmp)
+    events = [m for m in run.metrics if "event" in m]
+    if events:
+        write_json(out / "events.json", events)
 
 
 def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: int,
