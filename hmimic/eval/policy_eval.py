@@ -22,7 +22,6 @@ def rollout_episode(env: VecEnv, policy: Callable[[Array], Array], command: tupl
     obs = env.reset()
     alive = np.ones(env.n, dtype=bool)
     length = np.zeros(env.n)
-    x0 = env.qpos[:, 0].copy()
     dist = np.zeros(env.n)
     if command is not None:
         env.command[:] = command
@@ -36,12 +35,10 @@ def rollout_episode(env: VecEnv, policy: Callable[[Array], Array], command: tupl
         moved = np.where(res.done, 0.0, env.qpos[:, 0] - x_before)
         dist += np.where(alive, moved, 0.0)
         length += alive
-        alive &= ~(res.done & ~res.timeout)
-        alive &= ~res.timeout
+        alive &= ~res.done  # falls and time-outs both end the first episode
         obs = res.obs
         if not alive.any():
             break
-    del x0
     return {"episode_length_steps": length, "max_steps": env.max_steps,
             "mean_speed_m_s": dist / np.maximum(length * env.dt, 1e-9)}
 

@@ -134,7 +134,6 @@ def _parse_node(toks, i, kind, name, cur_joint, ln, joints, segments, stack) -> 
     wanted = _JOINT_FIELDS if kind == "Joint" else _SEGMENT_FIELDS
     fields: dict[str, list[str]] = {}
     i += 1
-    depth = len(stack)
     # Read this node's own fields (those at its own brace depth) until 'children'.
     while i < len(toks) and toks[i][0] != "}" and toks[i][0] != "children":
         key = toks[i][0]
@@ -148,7 +147,6 @@ def _parse_node(toks, i, kind, name, cur_joint, ln, joints, segments, stack) -> 
         com = tuple(float(v) for v in fields.get("centerOfMass", ["0", "0", "0"]))
         segments[name] = VrmlSegment(name, cur_joint or "", float(fields.get("mass", ["0"])[0]),
                                      com, ln)
-    del depth
     return i
 
 

@@ -87,7 +87,7 @@ def _sole_corners(robot: RobotModel, urdf: Path) -> np.ndarray:
         else:
             lo, hi = np.array([-0.1, -0.06, 0]), np.array([0.13, 0.06, 0])
         corners.append([[x, y, 0.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])
-    return np.asarray(corners) - np.array([0, 0, 0.0])
+    return np.asarray(corners)
 
 
 _CACHE: dict[tuple, tuple[RobotModel, IkProblem]] = {}
