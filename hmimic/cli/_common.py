@@ -9,10 +9,11 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import typer
+import yaml
 from pydantic import ValidationError
 from rich.console import Console
 
-from hmimic.errors import HmimicError
+from hmimic.errors import ConfigError, HmimicError
 
 # Tables are wider than 80 columns: when output is not a terminal (pipes, logs, CI) print
 # them at 120 columns instead of rich's default 80, unless COLUMNS says otherwise.
@@ -47,3 +48,18 @@ def user_errors(fn: F) -> F:
 
 
 DATA_DIR_HELP = "Data directory (default: $HMIMIC_DATA, ../shared/data if present, data/raw)"
+
+
+def parse_overrides(sets: list[str] | None) -> dict:
+    """--set key=value pairs (values parsed as YAML; dotted keys reach nested fields)."""
+    out: dict = {}
+    for s in sets or []:
+        if "=" not in s:
+            raise ConfigError(f"--set {s!r}: expected key=value")
+        k, v = s.split("=", 1)
+        *path, last = k.split(".")
+        node = out
+        for part in path:
+            node = node.setdefault(part, {})
+        node[last] = yaml.safe_load(v)
+    return out

@@ -9,8 +9,7 @@ import yaml
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
-from hmimic.errors import ConfigError
+from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.retarget.config import RetargetConfig
 from hmimic.stages.common import default_urdf
@@ -26,21 +25,6 @@ COLUMNS = [("clip", "clip", "{}"), ("T", "frames", "{}"),
            ("flag", "flagged", "{}")]
 SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_max_m": 1000,
          "ee_rot_err_mean_rad": 57.29577951308232}
-
-
-def _overrides(sets: list[str]) -> dict:
-    """--set key=value pairs (values parsed as YAML; dotted keys reach nested fields)."""
-    out: dict = {}
-    for s in sets or []:
-        if "=" not in s:
-            raise ConfigError(f"--set {s!r}: expected key=value")
-        k, v = s.split("=", 1)
-        *path, last = k.split(".")
-        node = out
-        for part in path:
-            node = node.setdefault(part, {})
-        node[last] = yaml.safe_load(v)
-    return out
 
 
 @user_errors
@@ -62,7 +46,7 @@ def retarget(
 ) -> None:
     """Retarget clips: key-joint and end-effector targets, IK under hard limits, post-processing."""
     raw = yaml.safe_load(config.read_text()) if config else {}
-    cfg = RetargetConfig.model_validate({**(raw or {}), "fps": fps, **_overrides(set_)})
+    cfg = RetargetConfig.model_validate({**(raw or {}), "fps": fps, **parse_overrides(set_)})
     urdf = robot or default_urdf(data_dir)
     with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=True) as bar:

@@ -7,8 +7,7 @@ from pathlib import Path
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
-from hmimic.cli.retarget import _overrides
+from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.stages.common import default_urdf
 from hmimic.stages.train import resolve_config, run_train
@@ -32,7 +31,7 @@ def train(
     data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
 ) -> None:
     """Train a velocity-conditioned policy against the motion critic."""
-    over = _overrides(set_)
+    over = parse_overrides(set_)
     base: dict = {"loss": loss, "seed": seed}
     if num_envs:
         base["env"] = {"num_envs": num_envs}

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.robot.config import RobotConfig
-from hmimic.skeleton.rotations import matrix_to_quat_wxyz
+from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
 Array = NDArray[np.float64]
 
@@ -31,9 +31,7 @@ def mujoco_fixed_base(urdf_xml: str, config: RobotConfig) -> mujoco.MjModel:
     ET.SubElement(ET.SubElement(root, "mujoco"), "compiler", {"fusestatic": "false"})
     spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
     for name, fr in config.extra_frames.items():
-        from hmimic.skeleton.rotations import euler_to_matrix
-
-        quat = matrix_to_quat_wxyz(euler_to_matrix(np.array(fr.rpy)[::-1], "ZYX"))
+        quat = matrix_to_quat_wxyz(rpy_to_matrix(np.array(fr.rpy)))
         spec.body(fr.parent).add_site(name=name, pos=list(fr.xyz), quat=list(quat))
     return spec.compile()
 

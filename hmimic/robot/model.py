@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from hmimic.errors import InputFileError, UnknownNameError
 from hmimic.robot.config import RobotConfig
-from hmimic.skeleton.rotations import euler_to_matrix, wxyz_to_xyzw
+from hmimic.skeleton.rotations import rpy_to_matrix, wxyz_to_xyzw
 
 Array = NDArray[np.float64]
 
@@ -117,7 +117,7 @@ def _add_extra_frames(model: pin.Model, config: RobotConfig, where: str) -> None
                                    f"{where}: extra_frames.{name}")
         pid = model.getFrameId(spec.parent)
         parent = model.frames[pid]
-        local = pin.SE3(euler_to_matrix(np.array(spec.rpy), "ZYX"[::-1]), np.array(spec.xyz))
+        local = pin.SE3(rpy_to_matrix(np.array(spec.rpy)), np.array(spec.xyz))
         model.addFrame(pin.Frame(name, parent.parentJoint, pid, parent.placement * local,
                                  pin.FrameType.OP_FRAME))
 

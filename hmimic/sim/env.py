@@ -24,7 +24,7 @@ from hmimic.sim import rewards as R
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS
 from hmimic.sim.reference import ReferenceMotions
-from hmimic.sim.spaces import policy_observation, projected_gravity, style_features
+from hmimic.sim.spaces import policy_observation, projected_gravity, quat_rotate, style_features
 
 Array = NDArray[np.float64]
 Ids = np.ndarray  # integer indices of environments
@@ -237,7 +237,7 @@ class VecEnv:
         w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
         quat = qp[:, 3:7]
         lin_local = s[:, self.sens["base_lin_vel_local"]]
-        yaw_rate = _rotate(quat, qv[:, 3:6])[:, 2]
+        yaw_rate = quat_rotate(quat, qv[:, 3:6])[:, 2]
         lin, yaw = R.velocity_tracking(self.command[:, :2], lin_local[:, :2], self.command[:, 2],
                                        yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
                                        w.lambda_yaw, w.min_command)
@@ -289,10 +289,4 @@ class VecEnv:
         if len(due):
             self._sample_commands(due)
 
-
-def _rotate(q: Array, v: Array) -> Array:
-    """R(q) v for batches (base -> world)."""
-    w, u = q[:, :1], q[:, 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
 

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from hmimic.robot.config import RobotConfig
 from hmimic.robot.vrml import VrmlModel, read_hull
 from hmimic.sim.config import SimConfig
+from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
 Array = NDArray[np.float64]
 
@@ -112,10 +113,8 @@ def build_spec(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlMod
 
 def _add_sites(spec: mujoco.MjSpec, config: RobotConfig) -> None:
     """Sites for the config's extra frames (soles, toes, hands) and an IMU site at the base."""
-    from hmimic.skeleton.rotations import euler_to_matrix, matrix_to_quat_wxyz
-
     for name, fr in config.extra_frames.items():
-        quat = matrix_to_quat_wxyz(euler_to_matrix(np.array(fr.rpy)[::-1], "ZYX"))
+        quat = matrix_to_quat_wxyz(rpy_to_matrix(np.array(fr.rpy)))
         s = spec.body(fr.parent).add_site()
         s.name, s.pos, s.quat = name, list(fr.xyz), list(quat)
     imu = spec.body(config.base_link).add_site()

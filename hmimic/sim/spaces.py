@@ -30,6 +30,13 @@ def quat_rotate_inverse(q_wxyz: Array, v: Array) -> Array:
     return v + w * t + np.cross(u, t)
 
 
+def quat_rotate(q_wxyz: Array, v: Array) -> Array:
+    """R(q) v for batches: body vectors (..., 3) into the world."""
+    w, u = q_wxyz[..., :1], q_wxyz[..., 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
 def projected_gravity(base_quat_wxyz: Array) -> Array:
     """Unit gravity direction in the base frame, (..., 3)."""
     return quat_rotate_inverse(base_quat_wxyz, np.broadcast_to(GRAVITY_WORLD,

@@ -47,6 +47,12 @@ def euler_to_matrix(angles_rad: Array, order: str) -> Array:
     return out
 
 
+def rpy_to_matrix(rpy: Array) -> Array:
+    """URDF roll-pitch-yaw (fixed X, Y, Z axes) to a matrix: R = R_z(yaw) R_y(pitch) R_x(roll)."""
+    rpy = np.asarray(rpy, dtype=np.float64)
+    return euler_to_matrix(rpy[..., ::-1], "ZYX")
+
+
 def axis_angle_to_matrix(axis: Array, angle_rad: Array) -> Array:
     """Rodrigues' formula for a unit axis (3,) or (..., 3) and angles (...); (..., 3, 3)."""
     axis = np.asarray(axis, dtype=np.float64)

@@ -51,3 +51,9 @@ def test_rotation_between_maps_u_to_v():
         np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
     r = rot.rotation_between(np.array([1.0, 0, 0]), np.array([-1.0, 0, 0]))
     np.testing.assert_allclose(r @ [1.0, 0, 0], [-1.0, 0, 0], atol=1e-12)
+
+
+def test_rpy_is_the_urdf_convention():
+    rpy = np.array([0.3, -0.4, 1.2])
+    ref = Rotation.from_euler("xyz", rpy).as_matrix()  # lowercase: fixed (extrinsic) axes
+    np.testing.assert_allclose(rot.rpy_to_matrix(rpy), ref, atol=1e-12)
