@@ -48,7 +48,7 @@ def train(
                 f"{m.get('reward/style_reward', 0):.2f}"))
 
         res = run_train(output, cfg, robot or default_urdf(data_dir), index, iterations,
-                        resume, show)
+                        resume, show, over if resume else None)
     console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
                   f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "
                   f"checkpoint {res['checkpoint']}")

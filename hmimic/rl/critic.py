@@ -84,15 +84,16 @@ def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: Crit
         loss = main + p.gp_weight * gp
         stats["accuracy"] = float(0.5 * ((d_r > d_g.mean()).float().mean()
                                          + (d_g < d_r.mean()).float().mean()))
+    dr, dg = d_r.detach(), d_g.detach()
     loss_v, main_v, gp_v = float(loss.detach()), float(main.detach()), float(gp.detach())
     stats |= {"critic_loss": loss_v, "critic_main": main_v, "grad_penalty": gp_v,
               "grad_norm_mean": float(norm.detach().mean()),
               "penalty_active_fraction": float((norm.detach() > 1.0).float().mean()),
-              "d_ref_mean": float(d_r.mean()), "d_ref_std": float(d_r.std()),
-              "d_ref_min": float(d_r.min()), "d_ref_max": float(d_r.max()),
-              "d_gen_mean": float(d_g.mean()), "d_gen_std": float(d_g.std()),
-              "d_gen_min": float(d_g.min()), "d_gen_max": float(d_g.max()),
-              "critic_gap": float(d_r.mean() - d_g.mean())}
+              "d_ref_mean": float(dr.mean()), "d_ref_std": float(dr.std()),
+              "d_ref_min": float(dr.min()), "d_ref_max": float(dr.max()),
+              "d_gen_mean": float(dg.mean()), "d_gen_std": float(dg.std()),
+              "d_gen_min": float(dg.min()), "d_gen_max": float(dg.max()),
+              "critic_gap": float(dr.mean() - dg.mean())}
     return loss, stats
 
 

@@ -180,6 +180,9 @@ class VecEnv:
         self.command[ids, 0] = self.rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
         self.command[ids, 1] = self.rng.uniform(*c.lin_vel_y, size=len(ids))
         self.command[ids, 2] = self.rng.uniform(*c.yaw_rate, size=len(ids))
+        if c.stand_prob > 0:
+            stand = ids[self.rng.random(len(ids)) < c.stand_prob]
+            self.command[stand] = 0.0
 
     def observe(self) -> Array:
         """(N, 102) actor/critic observation of the current state."""

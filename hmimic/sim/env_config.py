@@ -16,6 +16,7 @@ class CommandConfig(BaseModel):
     yaw_rate: tuple[float, float] = (-1.0, 1.0)  # [rad/s]
     resample_s: float = Field(10.0, gt=0, description="new command every ... seconds")
     max_lin_vel_x: float = Field(5.0, description="curriculum hook: upper bound in use")
+    stand_prob: float = Field(0.0, ge=0, le=1, description="share of zero (stand) commands")
 
 
 class RewardConfig(BaseModel):

@@ -63,14 +63,20 @@ def write_metrics(run: Runner, out: Path) -> None:
 
 
 def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: int,
-              resume: bool, on_iteration: Callable[[dict[str, Any]], None] | None = None
-              ) -> dict[str, Any]:
+              resume: bool, on_iteration: Callable[[dict[str, Any]], None] | None = None,
+              resume_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     ckpt = out / "checkpoint.pt"
     if resume:
         if not ckpt.is_file():
             raise ConfigError(f"--resume: no checkpoint in {out}")
         saved = json.loads((out / "config.json").read_text())
-        cfg = TrainConfig.model_validate(saved["config"])
+        data = saved["config"]
+        _merge(data, resume_overrides or {})  # a curriculum step: e.g. new command ranges
+        cfg = TrainConfig.model_validate(data)
+        if resume_overrides:
+            saved.setdefault("resumed_with", []).append(resume_overrides)
+            saved["config"] = cfg.model_dump(mode="json")
+            write_json(out / "config.json", saved)
     robot, model, _ = load_sim(urdf, cfg.env.sim)
     reference = load_reference(index)
     env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
