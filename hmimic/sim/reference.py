@@ -65,13 +65,15 @@ class ReferenceMotions:
             p = np.ones(len(labels))
         self.labels = labels
         self.label_p = p / p.sum()  # renormalised over the labels present
+        self._by_label = [[k for k, c in enumerate(self.clips) if c.label == lbl]
+                          for lbl in labels]
 
     def _pick(self, rng: np.random.Generator, n: int, margin: int) -> tuple[Array, Array]:
         lab = rng.choice(len(self.labels), size=n, p=self.label_p)
         clip_idx = np.empty(n, dtype=int)
         frame = np.empty(n, dtype=int)
         for i, li in enumerate(lab):
-            cands = [k for k, c in enumerate(self.clips) if c.label == self.labels[li]]
+            cands = self._by_label[li]
             k = cands[rng.integers(len(cands))]
             clip_idx[i] = k
             frame[i] = rng.integers(max(len(self.clips[k].q) - margin, 1))
