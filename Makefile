@@ -29,6 +29,7 @@ bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train --preset paper
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)

@@ -88,7 +88,7 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
 @user_errors
 def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index"),
           iterations: int = typer.Option(10, "--iterations"),
-          envs: int = typer.Option(64, "--envs"),
+          envs: int = typer.Option(None, "--envs", help="Environments (default: the preset's)"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
           robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
@@ -97,7 +97,8 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
     from hmimic.stages.bench import bench_train
 
     res = bench_train(robot or default_urdf(data_dir), index, iterations, envs, preset)
-    t = Table(title=f"train ({preset}): {envs} envs x {res['steps_per_env']} steps per iteration")
+    t = Table(title=f"train ({preset}): {res['num_envs']} envs x {res['steps_per_env']} "
+                    "steps per iteration")
     for col in ("train samples/s", "env-only steps/s", "ratio", "collect s/it", "update s/it",
                 "update us/sample"):
         t.add_column(col, justify="right")

@@ -42,10 +42,12 @@ def train(
         task = bar.add_task("train", total=iterations, info="")
 
         def show(m: dict) -> None:
-            bar.update(task, advance=1, info=(
-                f"{m['samples_per_s']:,.0f} samples/s | ep len {m['episode_length']:.0f} | "
-                f"r_vel {m.get('reward/vel_lin', 0):.2f} | r_style "
-                f"{m.get('reward/style_reward', 0):.2f}"))
+            info = (f"{m['samples_per_s']:,.0f} samples/s | ep len {m['episode_length']:.0f} | "
+                    f"r_vel {m.get('reward/vel_lin', 0):.2f} | r_style "
+                    f"{m.get('reward/style_reward', 0):.2f}")
+            bar.update(task, advance=1, info=info)
+            if not console.is_terminal and m["iteration"] % 50 == 0:
+                console.print(f"it {m['iteration']} | {info}")  # a log line when not on a tty
 
         res = run_train(output, cfg, robot or default_urdf(data_dir), index, iterations,
                         resume, show, over if resume else None)

@@ -159,18 +159,29 @@ def smooth_targets(tg: Targets, cfg: RetargetConfig) -> Targets:
                    post.smooth_rotations(tg.ee_rot_world, sm), tg.src_pos_world_m)
 
 
+def solver_targets(motion: Motion, binding: Binding, n_ee: int, sole_corners_m: Array,
+                   cfg: RetargetConfig, skip_first: int = 0
+                   ) -> tuple[Targets, NDArray[np.bool_], Array, tuple[float, float]]:
+    """What the IK tracks: scaled, smoothed, contact-locked targets; the feet's contact flags;
+    per-frame end-effector weights (heavier on soles in contact); jerk before/after smoothing."""
+    dt = 1.0 / cfg.fps
+    raw = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
+    tg = smooth_targets(raw, cfg)
+    jerk = (post.mean_jerk(raw.key_pos_world_m, dt), post.mean_jerk(tg.key_pos_world_m, dt))
+    tg, contact = _lock(tg, binding, cfg, dt, sole_corners_m)
+    ew = np.ones((len(tg.t_s), n_ee))
+    for i, (e, _) in enumerate(_foot_indices(binding, cfg)):
+        ew[contact[:, i], e] = cfg.contact_sole_weight
+    return tg, contact, ew, jerk
+
+
 def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: RobotLimits,
                     sole_corners_m: Array, cfg: RetargetConfig, skip_first: int = 0
                     ) -> RetargetOutput:
     """Retarget one clip. sole_corners_m: (2, c, 3) sole outline points in each sole frame."""
     dt = 1.0 / cfg.fps
-    raw = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
-    tg = smooth_targets(raw, cfg)
-    jerk = (post.mean_jerk(raw.key_pos_world_m, dt), post.mean_jerk(tg.key_pos_world_m, dt))
-    tg, contact_in = _lock(tg, binding, cfg, dt, sole_corners_m)
-    ew = np.ones((len(tg.t_s), prob.n_ee))
-    for i, (e, _) in enumerate(_foot_indices(binding, cfg)):
-        ew[contact_in[:, i], e] = cfg.contact_sole_weight
+    tg, contact_in, ew, jerk = solver_targets(motion, binding, prob.n_ee, sole_corners_m, cfg,
+                                              skip_first)
     x, fails, fps_solve = solve_sequence(prob, tg, lim, cfg, dt, ew)
     q = x[:, :prob.n_q]
     root_rot, root_pos = tg.root_rot, tg.root_pos_m

@@ -15,7 +15,9 @@ class TrainConfig(BaseModel):
     loss: Literal["bce", "lsgan", "wgan", "wgan-sb"] = "wgan-sb"
     seed: int = 0
     device: str = "cpu"
-    torch_threads: int = Field(2, ge=1)
+    torch_threads: int = Field(2, ge=1, description="intra-op threads of the updates")
+    inference_threads: int = Field(
+        1, ge=1, description="torch threads while MuJoCo steps (it has its own pool)")
     iterations: int = Field(200, ge=1)
     steps_per_env: int = Field(24, ge=1, description="rollout length per iteration")
     actor_hidden: tuple[int, ...] = (256, 128, 64)
@@ -35,14 +37,15 @@ class TrainConfig(BaseModel):
     mu_style: float = 0.5
     eta: float = 0.3
     gp_weight: float = 10.0
+    style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")
     critic_lr: float = Field(1e-4, gt=0)
-    critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
+    critic_updates: int = Field(4, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)
     buffer_size: int = Field(100_000, ge=1000)
     style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
     checkpoint_every: int = Field(25, ge=1)
     env: EnvConfig = EnvConfig(
-        num_envs=64, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
+        num_envs=256, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
         randomization=RandomizationConfig(enabled=False, pushes=True))
 
 

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import nn
+
+_LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 
 
 def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int) -> nn.Sequential:
@@ -29,6 +33,7 @@ class Normalizer(nn.Module):
         self.register_buffer("mean", torch.zeros(dim))
         self.register_buffer("var", torch.ones(dim))
         self.register_buffer("count", torch.tensor(0.0))
+        self._inv_std: torch.Tensor | None = None  # cache, dropped whenever var changes
 
     @torch.no_grad()
     def update(self, x: torch.Tensor) -> None:
@@ -41,10 +46,16 @@ class Normalizer(nn.Module):
         self.mean += delta * b / total
         self.var = (self.var * self.count + var * b + delta**2 * self.count * b / total) / total
         self.count = total
+        self._inv_std = None
+
+    def _load_from_state_dict(self, *args, **kwargs) -> None:
+        self._inv_std = None
+        super()._load_from_state_dict(*args, **kwargs)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.clamp((x - self.mean) / torch.sqrt(self.var + self.eps), -self.clip,
-                           self.clip)
+        if self._inv_std is None or self._inv_std.device != self.var.device:
+            self._inv_std = torch.rsqrt(self.var + self.eps).detach()
+        return torch.clamp((x - self.mean) * self._inv_std, -self.clip, self.clip)
 
 
 class ActorCritic(nn.Module):
@@ -60,7 +71,15 @@ class ActorCritic(nn.Module):
 
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         return torch.distributions.Normal(self.actor(obs), self.log_std.exp().expand(
-            obs.shape[0], -1))
+            obs.shape[0], -1), validate_args=False)
+
+    def log_prob(self, mean: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Sum over action dimensions of the diagonal Gaussian log-density."""
+        z = (actions - mean) * torch.exp(-self.log_std)
+        return -(0.5 * z**2).sum(-1) - self.log_std.sum() - mean.shape[-1] * _LOG_SQRT_2PI
+
+    def entropy(self) -> torch.Tensor:
+        return self.log_std.sum() + self.log_std.shape[0] * (0.5 + _LOG_SQRT_2PI)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         return self.critic(obs).squeeze(-1)

@@ -30,14 +30,13 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
     for _ in range(p.epochs):
         for b in storage.minibatches(p.minibatches, generator):
             adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
-            dist = ac.distribution(b.obs)
-            log_prob = dist.log_prob(b.actions).sum(-1)
+            log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
             ratio = torch.exp(log_prob - b.log_probs)
             surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * adv)
             value = ac.value(b.obs)
             v_clip = b.values + (value - b.values).clamp(-p.clip, p.clip)
             value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
-            entropy = dist.entropy().sum(-1).mean()
+            entropy = ac.entropy()
             loss = surrogate.mean() + p.value_coef * value_loss - p.entropy_coef * entropy
             with torch.no_grad():  # KL(old || new), the unbiased non-negative "k3" estimate
                 log_ratio = log_prob - b.log_probs

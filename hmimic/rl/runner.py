@@ -42,15 +42,17 @@ class Runner:
         self.obs_norm = Normalizer(POLICY_OBS_DIM).to(self.device)
         self.dim_x = STYLE_DIM * (cfg.style_history + 1)
         self.critic = MotionCritic(self.dim_x, cfg.motion_critic_hidden).to(self.device)
-        self.opt = torch.optim.Adam(self.ac.parameters(), lr=cfg.learning_rate)
-        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr)
+        # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
+        self.opt = torch.optim.Adam(self.ac.parameters(), lr=cfg.learning_rate, foreach=True)
+        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
+                                           foreach=True)
         self.storage = RolloutStorage(cfg.steps_per_env, n, POLICY_OBS_DIM, act, self.device)
         self.buffer = TransitionBuffer(cfg.buffer_size, self.dim_x, self.device)
         self.gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self.ppo = PpoParams(cfg.clip, 1.0, cfg.entropy_coef, cfg.epochs, cfg.minibatches,
                              1.0, cfg.desired_kl)
-        self.cp = CriticParams(cfg.loss, cfg.eta, cfg.gp_weight)
+        self.cp = CriticParams(cfg.loss, cfg.eta, cfg.gp_weight, cfg.style_max_logit)
         self.iteration, self.samples = 0, 0
         self.metrics: list[dict[str, Any]] = []
         self.obs = env.reset()
@@ -71,10 +73,10 @@ class Runner:
             self.obs_norm.update(obs_t)
             o = self.obs_norm(obs_t)
             with torch.no_grad():
-                dist = self.ac.distribution(o)
-                noise = torch.randn(dist.mean.shape, generator=self.gen).to(self.device)
-                a = dist.mean + dist.stddev * noise  # own generator: no global RNG state
-                logp, value = dist.log_prob(a).sum(-1), self.ac.value(o)
+                mean = self.ac.actor(o)
+                noise = torch.randn(mean.shape, generator=self.gen).to(self.device)
+                a = mean + self.ac.log_std.exp() * noise  # own generator: no global RNG state
+                logp, value = self.ac.log_prob(mean, a), self.ac.value(o)
             target = self.stand_q + cfg.action_scale * a.cpu().numpy().astype(np.float64)
             cmd = env.command.copy()
             res = env.step(target)
@@ -125,7 +127,11 @@ class Runner:
 
     def train_iteration(self) -> dict[str, Any]:
         t0 = time.perf_counter()
-        roll = self._collect()
+        torch.set_num_threads(self.cfg.inference_threads)  # small batches: threads only contend
+        try:
+            roll = self._collect()
+        finally:
+            torch.set_num_threads(self.cfg.torch_threads)
         t1 = time.perf_counter()
         ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen)
         if not all(np.isfinite(v) for v in ppo.values()):
@@ -169,7 +175,7 @@ class Runner:
                 "torch_rng": torch.get_rng_state(),
                 "np_rng": self.np_rng.bit_generator.state, "env": self.env.get_state(),
                 "obs": self.obs, "hist": self.hist, "ep_len": self.ep_len,
-                "config": self.cfg.model_dump(mode="json"), "metrics": self.metrics}
+                "config": self.cfg.model_dump(mode="json")}  # metrics live in metrics.parquet
 
     @staticmethod
     def buffer_path(path: Path) -> Path:
@@ -196,7 +202,10 @@ class Runner:
         self.np_rng.bit_generator.state = s["np_rng"]
         self.env.set_full_state(s["env"])
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
-        self.metrics = s["metrics"]
+        if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
+            self.metrics = s["metrics"]
+        else:  # a rollback forgets the iterations after the checkpoint
+            self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
         bp = self.buffer_path(path)
         if bp.is_file():
             data, pos = torch.load(bp, map_location=self.device)

@@ -62,22 +62,14 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
     from hmimic.stages import retarget as st
 
     cfg = cfg or RetargetConfig(filmstrip=False)
-    clip = read_bvh(clip_path)
-    skel, motion, _ = skeleton_from_bvh(clip)
-    robot0 = st.load_robot(st.load_robot_config(), urdf)
-    job = st.ClipJob(clip_path, urdf, Path("/dev/null"), None, cfg, True)
-    binding = st._binding_for(job, robot0, skel)
+    pc = st.prepare_clip(st.ClipJob(clip_path, urdf, Path("/dev/null"), None, cfg, True))
+    robot, prob, binding = pc.robot, pc.problem, pc.binding
     frames = tuple([k.robot for k in binding.key_joints[1:]] +
                    [e.robot_frame for e in binding.end_effectors])
-    robot, prob = st._problem(urdf, frames, len(binding.key_joints) - 1, cfg.jit, 0)
-    lim = pl.RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
-                         robot.actuated_joints)
-    corners = st._sole_corners(robot, urdf)
     dt = 1.0 / cfg.fps
-    skip = st.frames_to_skip(clip, cfg)
-    tg = pl.smooth_targets(pl.build_targets(motion, binding, cfg.fps, skip), cfg)
-    tg, contact = pl._lock(tg, binding, cfg, dt, corners)
-    x, fails, ours_fps = pl.solve_sequence(prob, tg, lim, cfg, dt)
+    tg, _, ew, _ = pl.solver_targets(pc.motion, binding, prob.n_ee, pc.sole_corners_m, cfg,
+                                     pc.skip)
+    x, fails, ours_fps = pl.solve_sequence(prob, tg, pc.limits, cfg, dt, ew)
     key, eep, eer = tg.local()
     model = mujoco_fixed_base(urdf_without_geometry(urdf), robot.config)
     q_mink, mink_fps = run_mink(model, robot.actuated_joints, robot.nominal_q, robot.v_max,
@@ -93,7 +85,7 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
     return {"clip": clip_path.name, "frames": len(key), "solver_failures": fails, **rows}
 
 
-def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int = 64,
+def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | None = None,
                 preset: str = "demo") -> dict[str, Any]:
     """Training samples/s against env-only stepping of the same envs, and update cost."""
     from hmimic.rl.runner import Runner
@@ -101,7 +93,8 @@ def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int = 6
     from hmimic.stages.sim import bench_sim, load_reference, load_sim
     from hmimic.stages.train import resolve_config
 
-    cfg = resolve_config(preset, None, {"env": {"num_envs": num_envs}})
+    cfg = resolve_config(preset, None, {"env": {"num_envs": num_envs}} if num_envs else {})
+    num_envs = cfg.env.num_envs
     robot, model, _ = load_sim(urdf, cfg.env.sim)
     ref = load_reference(index)
     env = VecEnv(model, cfg.env, robot.stand_q(), ref, cfg.seed)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from collections.abc import Callable
@@ -90,16 +91,41 @@ def _sole_corners(robot: RobotModel, urdf: Path) -> np.ndarray:
     return np.asarray(corners)
 
 
-_CACHE: dict[tuple, tuple[RobotModel, IkProblem]] = {}
+@functools.lru_cache(maxsize=8)  # one IK problem per robot and frame set, reused across clips
+def _problem(urdf: Path, frames: tuple[str, ...], n_key: int, jit: bool,
+             root_dofs: int) -> tuple[RobotModel, IkProblem]:
+    robot = load_robot(load_robot_config(), urdf)
+    tree = tree_from_robot(robot, list(frames))
+    return robot, build_ik(tree, n_key, jit, root_dofs)
 
 
-def _problem(urdf: Path, frames: tuple[str, ...], n_key: int, jit: bool, root_dofs: int):
-    key = (str(urdf), frames, jit, root_dofs)
-    if key not in _CACHE:
-        robot = load_robot(load_robot_config(), urdf)
-        tree = tree_from_robot(robot, list(frames))
-        _CACHE[key] = (robot, build_ik(tree, n_key, jit, root_dofs))
-    return _CACHE[key]
+@dataclass
+class PreparedClip:
+    """A clip read and bound, with its robot, IK problem, limits and sole outlines."""
+
+    clip: BvhClip
+    skel: Any
+    motion: Any
+    binding: Binding
+    robot: RobotModel
+    problem: IkProblem
+    limits: RobotLimits
+    sole_corners_m: np.ndarray
+    skip: int
+
+
+def prepare_clip(job: ClipJob) -> PreparedClip:
+    clip = read_bvh(job.bvh)
+    skel, motion, _ = skeleton_from_bvh(clip)
+    binding = _binding_for(job, load_robot(load_robot_config(), job.urdf), skel)
+    frames = tuple([k.robot for k in binding.key_joints[1:]] +
+                   [e.robot_frame for e in binding.end_effectors])
+    robot, prob = _problem(job.urdf, frames, len(binding.key_joints) - 1, job.config.jit,
+                           6 if job.config.root == "refine" else 0)
+    lim = RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
+                      robot.actuated_joints)
+    return PreparedClip(clip, skel, motion, binding, robot, prob, lim,
+                        _sole_corners(robot, job.urdf), frames_to_skip(clip, job.config))
 
 
 def frames_to_skip(clip: BvhClip, cfg: RetargetConfig) -> int:
@@ -115,19 +141,10 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
     skipped = _up_to_date(job)
     if skipped is not None:
         return skipped | {"clip": job.bvh.name, "output": str(job.out)}
-    clip = read_bvh(job.bvh)
-    skel, motion, _ = skeleton_from_bvh(clip)
-    robot0 = load_robot(load_robot_config(), job.urdf)
-    binding = _binding_for(job, robot0, skel)
-    frames = tuple([k.robot for k in binding.key_joints[1:]] +
-                   [e.robot_frame for e in binding.end_effectors])
-    robot, prob = _problem(job.urdf, frames, len(binding.key_joints) - 1, job.config.jit,
-                           6 if job.config.root == "refine" else 0)
-    skip = frames_to_skip(clip, job.config)
-    lim = RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
-                      robot.actuated_joints)
-    out = retarget_motion(motion, binding, prob, lim, _sole_corners(robot, job.urdf), job.config,
-                          skip)
+    pc = prepare_clip(job)
+    skel, binding, robot, skip = pc.skel, pc.binding, pc.robot, pc.skip
+    out = retarget_motion(pc.motion, binding, pc.problem, pc.limits, pc.sole_corners_m,
+                          job.config, skip)
     names = [("key", k.robot) for k in binding.key_joints[1:]]
     names += [("ee", e.robot_frame) for e in binding.end_effectors]
     df = clip_frame(out.t_s, out.root_pos_m, matrix_to_quat_wxyz(out.root_rot),

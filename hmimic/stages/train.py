@@ -62,6 +62,36 @@ def write_metrics(run: Runner, out: Path) -> None:
         write_json(out / "events.json", events)
 
 
+class TensorBoardLog:
+    """Every numeric metric of every iteration as a TensorBoard scalar in RUN/tensorboard/
+    (`tensorboard --logdir models/`); the step is the iteration."""
+
+    def __init__(self, out: Path):
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.writer = SummaryWriter(str(out / "tensorboard"))
+
+    def log(self, m: dict[str, Any]) -> None:
+        step = int(m["iteration"])
+        for k, v in m.items():
+            if k != "iteration" and isinstance(v, int | float):
+                self.writer.add_scalar(k, float(v), step)
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+def read_metrics(out: Path) -> list[dict[str, Any]]:
+    """The history written by `write_metrics` (rows and events, in iteration order)."""
+    rows: list[dict[str, Any]] = []
+    if (out / "metrics.parquet").is_file():
+        df = pd.read_parquet(out / "metrics.parquet")
+        rows = [{k: v for k, v in r.items() if pd.notna(v)} for r in df.to_dict("records")]
+    if (out / "events.json").is_file():
+        rows += json.loads((out / "events.json").read_text())
+    return sorted(rows, key=lambda m: m["iteration"])
+
+
 def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: int,
               resume: bool, on_iteration: Callable[[dict[str, Any]], None] | None = None,
               resume_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -82,6 +112,7 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
     env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
     runner = Runner(env, reference, cfg, robot.stand_q())
     if resume:
+        runner.metrics = read_metrics(out)
         runner.load(ckpt)
     else:
         out.mkdir(parents=True, exist_ok=True)
@@ -89,14 +120,20 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
                                          "meta": make_meta(cfg.model_dump(mode="json"),
                                                            {"urdf": urdf, "index": index})})
     t0 = time.perf_counter()
+    tb = TensorBoardLog(out)
 
     def each(m: dict[str, Any]) -> None:
+        tb.log(m)
         if on_iteration:
             on_iteration(m)
         if m["iteration"] % cfg.checkpoint_every == 0:
             write_metrics(runner, out)
+            tb.writer.flush()
 
-    runner.learn(iterations, ckpt, each)
+    try:
+        runner.learn(iterations, ckpt, each)
+    finally:
+        tb.close()
     write_metrics(runner, out)
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}

@@ -8,7 +8,7 @@ import torch
 from torch import nn
 
 from hmimic.rl.critic import CriticParams, critic_loss, gradient_penalty, style_reward
-from hmimic.rl.networks import Normalizer
+from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.rl.storage import gae
 
 
@@ -95,3 +95,28 @@ def test_normalizer_matches_numpy():
     allx = np.concatenate([a, b])
     np.testing.assert_allclose(n.mean.numpy(), allx.mean(0), rtol=1e-5, atol=1e-5)
     np.testing.assert_allclose(n.var.numpy(), allx.var(0), rtol=1e-4)
+
+
+def test_normalizer_cache_follows_updates_and_loads():
+    n = Normalizer(3)
+    x = torch.tensor([[1.0, 2.0, 0.0], [3.0, 4.0, 4.0]])
+    before = n(x)  # unit variance, zero mean: identity (within the clip)
+    torch.testing.assert_close(before, x)
+    n.update(x)
+    after = n(x)  # mean (2, 3, 2), std (1, 1, 2): every entry becomes -1 or +1
+    torch.testing.assert_close(after, torch.tensor([[-1.0] * 3, [1.0] * 3]), atol=1e-4, rtol=0)
+    fresh = Normalizer(3)
+    fresh(x)  # fills its cache with the identity
+    fresh.load_state_dict(n.state_dict())
+    torch.testing.assert_close(fresh(x), after)
+
+
+def test_gaussian_helpers_match_torch_distributions():
+    torch.manual_seed(0)
+    ac = ActorCritic(10, 4, (16,), (16,), init_std=0.3)
+    with torch.no_grad():
+        ac.log_std += torch.tensor([0.1, -0.2, 0.3, 0.0])
+    obs, act = torch.randn(7, 10), torch.randn(7, 4)
+    ref = torch.distributions.Normal(ac.actor(obs), ac.log_std.exp())
+    torch.testing.assert_close(ac.log_prob(ac.actor(obs), act), ref.log_prob(act).sum(-1))
+    torch.testing.assert_close(ac.entropy(), ref.entropy().sum(-1)[0])

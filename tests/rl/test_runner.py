@@ -76,6 +76,13 @@ def test_train_cli_two_tiny_iterations(loss, urdf, retargeted, tmp_path):
     assert s["iterations"] == 2 and s["samples"] == 2 * 4 * 4 and s["samples_per_s"] > 0
     assert (out / "checkpoint.pt").is_file() and (out / "metrics.parquet").is_file()
     assert "critic/d_ref_mean" in s["final"] and "reward/vel_lin" in s["final"]
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    tb = EventAccumulator(str(out / "tensorboard"))
+    tb.Reload()
+    grad_pen = tb.Scalars("critic/grad_penalty")
+    assert [e.step for e in grad_pen] == [1, 2]
+    assert grad_pen[-1].value == pytest.approx(s["final"]["critic/grad_penalty"], rel=1e-6)
     bad = CliRunner().invoke(app, args[:1] + ["--loss", "hinge", "-o", str(tmp_path / "x"),
                                               "--index", str(retargeted)])
     assert bad.exit_code == 2 and "loss" in bad.output
@@ -109,3 +116,28 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
     text = card.read_text()
     assert "Final metrics" in text and "stand_pushes" in text
     assert (out / "learning_curve.png").stat().st_size > 5000
+
+
+def test_cli_resume_keeps_the_history_outside_the_checkpoint(urdf, retargeted, tmp_path):
+    import pandas as pd
+    import torch
+
+    out = tmp_path / "run"
+    args = ["train", "--iterations", "2", "-o", str(out), "--robot", str(urdf), "--index",
+            str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
+            "--set", "actor_hidden=[32]", "--set", "critic_hidden=[32]",
+            "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16",
+            "--set", "env.nthread=0"]
+    assert CliRunner().invoke(app, args).exit_code == 0
+    first = pd.read_parquet(out / "metrics.parquet")
+    again = ["train", "--iterations", "1", "-o", str(out), "--robot", str(urdf), "--index",
+             str(retargeted), "--resume", "--set", "env.commands.stand_prob=0.5"]
+    res = CliRunner().invoke(app, again)
+    assert res.exit_code == 0, res.output
+    df = pd.read_parquet(out / "metrics.parquet")
+    assert df["iteration"].tolist() == [1, 2, 3]
+    pd.testing.assert_frame_equal(df.iloc[:2], first)  # the earlier rows survive unchanged
+    assert "metrics" not in torch.load(out / "checkpoint.pt", weights_only=False)
+    saved = json.loads((out / "config.json").read_text())
+    assert saved["config"]["env"]["commands"]["stand_prob"] == 0.5
+    assert saved["resumed_with"] == [{"env": {"commands": {"stand_prob": 0.5}}}]
