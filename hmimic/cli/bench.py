@@ -90,15 +90,19 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
           iterations: int = typer.Option(10, "--iterations"),
           envs: int = typer.Option(None, "--envs", help="Environments (default: the preset's)"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
+          compile_loss: bool = typer.Option(False, "--compile",
+                                            help="torch.compile the PPO loss"),
           robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Training samples/s against env-only stepping, and the update cost per sample."""
     from hmimic.stages.bench import bench_train
 
-    res = bench_train(robot or default_urdf(data_dir), index, iterations, envs, preset)
-    t = Table(title=f"train ({preset}): {res['num_envs']} envs x {res['steps_per_env']} "
-                    "steps per iteration")
+    res = bench_train(robot or default_urdf(data_dir), index, iterations, envs, preset,
+                      compile_loss)
+    what = preset + (", compiled loss" if compile_loss else "")
+    t = Table(title=f"train ({what}): {res['num_envs']} envs x {res['steps_per_env']} steps "
+                    "per iteration")
     for col in ("train samples/s", "env-only steps/s", "ratio", "collect s/it", "update s/it",
                 "update us/sample"):
         t.add_column(col, justify="right")

@@ -16,6 +16,7 @@ class TrainConfig(BaseModel):
     seed: int = 0
     device: str = "cpu"
     torch_threads: int = Field(2, ge=1, description="intra-op threads of the updates")
+    compile: bool = Field(False, description="torch.compile the PPO loss (needs a C++ compiler)")
     inference_threads: int = Field(
         1, ge=1, description="torch threads while MuJoCo steps (it has its own pool)")
     iterations: int = Field(200, ge=1)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
 
 from hmimic.rl.networks import ActorCritic
-from hmimic.rl.storage import RolloutStorage
+from hmimic.rl.storage import Batch, RolloutStorage
 
 
 @dataclass(frozen=True)
@@ -23,24 +24,37 @@ class PpoParams:
     lr_max: float = 1e-2
 
 
+def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float
+             ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Loss of one minibatch, and its surrogate, value loss, entropy and KL(old || new)."""
+    adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
+    log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
+    ratio = torch.exp(log_prob - b.log_probs)
+    surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - clip, 1 + clip) * adv).mean()
+    value = ac.value(b.obs)
+    v_clip = b.values + (value - b.values).clamp(-clip, clip)
+    value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
+    entropy = ac.entropy()
+    loss = surrogate + value_coef * value_loss - entropy_coef * entropy
+    with torch.no_grad():  # the unbiased non-negative "k3" estimate
+        log_ratio = log_prob - b.log_probs
+        kl = ((torch.exp(log_ratio) - 1.0) - log_ratio).mean()
+    return loss, surrogate, value_loss, entropy, kl
+
+
+LossFn = Callable[..., tuple[torch.Tensor, ...]]
+
+
 def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStorage,
-               p: PpoParams, generator: torch.Generator) -> dict[str, float]:
+               p: PpoParams, generator: torch.Generator, loss_fn: LossFn = ppo_loss
+               ) -> dict[str, float]:
+    """Epochs x minibatches of clipped-surrogate steps; loss_fn may be a compiled ppo_loss."""
     stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
     n = 0
     for _ in range(p.epochs):
         for b in storage.minibatches(p.minibatches, generator):
-            adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
-            log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
-            ratio = torch.exp(log_prob - b.log_probs)
-            surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * adv)
-            value = ac.value(b.obs)
-            v_clip = b.values + (value - b.values).clamp(-p.clip, p.clip)
-            value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
-            entropy = ac.entropy()
-            loss = surrogate.mean() + p.value_coef * value_loss - p.entropy_coef * entropy
-            with torch.no_grad():  # KL(old || new), the unbiased non-negative "k3" estimate
-                log_ratio = log_prob - b.log_probs
-                kl = ((torch.exp(log_ratio) - 1.0) - log_ratio).mean()
+            loss, surrogate, value_loss, entropy, kl = loss_fn(ac, b, p.clip, p.value_coef,
+                                                               p.entropy_coef)
             if p.desired_kl is not None:
                 lr = opt.param_groups[0]["lr"]
                 if kl > 2.0 * p.desired_kl:
@@ -53,7 +67,7 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
             loss.backward()
             torch.nn.utils.clip_grad_norm_(ac.parameters(), p.max_grad_norm)
             opt.step()
-            for k, v in (("surrogate", surrogate.mean()), ("value_loss", value_loss),
+            for k, v in (("surrogate", surrogate), ("value_loss", value_loss),
                          ("entropy", entropy), ("kl", kl)):
                 stats[k] += float(v.detach())
             n += 1

@@ -21,7 +21,7 @@ from hmimic.rl.critic import (
     style_reward,
 )
 from hmimic.rl.networks import ActorCritic, Normalizer
-from hmimic.rl.ppo import PpoParams, ppo_update
+from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ReferenceMotions
@@ -52,6 +52,7 @@ class Runner:
         self.np_rng = np.random.default_rng(cfg.seed)
         self.ppo = PpoParams(cfg.clip, 1.0, cfg.entropy_coef, cfg.epochs, cfg.minibatches,
                              1.0, cfg.desired_kl)
+        self.ppo_loss = torch.compile(ppo_loss) if cfg.compile else ppo_loss
         self.cp = CriticParams(cfg.loss, cfg.eta, cfg.gp_weight, cfg.style_max_logit)
         self.iteration, self.samples = 0, 0
         self.metrics: list[dict[str, Any]] = []
@@ -133,7 +134,7 @@ class Runner:
         finally:
             torch.set_num_threads(self.cfg.torch_threads)
         t1 = time.perf_counter()
-        ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen)
+        ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
         crit = self._update_critic()

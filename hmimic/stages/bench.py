@@ -86,14 +86,17 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
 
 
 def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | None = None,
-                preset: str = "demo") -> dict[str, Any]:
+                preset: str = "demo", compile_loss: bool = False) -> dict[str, Any]:
     """Training samples/s against env-only stepping of the same envs, and update cost."""
     from hmimic.rl.runner import Runner
     from hmimic.sim.env import VecEnv
     from hmimic.stages.sim import bench_sim, load_reference, load_sim
     from hmimic.stages.train import resolve_config
 
-    cfg = resolve_config(preset, None, {"env": {"num_envs": num_envs}} if num_envs else {})
+    over: dict[str, Any] = {"compile": compile_loss}
+    if num_envs:
+        over["env"] = {"num_envs": num_envs}
+    cfg = resolve_config(preset, None, over)
     num_envs = cfg.env.num_envs
     robot, model, _ = load_sim(urdf, cfg.env.sim)
     ref = load_reference(index)
@@ -105,7 +108,8 @@ def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | N
     total = sum(m["collect_s"] + m["update_s"] for m in ms)
     env_only = bench_sim(urdf, num_envs, 3.0)["env_steps_per_s"]
     train_rate = n * len(ms) / total
-    return {"preset": preset, "num_envs": num_envs, "steps_per_env": cfg.steps_per_env,
+    return {"preset": preset, "compile": compile_loss, "num_envs": num_envs,
+            "steps_per_env": cfg.steps_per_env,
             "train_samples_per_s": train_rate, "env_only_steps_per_s": env_only,
             "ratio": train_rate / env_only,
             "collect_s_per_iteration": float(np.mean([m["collect_s"] for m in ms])),

@@ -120,3 +120,43 @@ def test_gaussian_helpers_match_torch_distributions():
     ref = torch.distributions.Normal(ac.actor(obs), ac.log_std.exp())
     torch.testing.assert_close(ac.log_prob(ac.actor(obs), act), ref.log_prob(act).sum(-1))
     torch.testing.assert_close(ac.entropy(), ref.entropy().sum(-1)[0])
+
+
+@pytest.mark.slow
+def test_compiled_ppo_loss_matches_eager():
+    from hmimic.rl.ppo import ppo_loss
+    from hmimic.rl.storage import Batch
+
+    torch.manual_seed(0)
+    ac = ActorCritic(6, 2, (8,), (8,), init_std=0.5)
+    obs, act = torch.randn(32, 6), torch.randn(32, 2)
+    with torch.no_grad():
+        old = ac.log_prob(ac.actor(obs), act) + 0.1 * torch.randn(32)
+    b = Batch(obs, act, old, torch.randn(32), torch.randn(32), torch.randn(32))
+    eager = ppo_loss(ac, b, 0.2, 1.0, 0.01)
+    compiled = torch.compile(ppo_loss)(ac, b, 0.2, 1.0, 0.01)
+    for e, c in zip(eager, compiled, strict=True):
+        torch.testing.assert_close(c, e, rtol=1e-5, atol=1e-6)
+
+
+def test_ppo_loss_hand_computed():
+    """Two samples, advantages (1, -1) -> normalised (+-1/sqrt(2)), ratios (1.5, 0.5):
+    min(r A, clip(r, 0.8, 1.2) A) = (1.2 / sqrt 2, -0.8 / sqrt 2); surrogate = -0.2 / sqrt 2.
+    Returns V + (0.1, -0.3) with the stored values equal to V: value loss (0.01 + 0.09) / 2."""
+    from hmimic.rl.ppo import ppo_loss
+    from hmimic.rl.storage import Batch
+
+    torch.manual_seed(0)
+    ac = ActorCritic(3, 2, (4,), (4,), init_std=0.5)
+    obs, act = torch.randn(2, 3), torch.randn(2, 2)
+    with torch.no_grad():
+        lp, v = ac.log_prob(ac.actor(obs), act), ac.value(obs)
+    old = lp - torch.log(torch.tensor([1.5, 0.5]))
+    b = Batch(obs, act, old, v, v + torch.tensor([0.1, -0.3]), torch.tensor([1.0, -1.0]))
+    loss, surrogate, value_loss, entropy, kl = ppo_loss(ac, b, 0.2, 1.0, 0.0)
+    assert float(surrogate) == pytest.approx(-0.2 / math.sqrt(2), rel=1e-4)
+    assert float(value_loss) == pytest.approx(0.05, rel=1e-4)
+    assert float(loss) == pytest.approx(float(surrogate) + 0.05, rel=1e-4)
+    # k3 estimate of KL(old || new): mean((r - 1) - log r), r = new / old = (1.5, 0.5)
+    r = torch.tensor([1.5, 0.5])
+    assert float(kl) == pytest.approx(float(((r - 1) - torch.log(r)).mean()), rel=1e-4)
