@@ -150,22 +150,35 @@ class Runner:
         return m
 
     def learn(self, iterations: int, checkpoint: Path | None = None,
-              on_iteration: Callable[[dict[str, Any]], None] | None = None) -> None:
+              on_iteration: Callable[[dict[str, Any]], None] | None = None,
+              max_rollbacks: int = 3) -> None:
+        """Train `iterations` more; a non-finite loss reloads `checkpoint` (up to
+        `max_rollbacks` times in a row before the error is raised)."""
         end = self.iteration + iterations
+        rollbacks = 0  # in a row, from the same checkpoint
         while self.iteration < end:
             try:
                 m = self.train_iteration()
             except FloatingPointError as e:
-                if checkpoint is None or not checkpoint.is_file():
+                if checkpoint is None or not checkpoint.is_file() or rollbacks >= max_rollbacks:
                     raise
                 self.load(checkpoint)
                 self.metrics.append({"iteration": self.iteration, "event": f"rollback: {e}"})
+                rollbacks += 1
+                self._reseed(rollbacks)  # an exact replay would meet the same NaN again
                 continue
+            if self.iteration % self.cfg.checkpoint_every == 0:
+                rollbacks = 0
             if on_iteration:
                 on_iteration(m)
             if checkpoint is not None and (self.iteration % self.cfg.checkpoint_every == 0
                                            or self.iteration == end):
                 self.save(checkpoint)
+
+    def _reseed(self, attempt: int) -> None:
+        """New (still seed-determined) sampling streams for a retry after a rollback."""
+        self.gen.manual_seed(self.cfg.seed * 1_000_003 + self.iteration * 101 + attempt)
+        self.np_rng = np.random.default_rng([self.cfg.seed, self.iteration, attempt])
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:

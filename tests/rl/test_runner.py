@@ -141,3 +141,53 @@ def test_cli_resume_keeps_the_history_outside_the_checkpoint(urdf, retargeted, t
     saved = json.loads((out / "config.json").read_text())
     assert saved["config"]["env"]["commands"]["stand_prob"] == 0.5
     assert saved["resumed_with"] == [{"env": {"commands": {"stand_prob": 0.5}}}]
+
+
+def test_non_finite_loss_rolls_back_to_the_last_checkpoint(sim_model, retargeted, tmp_path,
+                                                           monkeypatch):
+    import torch
+
+    from hmimic.rl import runner as runner_mod
+
+    r = _runner(sim_model, retargeted, checkpoint_every=2)
+    ck = tmp_path / "ck.pt"
+    real = runner_mod.critic_loss
+    calls = {"n": 0}
+
+    def flaky(*args, **kwargs):
+        calls["n"] += 1
+        loss, stats = real(*args, **kwargs)
+        if calls["n"] == 3 * r.cfg.critic_updates:  # poison the third iteration once
+            loss = loss * torch.tensor(float("nan"))
+        return loss, stats
+
+    monkeypatch.setattr(runner_mod, "critic_loss", flaky)
+    r.learn(4, ck)
+    events = [m for m in r.metrics if "event" in m]
+    assert len(events) == 1 and events[0]["iteration"] == 2
+    assert "critic loss is not finite" in events[0]["event"]
+    rows = [m["iteration"] for m in r.metrics if "event" not in m]
+    assert rows == [1, 2, 3, 4] and r.iteration == 4  # iteration 3 redone after the rollback
+    assert all(np.isfinite(v) for m in r.metrics if "event" not in m
+               for v in m.values() if isinstance(v, float))
+
+
+def test_a_persistent_nan_stops_after_three_rollbacks(sim_model, retargeted, tmp_path,
+                                                     monkeypatch):
+    import torch
+
+    from hmimic.rl import runner as runner_mod
+
+    r = _runner(sim_model, retargeted, checkpoint_every=1)
+    ck = tmp_path / "ck.pt"
+    r.learn(1, ck)
+    real = runner_mod.critic_loss
+
+    def poisoned(*args, **kwargs):
+        loss, stats = real(*args, **kwargs)
+        return loss * torch.tensor(float("nan")), stats
+
+    monkeypatch.setattr(runner_mod, "critic_loss", poisoned)
+    with pytest.raises(FloatingPointError, match="critic loss"):
+        r.learn(2, ck)
+    assert [m["iteration"] for m in r.metrics if "event" in m] == [1, 1, 1]
