@@ -34,6 +34,7 @@ class TrainConfig(BaseModel):
     minibatches: int = 4
     entropy_coef: float = 0.0
     desired_kl: float | None = 0.01
+    lr_min: float = Field(1e-5, gt=0, description="floor of the KL-adaptive learning rate")
     mu_vel: float = 0.5  # r = mu_vel r_env + mu_style r^S
     mu_style: float = 0.5
     eta: float = 0.3

@@ -20,7 +20,7 @@ class PpoParams:
     minibatches: int = 4
     max_grad_norm: float = 1.0
     desired_kl: float | None = 0.01  # None: fixed learning rate
-    lr_min: float = 1e-4
+    lr_min: float = 1e-5
     lr_max: float = 1e-2
 
 

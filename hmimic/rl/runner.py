@@ -51,7 +51,7 @@ class Runner:
         self.gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self.ppo = PpoParams(cfg.clip, 1.0, cfg.entropy_coef, cfg.epochs, cfg.minibatches,
-                             1.0, cfg.desired_kl)
+                             1.0, cfg.desired_kl, lr_min=cfg.lr_min)
         self.ppo_loss = torch.compile(ppo_loss) if cfg.compile else ppo_loss
         self.cp = CriticParams(cfg.loss, cfg.eta, cfg.gp_weight, cfg.style_max_logit)
         self.iteration, self.samples = 0, 0
@@ -69,6 +69,7 @@ class Runner:
         acc: dict[str, float] = {}
         lens: list[float] = []
         vel_err: list[float] = []
+        styles: list[torch.Tensor] = []
         for _ in range(cfg.steps_per_env):
             obs_t = self._t(self.obs)
             self.obs_norm.update(obs_t)
@@ -91,8 +92,7 @@ class Runner:
             self.buffer.add(x)
             for k, v in res.terms.items():
                 acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
-            acc["style_reward"] = acc.get("style_reward", 0.0) + float(
-                r_style.mean()) / cfg.steps_per_env
+            styles.append(r_style)
             vel_err.append(float(np.abs(cmd[:, 0] - env.qvel[:, 0]).mean()))
             self.ep_len += 1
             lens += list(self.ep_len[res.done])
@@ -104,6 +104,9 @@ class Runner:
         with torch.no_grad():
             last = self.ac.value(self.obs_norm(self._t(self.obs)))
         self.storage.finish(last, cfg.gamma, cfg.lam)
+        r_s = torch.stack(styles)
+        acc["style_reward"], acc["style_reward_std"] = float(r_s.mean()), float(r_s.std())
+        acc["style_reward_max"] = float(r_s.max())
         acc["episode_length"] = float(np.mean(lens)) if lens else float(self.ep_len.mean())
         acc["vel_x_abs_err"] = float(np.mean(vel_err))
         return {f"reward/{k}" if k not in ("episode_length", "vel_x_abs_err") else k: v
