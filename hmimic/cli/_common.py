@@ -61,5 +61,16 @@ def parse_overrides(sets: list[str] | None) -> dict:
         node = out
         for part in path:
             node = node.setdefault(part, {})
-        node[last] = yaml.safe_load(v)
+        node[last] = _yaml_value(v)
     return out
+
+
+def _yaml_value(text: str) -> Any:
+    """YAML, except that numbers YAML 1.1 reads as strings ("1e-5", no dot) become floats."""
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value

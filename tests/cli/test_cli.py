@@ -78,3 +78,12 @@ def test_data_list_and_robot_info(data_dir):
 def test_missing_data_dir_is_a_clear_error(tmp_path):
     res = runner.invoke(app, ["data", "list", "--data-dir", str(tmp_path / "nothing")])
     assert res.exit_code == 2 and "hmimic data fetch" in res.output
+
+
+def test_set_overrides_parse_yaml_values_and_bare_exponents():
+    from hmimic.cli._common import parse_overrides
+
+    got = parse_overrides(["lr_min=1e-5", "env.num_envs=8", "loss=wgan-sb",
+                           "env.randomization.push_interval_s=[2.0, 5.0]", "compile=true"])
+    assert got == {"lr_min": 1e-5, "env": {"num_envs": 8, "randomization": {
+        "push_interval_s": [2.0, 5.0]}}, "loss": "wgan-sb", "compile": True}
