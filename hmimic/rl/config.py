@@ -23,6 +23,9 @@ class TrainConfig(BaseModel):
     steps_per_env: int = Field(24, ge=1, description="rollout length per iteration")
     actor_hidden: tuple[int, ...] = (256, 128, 64)
     critic_hidden: tuple[int, ...] = (256, 128, 64)
+    privileged_critic: bool = Field(True, description=(
+        "the value function also sees the 78-d style features of the state (base height and "
+        "linear velocity, feet): an asymmetric actor-critic; the policy's input is unchanged"))
     motion_critic_hidden: tuple[int, ...] = (256, 128)
     learning_rate: float = Field(5e-4, gt=0)
     init_std: float = Field(0.5, gt=0, description="initial action std (scaled units)")

@@ -62,10 +62,11 @@ class ActorCritic(nn.Module):
     """Gaussian policy with a state-independent log-std, and a value function."""
 
     def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...],
-                 critic_hidden: tuple[int, ...], init_std: float):
+                 critic_hidden: tuple[int, ...], init_std: float, critic_extra_dim: int = 0):
         super().__init__()
         self.actor = mlp(obs_dim, actor_hidden, act_dim)
-        self.critic = mlp(obs_dim, critic_hidden, 1)
+        # critic_extra_dim > 0: an asymmetric critic that also sees privileged features
+        self.critic = mlp(obs_dim + critic_extra_dim, critic_hidden, 1)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(torch.log(torch.tensor(
             init_std)))))
 
@@ -83,3 +84,13 @@ class ActorCritic(nn.Module):
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         return self.critic(obs).squeeze(-1)
+
+
+def widen_first_layer(state: dict[str, torch.Tensor], key: str, in_dim: int) -> bool:
+    """Pad the input columns of `state[key]` (a Linear weight) with zeros up to `in_dim`: the
+    network computes the same function and can learn to use the new inputs. True if padded."""
+    w = state[key]
+    if w.shape[1] >= in_dim:
+        return False
+    state[key] = torch.cat([w, w.new_zeros(w.shape[0], in_dim - w.shape[1])], dim=1)
+    return True

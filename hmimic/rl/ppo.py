@@ -31,7 +31,7 @@ def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_
     log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
     ratio = torch.exp(log_prob - b.log_probs)
     surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - clip, 1 + clip) * adv).mean()
-    value = ac.value(b.obs)
+    value = ac.value(b.obs if b.critic_obs is None else b.critic_obs)
     v_clip = b.values + (value - b.values).clamp(-clip, clip)
     value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
     entropy = ac.entropy()

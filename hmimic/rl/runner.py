@@ -20,7 +20,7 @@ from hmimic.rl.critic import (
     critic_loss,
     style_reward,
 )
-from hmimic.rl.networks import ActorCritic, Normalizer
+from hmimic.rl.networks import ActorCritic, Normalizer, widen_first_layer
 from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
 from hmimic.sim.env import VecEnv
@@ -37,16 +37,19 @@ class Runner:
         self.device = torch.device(cfg.device)
         self.stand_q = stand_q
         n, act = env.n, env.nu
+        extra = STYLE_DIM if cfg.privileged_critic else 0
         self.ac = ActorCritic(POLICY_OBS_DIM, act, cfg.actor_hidden, cfg.critic_hidden,
-                              cfg.init_std).to(self.device)
+                              cfg.init_std, extra).to(self.device)
         self.obs_norm = Normalizer(POLICY_OBS_DIM).to(self.device)
+        self.priv_norm = Normalizer(STYLE_DIM).to(self.device)  # privileged critic inputs
         self.dim_x = STYLE_DIM * (cfg.style_history + 1)
         self.critic = MotionCritic(self.dim_x, cfg.motion_critic_hidden).to(self.device)
         # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
         self.opt = torch.optim.Adam(self.ac.parameters(), lr=cfg.learning_rate, foreach=True)
         self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
                                            foreach=True)
-        self.storage = RolloutStorage(cfg.steps_per_env, n, POLICY_OBS_DIM, act, self.device)
+        self.storage = RolloutStorage(cfg.steps_per_env, n, POLICY_OBS_DIM, act, self.device,
+                                      POLICY_OBS_DIM + extra if extra else 0)
         self.buffer = TransitionBuffer(cfg.buffer_size, self.dim_x, self.device)
         self.gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
@@ -57,12 +60,22 @@ class Runner:
         self.iteration, self.samples = 0, 0
         self.metrics: list[dict[str, Any]] = []
         self.obs = env.reset()
-        self.hist = np.repeat(env.style()[:, None], cfg.style_history + 1, axis=1)
+        self.priv = env.style()  # style features of the current state (privileged critic)
+        self.hist = np.repeat(self.priv[:, None], cfg.style_history + 1, axis=1)
         self.ep_len = np.zeros(n)
 
     # ------------------------------------------------------------------ rollout
     def _t(self, x: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(x, dtype=torch.float32, device=self.device)
+
+    def _critic_input(self, o: torch.Tensor, update: bool) -> torch.Tensor:
+        """The value function's input: normalised observation [+ normalised privileged]."""
+        if not self.cfg.privileged_critic:
+            return o
+        p = self._t(self.priv)
+        if update:
+            self.priv_norm.update(p)
+        return torch.cat([o, self.priv_norm(p)], dim=-1)
 
     def _collect(self) -> dict[str, float]:
         cfg, env = self.cfg, self.env
@@ -74,11 +87,12 @@ class Runner:
             obs_t = self._t(self.obs)
             self.obs_norm.update(obs_t)
             o = self.obs_norm(obs_t)
+            c = self._critic_input(o, update=True)
             with torch.no_grad():
                 mean = self.ac.actor(o)
                 noise = torch.randn(mean.shape, generator=self.gen).to(self.device)
                 a = mean + self.ac.log_std.exp() * noise  # own generator: no global RNG state
-                logp, value = self.ac.log_prob(mean, a), self.ac.value(o)
+                logp, value = self.ac.log_prob(mean, a), self.ac.value(c)
             target = self.stand_q + cfg.action_scale * a.cpu().numpy().astype(np.float64)
             cmd = env.command.copy()
             res = env.step(target)
@@ -88,7 +102,7 @@ class Runner:
                 r_style = style_reward(self.critic(x), self.cp)
             r = cfg.mu_vel * self._t(res.reward) + cfg.mu_style * r_style
             r = r + cfg.gamma * value * self._t(res.timeout.astype(np.float64))
-            self.storage.add(o, a, logp, value, r, self._t(res.done.astype(np.float64)))
+            self.storage.add(o, a, logp, value, r, self._t(res.done.astype(np.float64)), c)
             self.buffer.add(x)
             for k, v in res.terms.items():
                 acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
@@ -97,12 +111,14 @@ class Runner:
             self.ep_len += 1
             lens += list(self.ep_len[res.done])
             self.ep_len[res.done] = 0
+            self.priv = res.style.copy()
             if res.done.any():  # restart the history of reset environments
                 s = env.style()[res.done]
                 self.hist[res.done] = s[:, None]
+                self.priv[res.done] = s
             self.obs = res.obs
         with torch.no_grad():
-            last = self.ac.value(self.obs_norm(self._t(self.obs)))
+            last = self.ac.value(self._critic_input(self.obs_norm(self._t(self.obs)), False))
         self.storage.finish(last, cfg.gamma, cfg.lam)
         r_s = torch.stack(styles)
         acc["style_reward"], acc["style_reward_std"] = float(r_s.mean()), float(r_s.std())
@@ -186,6 +202,7 @@ class Runner:
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
         return {"ac": self.ac.state_dict(), "obs_norm": self.obs_norm.state_dict(),
+                "priv_norm": self.priv_norm.state_dict(), "priv": self.priv,
                 "critic": self.critic.state_dict(), "opt": self.opt.state_dict(),
                 "critic_opt": self.critic_opt.state_dict(), "iteration": self.iteration,
                 "samples": self.samples, "gen": self.gen.get_state(),
@@ -193,6 +210,20 @@ class Runner:
                 "np_rng": self.np_rng.bit_generator.state, "env": self.env.get_state(),
                 "obs": self.obs, "hist": self.hist, "ep_len": self.ep_len,
                 "config": self.cfg.model_dump(mode="json")}  # metrics live in metrics.parquet
+
+    def _adopt_narrower_critic(self, s: dict[str, Any]) -> None:
+        """A checkpoint whose value function saw only the observation, loaded into a privileged
+        critic: its first layer gets zero columns for the new inputs (the same function), and
+        Adam's moments for that weight get zero columns too."""
+        key = "critic.0.weight"
+        names = [n for n, _ in self.ac.named_parameters()]
+        in_dim = int(self.ac.state_dict()[key].shape[1])
+        if not widen_first_layer(s["ac"], key, in_dim):
+            return
+        moments = s["opt"]["state"].get(names.index(key), {})
+        for m in ("exp_avg", "exp_avg_sq"):
+            if m in moments:
+                widen_first_layer(moments, m, in_dim)
 
     @staticmethod
     def buffer_path(path: Path) -> Path:
@@ -208,8 +239,11 @@ class Runner:
 
     def load(self, path: Path) -> None:
         s = torch.load(path, map_location=self.device, weights_only=False)
+        self._adopt_narrower_critic(s)
         self.ac.load_state_dict(s["ac"])
         self.obs_norm.load_state_dict(s["obs_norm"])
+        if "priv_norm" in s:
+            self.priv_norm.load_state_dict(s["priv_norm"])
         self.critic.load_state_dict(s["critic"])
         self.opt.load_state_dict(s["opt"])
         self.critic_opt.load_state_dict(s["critic_opt"])
@@ -219,6 +253,7 @@ class Runner:
         self.np_rng.bit_generator.state = s["np_rng"]
         self.env.set_full_state(s["env"])
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
+        self.priv = s["priv"] if "priv" in s else self.env.style()
         if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
             self.metrics = s["metrics"]
         else:  # a rollback forgets the iterations after the checkpoint

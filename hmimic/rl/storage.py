@@ -15,6 +15,7 @@ class Batch(NamedTuple):
     values: torch.Tensor
     returns: torch.Tensor
     advantages: torch.Tensor
+    critic_obs: torch.Tensor | None = None  # the value function's input, if not `obs`
 
 
 def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor,
@@ -39,17 +40,21 @@ def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor,
 
 
 class RolloutStorage:
-    def __init__(self, steps: int, n: int, obs_dim: int, act_dim: int, device: torch.device):
+    def __init__(self, steps: int, n: int, obs_dim: int, act_dim: int, device: torch.device,
+                 critic_obs_dim: int = 0):
         z = lambda *s: torch.zeros(*s, device=device)  # noqa: E731
         self.obs, self.actions = z(steps, n, obs_dim), z(steps, n, act_dim)
+        self.critic_obs = z(steps, n, critic_obs_dim) if critic_obs_dim else None
         self.log_probs, self.values = z(steps, n), z(steps, n)
         self.rewards, self.dones = z(steps, n), z(steps, n)
         self.advantages, self.returns = z(steps, n), z(steps, n)
         self.step = 0
 
-    def add(self, obs, actions, log_probs, values, rewards, dones) -> None:
+    def add(self, obs, actions, log_probs, values, rewards, dones, critic_obs=None) -> None:
         i = self.step
         self.obs[i], self.actions[i], self.log_probs[i] = obs, actions, log_probs
+        if self.critic_obs is not None:
+            self.critic_obs[i] = critic_obs
         self.values[i], self.rewards[i], self.dones[i] = values, rewards, dones
         self.step += 1
 
@@ -62,6 +67,8 @@ class RolloutStorage:
         flat = lambda x: x.reshape(-1, *x.shape[2:])  # noqa: E731
         data = [flat(x) for x in (self.obs, self.actions, self.log_probs, self.values,
                                   self.returns, self.advantages)]
+        if self.critic_obs is not None:
+            data.append(flat(self.critic_obs))
         n = data[0].shape[0]
         perm = torch.randperm(n, generator=generator, device="cpu").to(data[0].device)
         size = n // num

@@ -25,8 +25,9 @@ def load_policy(run: Path, urdf: Path) -> tuple[DeployedPolicy, TrainConfig, Any
     s = torch.load(ckpt, map_location="cpu", weights_only=False)
     cfg = TrainConfig.model_validate(s["config"])
     robot = load_robot(load_robot_config(), urdf)
+    extra = s["ac"]["critic.0.weight"].shape[1] - POLICY_OBS_DIM  # privileged value inputs
     ac = ActorCritic(POLICY_OBS_DIM, robot.num_actuated, cfg.actor_hidden, cfg.critic_hidden,
-                     cfg.init_std)
+                     cfg.init_std, extra)
     ac.load_state_dict(s["ac"])
     norm = Normalizer(POLICY_OBS_DIM)
     norm.load_state_dict(s["obs_norm"])

@@ -101,6 +101,8 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
             raise ConfigError(f"--resume: no checkpoint in {out}")
         saved = json.loads((out / "config.json").read_text())
         data = saved["config"]
+        # fields added since the run started keep the behaviour the run was started with
+        data.setdefault("privileged_critic", False)
         _merge(data, resume_overrides or {})  # a curriculum step: e.g. new command ranges
         cfg = TrainConfig.model_validate(data)
         if resume_overrides:

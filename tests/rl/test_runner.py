@@ -191,3 +191,23 @@ def test_a_persistent_nan_stops_after_three_rollbacks(sim_model, retargeted, tmp
     with pytest.raises(FloatingPointError, match="critic loss"):
         r.learn(2, ck)
     assert [m["iteration"] for m in r.metrics if "event" in m] == [1, 1, 1]
+
+
+def test_a_plain_critic_checkpoint_widens_into_a_privileged_critic(sim_model, retargeted,
+                                                                   tmp_path):
+    import torch
+
+    plain = _runner(sim_model, retargeted, privileged_critic=False)
+    plain.train_iteration()
+    plain.save(tmp_path / "ck.pt")
+    priv = _runner(sim_model, retargeted, privileged_critic=True)
+    priv.load(tmp_path / "ck.pt")
+    o = torch.randn(5, 102)
+    extra = torch.randn(5, 78)  # whatever the new inputs are, the value is unchanged at first
+    with torch.no_grad():
+        torch.testing.assert_close(priv.ac.value(torch.cat([o, extra], -1)), plain.ac.value(o))
+    w = priv.ac.state_dict()["critic.0.weight"]
+    assert w.shape[1] == 180 and float(w[:, 102:].abs().max()) == 0.0
+    m = priv.train_iteration()  # Adam's padded moments fit the wider weight
+    assert np.isfinite(m["ppo/value_loss"])
+    assert float(priv.ac.state_dict()["critic.0.weight"][:, 102:].abs().max()) > 0.0
