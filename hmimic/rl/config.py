@@ -33,7 +33,7 @@ class TrainConfig(BaseModel):
     gamma: float = 0.99
     lam: float = 0.95
     clip: float = 0.2
-    epochs: int = 5
+    epochs: int = 4
     minibatches: int = 4
     entropy_coef: float = 0.0
     desired_kl: float | None = 0.01
@@ -44,7 +44,7 @@ class TrainConfig(BaseModel):
     gp_weight: float = 10.0
     style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")
     critic_lr: float = Field(1e-4, gt=0)
-    critic_updates: int = Field(4, ge=0, description="critic minibatches per iteration")
+    critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)
     buffer_size: int = Field(100_000, ge=1000)
     style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
@@ -59,5 +59,5 @@ PRESETS: dict[str, dict] = {
     "demo": {},
     "paper": {"actor_hidden": (1024, 512, 256), "critic_hidden": (1024, 512, 256),
               "motion_critic_hidden": (1024, 512, 256), "learning_rate": 3e-5,
-              "desired_kl": None},
+              "desired_kl": None, "epochs": 5},  # rsl_rl's 5 epochs (the paper names none)
 }
