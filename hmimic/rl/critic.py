@@ -74,7 +74,7 @@ def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: Crit
         loss = main + 0.5 * p.gp_weight * gp
         stats["accuracy"] = float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
     else:
-        alpha = torch.rand(ref.shape[0], 1, generator=generator, device=ref.device)
+        alpha = torch.rand(ref.shape[0], 1, generator=generator).to(ref.device)  # CPU stream
         x_hat = alpha * ref + (1 - alpha) * gen
         gp, norm = gradient_penalty(critic, x_hat, one_sided=p.loss == "wgan-sb")
         if p.loss == "wgan":

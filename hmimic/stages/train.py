@@ -183,12 +183,23 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None) -> Pat
         if k in last:
             lines.append(f"| {k} | {last[k]:.4g} |")
     if evaluation:
-        lines += ["", "## Evaluation (`hmimic evaluate`, pushes on, 20 s episodes)", "",
+        lines += ["", "## Evaluation (`hmimic evaluate`)", "",
+                  f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
+                  "deterministic actions, one 20 s episode each from the stand pose; pushes "
+                  "change the base velocity by up to 0.5 m/s per horizontal axis every 4-8 s.", "",
                   "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
         for k, v in evaluation.items():
             if isinstance(v, dict) and "mean_episode_length_fraction" in v:
                 lines.append(f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
                              f"{v['mean_speed_m_s']:.3f} |")
+    steps = saved.get("resumed_with", [])
+    if steps:
+        lines += ["", "## Curriculum steps (`--resume --set`, in order)", ""]
+        lines += [f"{i}. `{json.dumps(step)}`" for i, step in enumerate(steps, 1)]
+    branches = sorted((run / "history").glob("*.parquet")) if (run / "history").is_dir() else []
+    if branches:
+        lines += ["", "Abandoned branches (their metrics, for the record): " +
+                  ", ".join(f"`history/{b.name}`" for b in branches)]
     lines += ["", "![learning curve](learning_curve.png)", "",
               "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
               str(run) + "`."]
