@@ -26,7 +26,10 @@ def evaluate_run(run: Path, urdf: Path, num_envs: int = 32, seed: int = 12345,
         with torch.no_grad():
             return pol(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
 
-    out: dict[str, Any] = {"run": str(run), "seed": seed, "num_envs": num_envs}
+    rc = env_cfg.randomization
+    out: dict[str, Any] = {"run": str(run), "seed": seed, "num_envs": num_envs,
+                           "pushes": {"max_velocity_change_m_s": rc.push_velocity_m_s,
+                                      "interval_s": list(rc.push_interval_s)}}
     env = VecEnv(model, env_cfg, robot.stand_q(), None, seed)
     out["stand_pushes"] = summarize(rollout_episode(env, act, (0.0, 0.0, 0.0)))
     for v in speeds:

@@ -183,10 +183,12 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None) -> Pat
         if k in last:
             lines.append(f"| {k} | {last[k]:.4g} |")
     if evaluation:
+        push = evaluation.get("pushes", {})
         lines += ["", "## Evaluation (`hmimic evaluate`)", "",
                   f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
                   "deterministic actions, one 20 s episode each from the stand pose; pushes "
-                  "change the base velocity by up to 0.5 m/s per horizontal axis every 4-8 s.", "",
+                  f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
+                  f"per horizontal axis every {push.get('interval_s')} s.", "",
                   "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
         for k, v in evaluation.items():
             if isinstance(v, dict) and "mean_episode_length_fraction" in v:
