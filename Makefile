@@ -41,10 +41,11 @@ demo: $(STAMP) data
 	done
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged --summary data/processed/retarget/summary.json
 
-# A CPU training run of the soft-boundary Wasserstein loss (about 1 h here); resumable.
+# A CPU training run of the soft-boundary Wasserstein loss (5,000 iterations x 6,144 samples,
+# about 1 h on 2 cores); resumable: running it again continues the run.
 train-demo: $(STAMP) data
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 10000 -o models/wgan-sb-demo \
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 5000 -o models/wgan-sb-demo \
 	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard models/wgan-sb-demo/checkpoint.pt),--resume,)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 

@@ -145,7 +145,8 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
     return summary
 
 
-def write_model_card(run: Path, evaluation: dict[str, Any] | None = None) -> Path:
+def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
+                     notes: str | None = None) -> Path:
     """MODEL_CARD.md and learning_curve.png for a run folder."""
     import platform
 
@@ -202,6 +203,8 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None) -> Pat
     if branches:
         lines += ["", "Abandoned branches (their metrics, for the record): " +
                   ", ".join(f"`history/{b.name}`" for b in branches)]
+    if notes:
+        lines += ["", "## Notes", "", notes.strip()]
     lines += ["", "![learning curve](learning_curve.png)", "",
               "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
               str(run) + "`."]
