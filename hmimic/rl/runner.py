@@ -53,10 +53,12 @@ class Runner:
         self.buffer = TransitionBuffer(cfg.buffer_size, self.dim_x, self.device)
         self.gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
-        self.ppo = PpoParams(cfg.clip, 1.0, cfg.entropy_coef, cfg.epochs, cfg.minibatches,
-                             1.0, cfg.desired_kl, lr_min=cfg.lr_min)
+        self.ppo = PpoParams(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
+                             minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
+                             lr_min=cfg.lr_min)
         self.ppo_loss = torch.compile(ppo_loss) if cfg.compile else ppo_loss
-        self.cp = CriticParams(cfg.loss, cfg.eta, cfg.gp_weight, cfg.style_max_logit)
+        self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
+                               max_logit=cfg.style_max_logit)
         self.iteration, self.samples = 0, 0
         self.metrics: list[dict[str, Any]] = []
         self.obs = env.reset()

@@ -88,20 +88,15 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
 def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | None = None,
                 preset: str = "demo", compile_loss: bool = False) -> dict[str, Any]:
     """Training samples/s against env-only stepping of the same envs, and update cost."""
-    from hmimic.rl.runner import Runner
-    from hmimic.sim.env import VecEnv
-    from hmimic.stages.sim import bench_sim, load_reference, load_sim
-    from hmimic.stages.train import resolve_config
+    from hmimic.stages.sim import bench_sim
+    from hmimic.stages.train import build_runner, resolve_config
 
     over: dict[str, Any] = {"compile": compile_loss}
     if num_envs:
         over["env"] = {"num_envs": num_envs}
     cfg = resolve_config(preset, None, over)
     num_envs = cfg.env.num_envs
-    robot, model, _ = load_sim(urdf, cfg.env.sim)
-    ref = load_reference(index)
-    env = VecEnv(model, cfg.env, robot.stand_q(), ref, cfg.seed)
-    runner = Runner(env, ref, cfg, robot.stand_q())
+    runner = build_runner(cfg, urdf, index)
     runner.train_iteration()  # warm-up
     ms = [runner.train_iteration() for _ in range(iterations)]
     n = num_envs * cfg.steps_per_env

@@ -77,8 +77,19 @@ class TensorBoardLog:
             if k != "iteration" and isinstance(v, int | float):
                 self.writer.add_scalar(k, float(v), step)
 
+    def flush(self) -> None:
+        self.writer.flush()
+
     def close(self) -> None:
         self.writer.close()
+
+
+def build_runner(cfg: TrainConfig, urdf: Path, index: Path) -> Runner:
+    """The simulated robot, the reference motions of `index`, the envs and the trainer."""
+    robot, model, _ = load_sim(urdf, cfg.env.sim)
+    reference = load_reference(index)
+    env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
+    return Runner(env, reference, cfg, robot.stand_q())
 
 
 def read_metrics(out: Path) -> list[dict[str, Any]]:
@@ -109,10 +120,7 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
             saved.setdefault("resumed_with", []).append(resume_overrides)
             saved["config"] = cfg.model_dump(mode="json")
             write_json(out / "config.json", saved)
-    robot, model, _ = load_sim(urdf, cfg.env.sim)
-    reference = load_reference(index)
-    env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
-    runner = Runner(env, reference, cfg, robot.stand_q())
+    runner = build_runner(cfg, urdf, index)
     if resume:
         runner.metrics = read_metrics(out)
         runner.load(ckpt)
@@ -130,7 +138,7 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
             on_iteration(m)
         if m["iteration"] % cfg.checkpoint_every == 0:
             write_metrics(runner, out)
-            tb.writer.flush()
+            tb.flush()
 
     try:
         runner.learn(iterations, ckpt, each)
