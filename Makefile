@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup test lint bench demo data train-demo clean
+.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo clean
 
 setup: $(STAMP)
 
@@ -40,6 +40,42 @@ demo: $(STAMP) data
 	  HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind "$$clip" --summary data/processed/bindings/$$(basename $$clip .bvh).summary.json || exit $$?; \
 	done
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged --summary data/processed/retarget/summary.json
+	$(MAKE) evaluate-demo
+
+# A short evaluation of the committed policy (all protocols, few environments): reports/.
+evaluate-demo: $(STAMP)
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-stand --envs 4 \
+	  --push-reps 1 -o reports/wgan-sb-stand-demo
+
+# End-to-end reproduction: fetch -> bind -> retarget -> train -> evaluate. Make skips a stage
+# whose inputs have not changed (file dependencies; retarget also skips unchanged clips and
+# train resumes its run). SCALE=cpu (default): demo networks, REPRO_ITERS iterations (5,000 is
+# about 1 h on 2 cores); SCALE=paper: the paper's networks and learning rate (meant for a GPU:
+# add DEVICE=cuda).
+SCALE       ?= cpu
+REPRO_ITERS ?= $(if $(filter paper,$(SCALE)),20000,5000)
+REPRO_LOSS  ?= wgan-sb
+DEVICE      ?= cpu
+REPRO_RUN    = models/repro-$(SCALE)-$(REPRO_LOSS)
+BINDINGS     = $(patsubst $(DATA)/mocap/%.bvh,data/processed/bindings/%.binding.json,$(CLIPS))
+
+data/processed/bindings/%.binding.json: $(DATA)/mocap/%.bvh | $(STAMP)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind $< -o $@
+
+data/processed/retarget/index.json: $(CLIPS) pipelines/clips.yaml | $(STAMP)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(CLIPS) --keep-flagged --summary data/processed/retarget/summary.json
+
+$(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss $(REPRO_LOSS) --preset $(if $(filter paper,$(SCALE)),paper,demo) \
+	  --iterations $(REPRO_ITERS) -o $(REPRO_RUN) --set device=$(DEVICE) \
+	  $(if $(wildcard $(REPRO_RUN)/checkpoint.pt),--resume,)
+
+reports/repro-$(SCALE)-$(REPRO_LOSS)/report.md: $(REPRO_RUN)/checkpoint.pt
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(REPRO_RUN) --protocol all \
+	  -o reports/repro-$(SCALE)-$(REPRO_LOSS)
+
+reproduce: $(STAMP) data $(BINDINGS) reports/repro-$(SCALE)-$(REPRO_LOSS)/report.md
+	@echo "report: reports/repro-$(SCALE)-$(REPRO_LOSS)/report.md"
 
 # A CPU training run of the soft-boundary Wasserstein loss (5,000 iterations x 6,144 samples,
 # about 1 h on 2 cores); resumable: running it again continues the run.
@@ -50,4 +86,4 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 clean:
-	rm -rf $(VENV) data/processed/* .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache

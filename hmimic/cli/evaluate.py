@@ -1,4 +1,4 @@
-"""`hmimic evaluate RUN`: standing under pushes and forward speed (fixed evaluation seed)."""
+"""`hmimic evaluate RUN`: the paper's experiments as one report; `--compare` for the losses."""
 
 from __future__ import annotations
 
@@ -7,29 +7,75 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, user_errors
+from hmimic.errors import ConfigError
 from hmimic.io.artifacts import write_json
 from hmimic.stages.common import default_urdf
-from hmimic.stages.evaluate import evaluate_run
+from hmimic.stages.eval_report import compare_runs
+from hmimic.stages.evaluate import PROTOCOLS, run_evaluate
 
 
 @user_errors
-def evaluate(run: Path = typer.Argument(..., help="Run folder (or its checkpoint.pt)"),
-             envs: int = typer.Option(32, "--envs"), seed: int = typer.Option(12345, "--seed"),
+def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its checkpoint.pt); "
+                                              "several with --compare"),
+             protocol: str = typer.Option("all", "--protocol",
+                                          help=f"{'|'.join(PROTOCOLS)}|all, or a comma list"),
+             output: Path = typer.Option(None, "-o", "--output",
+                                         help="Report folder (default reports/RUN_NAME)"),
+             seed: int = typer.Option(12345, "--seed", help="Evaluation seed"),
+             envs: int = typer.Option(8, "--envs", min=1, help="Environments per batch"),
+             push_reps: int = typer.Option(2, "--push-reps", min=1,
+                                           help="Episodes per push-matrix cell"),
+             v_max: float = typer.Option(None, "--max", help="Sweep top speed [m/s] (default: "
+                                         "the run's commanded upper bound)"),
+             video: bool = typer.Option(False, "--video/--no-video",
+                                        help="MP4 of the sweep and a push sequence "
+                                             "(needs MUJOCO_GL=egl without a display)"),
+             compare: bool = typer.Option(False, "--compare",
+                                          help="Compare the training metrics of several runs"),
+             index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
+                                        help="Dataset index (reference clips for `gait`)"),
              robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
-    """20 s episodes from the stand pose with random pushes: survival and forward speed."""
-    res = evaluate_run(run, robot or default_urdf(data_dir), envs, seed)
-    t = Table(title=f"evaluate {run} ({envs} envs, seed {seed}, pushes on, 20 s)")
-    for col in ("command", "episode length / max", "mean length s", "mean forward speed m/s"):
-        t.add_column(col, justify="left" if col == "command" else "right")
-    rows = [("stand_pushes", "stand (0 m/s)")] + [
-        (k, k.replace("forward_", "forward ") + " m/s") for k in res if k.startswith("forward_")]
-    for key, label in rows:
-        r = res[key]
-        t.add_row(label, f"{r['mean_episode_length_fraction']:.2f}",
-                  f"{r['mean_episode_length_s']:.1f}", f"{r['mean_speed_m_s']:.2f}")
-    console.print(t)
+    """Velocity sweep, gait vs reference (with W-1), push matrix, stairs, sim-to-sim."""
+    if compare:
+        out = output or Path("reports") / ("compare_" + "_".join(r.name for r in run))
+        res = compare_runs(run, out)
+        console.print(f"comparison: {out / 'compare.md'}")
+        if summary:
+            write_json(summary, res)
+        return
+    if len(run) != 1:
+        raise ConfigError("evaluate: give one run (or --compare with several)")
+    r = run[0]
+    name = (r if r.is_dir() else r.parent).name
+    out = output or Path("reports") / name
+    protos = list(PROTOCOLS) if protocol == "all" else [p.strip() for p in protocol.split(",")]
+    res = run_evaluate(r, robot or default_urdf(data_dir), index, out, protos, seed, envs,
+                       v_max, video, push_reps,
+                       progress=lambda p: err_console.print(f"[dim]evaluate: {p} ...[/]"))
+    _print(res)
+    console.print(f"report: {out / 'report.md'}")
     if summary:
         write_json(summary, res)
+
+
+def _print(res: dict) -> None:
+    if "sweep" in res:
+        t = Table(title="velocity sweep (physics)")
+        cols = ["bin_m_s", "gait", "speed_heading_m_s", "yaw_rate_deg_s", "step_freq_hz_l",
+                "stride_m", "clearance_m", "slip_m_s", "falls"]
+        for c in cols:
+            t.add_column(c.replace("_m_s", " m/s"), justify="right")
+        for row in res["sweep"]["table"]:
+            t.add_row(*[f"{row[c]:.2f}" if isinstance(row[c], float) else str(row[c])
+                        for c in cols])
+        console.print(t)
+    if "push" in res:
+        for name, rows in res["push"].items():
+            worst = min(rows, key=lambda x: (x["survival"], x["magnitude_m_s"]))
+            at05 = [x["survival"] for x in rows if abs(x["magnitude_m_s"] - 0.5) < 1e-6]
+            console.print(f"push {name}: survival up to 0.5 m/s min {min(at05):.2f}; worst cell "
+                          f"{worst['direction']} {worst['magnitude_m_s']:.1f} m/s "
+                          f"({worst['survival']:.2f})")

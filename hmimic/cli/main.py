@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from hmimic import __version__
-from hmimic.cli import bench, bind, data, evaluate, export, replay, retarget, robot, train
+from hmimic.cli import bench, bind, data, deploy, evaluate, export, replay, retarget, robot, train
 
 app = typer.Typer(
     name="hmimic",
@@ -23,6 +23,7 @@ app.command("replay")(replay.replay)
 app.command("train")(train.train)
 app.command("export")(export.export)
 app.command("evaluate")(evaluate.evaluate)
+app.command("deploy")(deploy.deploy)
 
 
 def _version(value: bool) -> None:

@@ -53,8 +53,16 @@ def make_meta(config: dict[str, Any], inputs: dict[str, str | Path]) -> dict[str
         "git_commit": git_commit(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "config": config,
-        "inputs": {k: {"path": str(p), "sha256": sha256_file(p)} for k, p in inputs.items()},
+        "inputs": {k: {"path": portable_path(p), "sha256": sha256_file(p)}
+                   for k, p in inputs.items()},
     }
+
+
+def portable_path(path: str | Path) -> str:
+    """A path as an artifact records it: relative to the working directory (no absolute
+    machine paths in artifacts; the sha256 beside it identifies the file)."""
+    p = Path(path)
+    return os.path.relpath(p) if p.is_absolute() else str(p)
 
 
 @contextlib.contextmanager

@@ -1,5 +1,5 @@
 """Deployment export: the actor with the observation normaliser folded in, as TorchScript and
-ONNX, plus a JSON of the observation/action layout, joint order and PD gains."""
+ONNX, plus a JSON that is complete for deployment (`hmimic deploy` runs from it alone)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ import torch
 from torch import nn
 
 from hmimic.rl.networks import ActorCritic, Normalizer
+
+LAYOUT_SCHEMA = {"name": "hmimic.policy_layout", "version": 2}
 
 
 class DeployedPolicy(nn.Module):
@@ -38,17 +40,37 @@ class DeployedPolicy(nn.Module):
         return torch.minimum(torch.maximum(target, self.lo), self.hi)
 
 
-def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
-           policy_hz: float) -> dict[str, Any]:
+def observation_fields(num_joints: int) -> list[dict[str, Any]]:
     obs = [("base_ang_vel_base_rad_s", 3), ("command_vx_vy_m_s_yaw_rad_s", 3),
-           ("projected_gravity_base", 3), ("joint_pos_rad", len(joints)),
-           ("joint_vel_rad_s", len(joints)), ("last_action_rad", len(joints))]
+           ("projected_gravity_base", 3), ("joint_pos_rad", num_joints),
+           ("joint_vel_rad_s", num_joints), ("last_action_rad", num_joints)]
     start, fields = 0, []
     for name, width in obs:
         fields.append({"name": name, "start": start, "size": width})
         start += width
-    return {"observation": {"size": start, "fields": fields},
-            "action": {"size": len(joints), "meaning": "target joint positions [rad]"},
-            "joint_order": joints, "pd": {"kp": kp, "kd": kd, "effort_limit_nm": effort,
-                                          "target_velocity": 0.0},
-            "policy_hz": policy_hz, "quaternion_order": "wxyz"}
+    return fields
+
+
+def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
+           policy_hz: float, deployment: dict[str, Any] | None = None) -> dict[str, Any]:
+    fields = observation_fields(len(joints))
+    out: dict[str, Any] = {
+        "schema": LAYOUT_SCHEMA,
+        "observation": {"size": fields[-1]["start"] + fields[-1]["size"], "fields": fields,
+                        "notes": {
+                            "base_ang_vel_base_rad_s": "gyro: base angular velocity in the base "
+                                                       "frame (MuJoCo free-joint qvel[3:6])",
+                            "projected_gravity_base": "unit gravity (0, 0, -1) in the base frame",
+                            "joint_pos_rad": "absolute joint positions (not offsets)",
+                            "last_action_rad": "the previous policy step's target joint "
+                                               "positions after clipping to the joint limits; "
+                                               "at reset the initial joint positions"}},
+        "action": {"size": len(joints), "meaning": "absolute target joint positions [rad]",
+                   "folded_into_network": "observation normaliser (mean, std, clip) and the "
+                                          "clip of the targets to the joint limits"},
+        "joint_order": joints, "policy_hz": policy_hz, "quaternion_order": "wxyz",
+        "pd": {"kp": kp, "kd": kd, "effort_limit_nm": effort, "target_velocity": 0.0,
+               "law": "tau = clip(kp (q_target - q) - kd dq, -effort, effort), zero-order hold "
+                      "of q_target over the substeps"}}
+    out |= deployment or {}
+    return out

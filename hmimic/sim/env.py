@@ -22,9 +22,10 @@ from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
 from hmimic.sim.env_config import EnvConfig
-from hmimic.sim.model import SENSORS
+from hmimic.sim.model import SENSORS, stand_qpos
 from hmimic.sim.reference import ReferenceMotions
 from hmimic.sim.spaces import policy_observation, projected_gravity, quat_rotate, style_features
+from hmimic.sim.terrain import terrain_boxes, terrain_height
 
 Array = NDArray[np.float64]
 Ids = np.ndarray  # integer indices of environments
@@ -70,6 +71,7 @@ class VecEnv:
         self.runner = rollout.Rollout(nthread=cfg.nthread)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
+        self.terrain_boxes = terrain_boxes(model)
         self._stand_state = self._make_stand_state(stand_q)
         self.state = np.tile(self._stand_state, (self.n, 1))
         self._out_state = np.zeros((self.n, cfg.sim.substeps, self.nstate))
@@ -83,13 +85,7 @@ class VecEnv:
     # ------------------------------------------------------------------ state helpers
     def _make_stand_state(self, stand_q: Array) -> Array:
         d = mujoco.MjData(self.model)
-        d.qpos[7:] = stand_q
-        d.qpos[3:7] = [1, 0, 0, 0]
-        mujoco.mj_kinematics(self.model, d)
-        feet = [g for g in range(self.model.ngeom) if self.model.geom_type[g] ==
-                mujoco.mjtGeom.mjGEOM_BOX and self.model.geom_bodyid[g] > 0]
-        bottom = min(d.geom_xpos[g][2] - self.model.geom_size[g][2] for g in feet[:2])
-        d.qpos[2] -= bottom - 0.002
+        d.qpos[:] = stand_qpos(self.model, stand_q)
         state = np.empty(self.nstate)
         mujoco.mj_getState(self.model, d, state, STATE_SPEC)
         return state
@@ -102,6 +98,16 @@ class VecEnv:
     def qvel(self) -> Array:
         i = 1 + self.model.nq
         return self.state[:, i:i + self.model.nv]
+
+    def base_height(self) -> Array:
+        """(N,) base height above the ground directly under it (terrain-aware)."""
+        qp = self.qpos
+        return qp[:, 2] - terrain_height(self.terrain_boxes, qp[:, :2])
+
+    def kick(self, ids: Ids, dv_world_xy: Array) -> None:
+        """Scripted push: add a horizontal base velocity change [m/s] (world frame)."""
+        i = 1 + self.model.nq
+        self.state[ids, i:i + 2] += dv_world_xy
 
     def set_state(self, ids: Ids, qpos: Array, qvel: Array) -> None:
         """Put environments `ids` into the given states (time reset, warm start cleared)."""
@@ -195,7 +201,7 @@ class VecEnv:
         qp, qv, s = self.qpos, self.qvel, self.sensordata
         feet = np.concatenate([s[:, self.sens["l_sole_pos_base"]],
                                s[:, self.sens["r_sole_pos_base"]]], axis=1)
-        return style_features(qp[:, 2], s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
+        return style_features(self.base_height(), s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
                               projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:], feet)
 
     def _physics_step(self, ctrl: Array) -> None:
@@ -251,7 +257,7 @@ class VecEnv:
         sole_contacts = (s[:, self.sens["l_sole_contact"]][:, 0]
                          + s[:, self.sens["r_sole_contact"]][:, 0])
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - sole_contacts
-        fell = R.fallen(qp[:, 2], self.cfg.min_base_height_m, others) & ~unstable
+        fell = R.fallen(self.base_height(), self.cfg.min_base_height_m, others) & ~unstable
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
@@ -280,9 +286,8 @@ class VecEnv:
         if not due.any():
             return
         rc = self.cfg.randomization
-        i = 1 + self.model.nq
         kick = self.rng.uniform(-rc.push_velocity_m_s, rc.push_velocity_m_s, size=(due.sum(), 2))
-        self.state[due, i:i + 2] += kick
+        self.kick(np.flatnonzero(due), kick)
         self.next_push[due] = self.steps[due] + self.rng.uniform(
             *rc.push_interval_s, size=due.sum()) / self.dt
 

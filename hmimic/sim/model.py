@@ -28,6 +28,7 @@ from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 Array = NDArray[np.float64]
 
 ROBOT_CONTYPE, FLOOR_CONTYPE = 2, 1  # robot-floor contacts only
+TERRAIN_BODY = "terrain"  # static body holding the floor plane and all terrain geoms
 
 
 def _urdf_for_mujoco(urdf_xml: str, config: RobotConfig) -> str:
@@ -96,7 +97,11 @@ def build_spec(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlMod
     base = spec.body(config.base_link)
     base.add_freejoint().name = "root"
     _options(spec, sim)
-    floor = spec.worldbody.add_geom()
+    # the floor and every terrain geom live in one static body, so contact sensors and the
+    # non-foot-contact termination see stairs and rough patches as they see the floor
+    terrain = spec.worldbody.add_body()
+    terrain.name = TERRAIN_BODY
+    floor = terrain.add_geom()
     floor.name, floor.type, floor.size = "floor", mujoco.mjtGeom.mjGEOM_PLANE, [0, 0, 0.05]
     floor.contype, floor.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
     floor.friction = [sim.floor_friction, 0.005, 0.0001]
@@ -122,7 +127,8 @@ def _add_sites(spec: mujoco.MjSpec, config: RobotConfig) -> None:
 
 
 #: Sensor layout: name -> width. Foot positions are in the base frame; contact "found" counts
-#: contacts with the floor (all robot bodies, and each sole), "force" is the net contact force.
+#: contacts with the terrain body (floor and terrain geoms; all robot bodies, and each sole),
+#: "force" is the net contact force.
 SENSORS: tuple[tuple[str, int], ...] = (
     ("l_sole_pos_base", 3), ("r_sole_pos_base", 3), ("base_lin_vel_local", 3),
     ("base_ang_vel_local", 3), ("floor_contacts_all", 1), ("l_sole_contact", 4),
@@ -138,11 +144,11 @@ def sensor_xml(config: RobotConfig, foot_geoms: tuple[str, str]) -> str:
               reftype="xbody" refname="{base}"/>
     <velocimeter name="base_lin_vel_local" site="base_imu"/>
     <gyro name="base_ang_vel_local" site="base_imu"/>
-    <contact name="floor_contacts_all" subtree1="{base}" geom2="floor" data="found"/>
-    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" geom2="floor" data="found force"
-             reduce="netforce"/>
-    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" geom2="floor" data="found force"
-             reduce="netforce"/>
+    <contact name="floor_contacts_all" subtree1="{base}" body2="{TERRAIN_BODY}" data="found"/>
+    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" body2="{TERRAIN_BODY}"
+             data="found force" reduce="netforce"/>
+    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" body2="{TERRAIN_BODY}"
+             data="found force" reduce="netforce"/>
   </sensor>"""
 
 
@@ -184,3 +190,23 @@ def build_model(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlMo
     """The compiled model and its MJCF text."""
     xml = to_mjcf(build_spec(urdf_xml, config, sim, vrml, hull_dir), config)
     return mujoco.MjModel.from_xml_string(xml), xml
+
+
+def sole_geom_ids(model: mujoco.MjModel) -> tuple[int, int]:
+    """The left and right sole collision geoms (the geoms of the sole contact sensors)."""
+    out = []
+    for name in ("l_sole_contact", "r_sole_contact"):
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+        out.append(int(model.sensor_objid[sid]))
+    return out[0], out[1]
+
+
+def stand_qpos(model: mujoco.MjModel, stand_q: Array, clearance_m: float = 0.002) -> Array:
+    """qpos of the stand pose at the origin, upright, soles clearance_m above z = 0."""
+    d = mujoco.MjData(model)
+    d.qpos[7:] = stand_q
+    d.qpos[3:7] = [1, 0, 0, 0]
+    mujoco.mj_kinematics(model, d)
+    bottom = min(d.geom_xpos[g][2] - model.geom_size[g][2] for g in sole_geom_ids(model))
+    d.qpos[2] -= bottom - clearance_m
+    return d.qpos.copy()

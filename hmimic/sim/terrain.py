@@ -1,15 +1,24 @@
-"""Terrain added to the model: flat floor (default), stairs, rough patches. Static boxes."""
+"""Terrain added to the model: flat floor (default), stairs, rough patches. Static boxes in the
+model's terrain body (see hmimic.sim.model), so contacts with them count as floor contacts.
+
+`terrain_boxes` lists the boxes (centre, half sizes) for `terrain_height`, the ground height
+under a point: the style feature's base height is the base's height above the ground directly
+under it, so it means the same on stairs as on flat ground.
+"""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
-from hmimic.sim.model import FLOOR_CONTYPE, ROBOT_CONTYPE
+from hmimic.sim.model import FLOOR_CONTYPE, ROBOT_CONTYPE, TERRAIN_BODY
+
+Array = NDArray[np.float64]
 
 
 def _box(spec: mujoco.MjSpec, name: str, pos, half) -> None:
-    g = spec.worldbody.add_geom()
+    g = spec.body(TERRAIN_BODY).add_geom()
     g.name, g.type = name, mujoco.mjtGeom.mjGEOM_BOX
     g.pos, g.size = list(pos), list(half)
     g.contype, g.conaffinity = FLOOR_CONTYPE, ROBOT_CONTYPE
@@ -35,6 +44,16 @@ def add_stairs(spec: mujoco.MjSpec, step_height_m: float = 0.05, step_depth_m: f
                  (step_depth_m / 2, width_m / 2, h / 2))
 
 
+def stairs_layout(step_height_m: float = 0.05, step_depth_m: float = 0.3, n_steps: int = 6,
+                  start_x_m: float = 1.0) -> dict[str, float]:
+    """Where the flight is: x of the first riser, the landing and the end of the way down."""
+    landing = start_x_m + n_steps * step_depth_m
+    return {"first_riser_x_m": start_x_m, "landing_start_x_m": landing,
+            "landing_end_x_m": landing + 2 * step_depth_m,
+            "end_x_m": landing + 2 * step_depth_m + n_steps * step_depth_m,
+            "top_m": n_steps * step_height_m}
+
+
 def add_rough(spec: mujoco.MjSpec, rng: np.random.Generator, n: int = 60,
               max_height_m: float = 0.03, extent_m: float = 6.0) -> None:
     """Random low boxes scattered over [-extent, extent]^2, at most max_height_m high."""
@@ -43,3 +62,23 @@ def add_rough(spec: mujoco.MjSpec, rng: np.random.Generator, n: int = 60,
         h = rng.uniform(0.005, max_height_m)
         sx, sy = rng.uniform(0.1, 0.4, size=2)
         _box(spec, f"rough_{i}", (x, y, h / 2), (sx, sy, h / 2))
+
+
+def terrain_boxes(model: mujoco.MjModel) -> Array:
+    """(B, 6) centre and half sizes of the terrain body's boxes (axis-aligned, unrotated)."""
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TERRAIN_BODY)
+    ids = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body
+           and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+    if not ids:
+        return np.zeros((0, 6))
+    return np.concatenate([model.geom_pos[ids], model.geom_size[ids]], axis=1)
+
+
+def terrain_height(boxes: Array, xy: Array) -> Array:
+    """Ground height [m] under points xy (..., 2): the highest box top there, else 0."""
+    if len(boxes) == 0:
+        return np.zeros(xy.shape[:-1])
+    p = xy[..., None, :]
+    inside = (np.abs(p - boxes[:, :2]) <= boxes[:, 3:5]).all(axis=-1)
+    tops = boxes[:, 2] + boxes[:, 5]
+    return np.where(inside, tops, 0.0).max(axis=-1)

@@ -1,38 +1,253 @@
-"""Stage `evaluate` (first part): standing under pushes and forward speed of a trained run."""
+"""Stage `evaluate`: the paper's experiments on a trained run, written as a report folder.
+
+Protocols (hmimic.eval.protocols) get the policy and envs built here; this stage writes their
+tables (Parquet), figures (PNG), optional videos (MP4) and one report.md linking everything.
+Every env here starts from the stand pose, with pushes off unless the protocol scripts them and
+episodes long enough that only falls end them. Environment 0 of each batch has the nominal
+physics; the others draw theirs from the training randomisation ranges.
+"""
 
 from __future__ import annotations
 
+import json
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import pandas as pd
 import torch
 
-from hmimic.eval.policy_eval import rollout_episode, summarize
+from hmimic.errors import ConfigError, HmimicError
+from hmimic.eval import protocols as P
+from hmimic.eval.gait import ContactRule
+from hmimic.eval.wasserstein import distance_table
+from hmimic.io.artifacts import atomic_path, make_meta, write_json
 from hmimic.sim.env import VecEnv
-from hmimic.sim.env_config import RandomizationConfig
-from hmimic.stages.export import load_policy
-from hmimic.stages.sim import load_sim
+from hmimic.sim.terrain import stairs_layout
+from hmimic.stages.eval_report import write_report
+from hmimic.stages.export import export_run, load_policy
+from hmimic.stages.sim import load_reference, load_sim
+
+PROTOCOLS = ("sweep", "gait", "push", "stairs", "sim2sim")
+PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
+STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
 
 
-def evaluate_run(run: Path, urdf: Path, num_envs: int = 32, seed: int = 12345,
-                 speeds: tuple[float, ...] = (0.5, 1.0)) -> dict[str, Any]:
-    pol, cfg, robot = load_policy(run, urdf)
-    env_cfg = cfg.env.model_copy(update={
-        "num_envs": num_envs, "reference_init_prob": 0.0, "episode_length_s": 20.0,
-        "randomization": RandomizationConfig(enabled=False, pushes=True)})
-    _, model, _ = load_sim(urdf, env_cfg.sim)
+class Context:
+    """The policy, its config and an env factory shared by the protocols."""
 
-    def act(obs):
+    def __init__(self, run: Path, urdf: Path, seed: int):
+        self.run, self.urdf, self.seed = run, urdf, seed
+        self.pol, self.cfg, self.robot = load_policy(run, urdf)
+        _, self.model, self.xml = load_sim(urdf, self.cfg.env.sim)
+        self.names = list(self.robot.actuated_joints)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            return pol(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
+            return self.pol(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
 
-    rc = env_cfg.randomization
-    out: dict[str, Any] = {"run": str(run), "seed": seed, "num_envs": num_envs,
-                           "pushes": {"max_velocity_change_m_s": rc.push_velocity_m_s,
-                                      "interval_s": list(rc.push_interval_s)}}
-    env = VecEnv(model, env_cfg, robot.stand_q(), None, seed)
-    out["stand_pushes"] = summarize(rollout_episode(env, act, (0.0, 0.0, 0.0)))
-    for v in speeds:
-        env = VecEnv(model, env_cfg, robot.stand_q(), None, seed)
-        out[f"forward_{v:g}"] = summarize(rollout_episode(env, act, (v, 0.0, 0.0)))
-    return out
+    def env(self, n: int, model: Any = None) -> VecEnv:
+        e = self.cfg.env
+        rc = e.randomization.model_copy(update={"enabled": n > 1, "pushes": False})
+        cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0})
+        cfg = e.model_copy(update={"num_envs": n, "reference_init_prob": 0.0,
+                                   "episode_length_s": 1e4, "randomization": rc,
+                                   "commands": cmd})
+        env = VecEnv(model or self.model, cfg, self.robot.stand_q(), None, self.seed)
+        env.models[0] = env.model  # environment 0: nominal physics
+        return env
+
+
+def _save_fig(fig: Any, path: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=80)
+    plt.close(fig)
+    return path.name
+
+
+def _save_table(df: pd.DataFrame, path: Path) -> str:
+    with atomic_path(path) as tmp:
+        df.to_parquet(tmp, index=False)
+    return path.name
+
+
+def run_sweep(ctx: Context, out: Path, envs: int, v_max: float | None, video: bool
+              ) -> dict[str, Any]:
+    from hmimic.viz.eval_plots import sweep_figure
+
+    top = v_max if v_max is not None else ctx.cfg.env.commands.lin_vel_x[1]
+    res = P.velocity_sweep(ctx.env(envs), ctx.act, top, joint_names=ctx.names)
+    res["files"] = [_save_table(res["table"], out / "sweep.parquet"),
+                    _save_table(res["series"], out / "sweep_series.parquet"),
+                    _save_fig(sweep_figure(res["series"], res["table"],
+                                           f"{ctx.run.name}: velocity sweep 0-{top:g} m/s"),
+                              out / "sweep.png")]
+    if video:
+        res["files"].append(_video(ctx, res["recording"], out / f"sweep_0-{top:g}mps.mp4"))
+    res["v_max"] = top
+    return res
+
+
+def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int) -> dict[str, Any]:
+    from hmimic.viz.eval_plots import gait_bars
+
+    ref = load_reference(index)
+    clips = [c for c in ref.clips if c.label != "stand"]
+    res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names)
+    labels = {c.name: c.label for c in clips}
+    w1 = pd.DataFrame(distance_table(res["policy_features"], res["reference_features"], labels,
+                                     len(ctx.names), seed=seed))
+    keys = ["step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty", "amplitude_rad_LARM"]
+    res["w1"] = w1
+    res["files"] = [_save_table(res["table"], out / "gait.parquet"),
+                    _save_table(w1, out / "w1.parquet"),
+                    _save_fig(gait_bars(res["table"], keys, f"{ctx.run.name}: gait vs reference"),
+                              out / "gait.png")]
+    return res
+
+
+def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
+    from hmimic.viz.eval_plots import push_heatmap
+
+    n = len(P.DIRECTIONS) * len(PUSH_MAGNITUDES) * reps
+    tables, files = {}, []
+    for name, v in (("stand", 0.0), ("walk_0.5", 0.5)):
+        t = P.push_matrix(ctx.env(n), ctx.act, PUSH_MAGNITUDES, reps, v)
+        tables[name] = t
+        files += [_save_table(t, out / f"push_{name}.parquet"),
+                  _save_fig(push_heatmap(t, f"{ctx.run.name}: survival after a push, {name}"),
+                            out / f"push_{name}.png")]
+    if video:
+        files.append(_push_video(ctx, out))
+    return {"tables": tables, "files": files, "reps": reps}
+
+
+def run_stairs(ctx: Context, out: Path, envs: int, command: float = 0.5) -> dict[str, Any]:
+    rows = []
+    for h in STAIR_HEIGHTS_M:
+        _, model, _ = load_sim(ctx.urdf, ctx.cfg.env.sim, terrain="stairs", stair_height_m=h)
+        lay = stairs_layout(step_height_m=h)
+        seconds = lay["end_x_m"] / command + 6.0
+        rows.append({"step_height_mm": h * 1000} | P.stairs_trial(ctx.env(envs, model), ctx.act,
+                                                                  lay, command, seconds))
+    table = pd.DataFrame(rows)
+    return {"table": table, "files": [_save_table(table, out / "stairs.parquet")]}
+
+
+def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any]:
+    from hmimic.deploy import runner as D
+
+    exp = out / "export"
+    export_run(ctx.run, ctx.urdf, exp / "policy")
+    layout = D.load_layout(str(exp / "policy.json"))
+    pol = D.OnnxPolicy(str(exp / "policy.onnx"))
+    commands = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    rows = []
+    for s in D.standard_setups():
+        r = D.run_episodes(pol, ctx.xml, layout, s, commands, seconds, ctx.seed)
+        rows.append({"setup": s.name, "survival": r["survival"],
+                     "tracking_error_m_s": r["tracking_error_m_s"],
+                     "speed_at_0_0.5_1.0_m_s": " / ".join(f"{v:.2f}" for v in r["speed_x_m_s"]),
+                     "timestep_ms": r["timestep_s"] * 1000, "substeps": r["substeps"]})
+    table = pd.DataFrame(rows)
+    return {"table": table, "randomization": ctx.cfg.env.randomization.model_dump(mode="json"),
+            "files": [_save_table(table, out / "sim2sim.parquet"), "export/policy.json"]}
+
+
+def _video(ctx: Context, rec: Any, path: Path, env_i: int = 0) -> str:
+    from hmimic.eval.gait import heading_speed
+    from hmimic.stages.sim import _write_video
+    from hmimic.viz.video import render_frames
+
+    w = rec.env(env_i)
+    qpos = np.concatenate([w["base_pos_m"], w["base_quat_wxyz"], w["q"]], axis=1)
+    along, _ = heading_speed(w["base_pos_m"], w["base_quat_wxyz"], rec.dt_s)
+    try:
+        frames = render_frames(ctx.model, qpos, w["command"][:, 0], along)
+    except Exception as e:  # noqa: BLE001 (no GL context)
+        raise HmimicError(f"rendering unavailable ({e}); set MUJOCO_GL=egl") from None
+    _write_video(path, frames, int(round(0.5 / rec.dt_s)))
+    return path.name
+
+
+def _push_video(ctx: Context, out: Path) -> str:
+    """Standing, then a 0.5 m/s push every 3 s from forward, left, back, right."""
+    dirs = [0.0, np.pi / 2, np.pi, -np.pi / 2]
+
+    def kick(e: VecEnv, t: int) -> None:
+        k, r = divmod(t, int(round(3.0 / e.dt)))
+        if r == 0 and 1 <= k <= len(dirs):
+            a = dirs[k - 1]
+            e.kick(np.arange(e.n), np.array([[0.5 * np.cos(a), 0.5 * np.sin(a)]]))
+    env = ctx.env(1)
+    rec = P.record(env, ctx.act, P.constant((0.0, 0.0, 0.0), 1), int(15.0 / env.dt), (kick,))
+    return _video(ctx, rec, out / "push_stand_0.5mps.mp4")
+
+
+def run_evaluate(run: Path, urdf: Path, index: Path | None, out: Path, protocols: list[str],
+                 seed: int = 12345, envs: int = 8, v_max: float | None = None,
+                 video: bool = False, push_reps: int = 2,
+                 progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    bad = [p for p in protocols if p not in PROTOCOLS]
+    if bad:
+        raise ConfigError(f"--protocol: unknown {bad[0]!r}; valid: {', '.join(PROTOCOLS)}, all")
+    if "gait" in protocols and (index is None or not index.is_file()):
+        raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
+    ctx = Context(run, urdf, seed)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {}
+    timing: dict[str, float] = {}
+    steps: dict[str, Callable[[], dict[str, Any]]] = {
+        "sweep": lambda: run_sweep(ctx, out, envs, v_max, video),
+        "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed),  # type: ignore
+        "push": lambda: run_push(ctx, out, push_reps, video),
+        "stairs": lambda: run_stairs(ctx, out, envs),
+        "sim2sim": lambda: run_sim2sim(ctx, out)}
+    for p in protocols:
+        if progress:
+            progress(p)
+        t0 = time.perf_counter()
+        results[p] = steps[p]()
+        timing[p] = time.perf_counter() - t0
+    inputs: dict[str, str | Path] = {"checkpoint": run / "checkpoint.pt" if run.is_dir() else run,
+                                     "urdf": urdf}
+    if index is not None and "gait" in protocols:
+        inputs["index"] = index
+    config = {"protocols": protocols, "seed": seed, "envs": envs, "v_max": v_max,
+              "push_reps": push_reps, "contact_rule": ContactRule().as_dict(),
+              "push_magnitudes_m_s": PUSH_MAGNITUDES.tolist(),
+              "stair_heights_m": list(STAIR_HEIGHTS_M)}
+    summary = summarize(results) | {"timing_s": timing,
+                                    "meta": make_meta(config, inputs),
+                                    "schema": {"name": "hmimic.evaluation", "version": 1}}
+    write_json(out / "summary.json", summary)
+    write_report(out, ctx.run.name, results, summary, ctx.cfg)
+    return summary
+
+
+def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
+    return json.loads(df.to_json(orient="records"))
+
+
+def summarize(results: dict[str, Any]) -> dict[str, Any]:
+    """JSON-safe tables of every protocol that ran."""
+    s: dict[str, Any] = {}
+    if "sweep" in results:
+        s["sweep"] = {"table": _records(results["sweep"]["table"]),
+                      "transitions": results["sweep"]["transitions"],
+                      "v_max": results["sweep"]["v_max"]}
+    if "gait" in results:
+        s["gait"] = {"table": _records(results["gait"]["table"]),
+                     "w1": _records(results["gait"]["w1"])}
+    if "push" in results:
+        s["push"] = {k: _records(v) for k, v in results["push"]["tables"].items()}
+    if "stairs" in results:
+        s["stairs"] = _records(results["stairs"]["table"])
+    if "sim2sim" in results:
+        s["sim2sim"] = {"table": _records(results["sim2sim"]["table"]),
+                        "training_randomization": results["sim2sim"]["randomization"]}
+    return s

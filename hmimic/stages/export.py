@@ -36,6 +36,45 @@ def load_policy(run: Path, urdf: Path) -> tuple[DeployedPolicy, TrainConfig, Any
     return pol, cfg, robot
 
 
+def deployment_block(run: Path, cfg: TrainConfig, robot: Any, urdf: Path) -> dict[str, Any]:
+    """What a runner needs besides the network: start pose, physics and PD model, lineage."""
+    import json
+
+    from hmimic.io.artifacts import git_commit, portable_path, sha256_file
+    from hmimic.sim.model import stand_qpos
+    from hmimic.stages.sim import load_sim
+
+    ckpt = run / "checkpoint.pt" if run.is_dir() else run
+    _, model, _ = load_sim(urdf, cfg.env.sim)
+    qpos0 = stand_qpos(model, robot.stand_q())
+    sim = cfg.env.sim
+    cfg_json = ckpt.parent / "config.json"
+    saved = json.loads(cfg_json.read_text()) if cfg_json.is_file() else {}
+    state = torch.load(ckpt, map_location="cpu", weights_only=False)
+    return {
+        "initial_state": {"stand_q_rad": robot.stand_q().tolist(),
+                          "base_pos_m": qpos0[:3].tolist(), "base_quat_wxyz": qpos0[3:7].tolist(),
+                          "base_height_note": "soles 2 mm above z = 0 in the stand pose"},
+        "physics": {"engine": "mujoco", "timestep_s": sim.timestep_s, "substeps": sim.substeps,
+                    "integrator": sim.integrator, "solver": "Newton",
+                    "solver_iterations": sim.solver_iterations, "cone": sim.cone,
+                    "impratio": sim.impratio, "contact_solref": list(sim.contact_solref),
+                    "floor_friction": sim.floor_friction, "actuator": "position",
+                    "armature_kgm2": model.dof_armature[6:].tolist(),
+                    "joint_damping": model.dof_damping[6:].tolist(),
+                    "robot_model": f"hmimic robot export {urdf.name} (hmimic.sim.model)"},
+        "lineage": {"iteration": int(state.get("iteration", -1)),
+                    "samples": int(state.get("samples", -1)),
+                    "trained_at_commit": saved.get("meta", {}).get("git_commit"),
+                    "exported_at_commit": git_commit(),
+                    "training_inputs": {k: {"path": portable_path(v["path"]),
+                                            "sha256": v["sha256"]}
+                                        for k, v in saved.get("meta", {}).get("inputs",
+                                                                              {}).items()},
+                    "checkpoint": {"path": portable_path(ckpt), "sha256": sha256_file(ckpt)}},
+    }
+
+
 def export_run(run: Path, urdf: Path, out: Path, onnx: bool = True) -> dict[str, Any]:
     pol, cfg, robot = load_policy(run, urdf)
     example = torch.zeros(1, POLICY_OBS_DIM)
@@ -44,7 +83,8 @@ def export_run(run: Path, urdf: Path, out: Path, onnx: bool = True) -> dict[str,
         torch.jit.trace(pol, example).save(str(tmp))
     gains = [cfg.env.sim.gains_for(j) for j in robot.actuated_joints]
     meta = layout(list(robot.actuated_joints), [g.kp for g in gains], [g.kd for g in gains],
-                  robot.effort_max.tolist(), 1.0 / (cfg.env.sim.timestep_s * cfg.env.sim.substeps))
+                  robot.effort_max.tolist(), 1.0 / (cfg.env.sim.timestep_s * cfg.env.sim.substeps),
+                  deployment_block(run, cfg, robot, urdf))
     ckpt = run / "checkpoint.pt" if run.is_dir() else run
     meta["meta"] = make_meta(cfg.model_dump(mode="json"), {"checkpoint": ckpt, "urdf": urdf})
     write_json(out.with_suffix(".json"), meta)

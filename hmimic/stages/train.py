@@ -86,7 +86,8 @@ class TensorBoardLog:
 
 def build_runner(cfg: TrainConfig, urdf: Path, index: Path) -> Runner:
     """The simulated robot, the reference motions of `index`, the envs and the trainer."""
-    robot, model, _ = load_sim(urdf, cfg.env.sim)
+    robot, model, _ = load_sim(urdf, cfg.env.sim, terrain=cfg.env.terrain,
+                               stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
     reference = load_reference(index)
     env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
     return Runner(env, reference, cfg, robot.stand_q())

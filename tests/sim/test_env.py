@@ -9,6 +9,7 @@ import pytest
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, RandomizationConfig
+from hmimic.sim.model import TERRAIN_BODY
 from hmimic.sim.reference import clip_style_features
 from hmimic.sim.replay import track
 from hmimic.sim.spaces import STYLE_DIM
@@ -36,10 +37,10 @@ def test_kinematics_agree_with_pinocchio(sim_model):
     quat /= np.linalg.norm(quat)
     d.qpos[:3], d.qpos[3:7], d.qpos[7:] = [0.3, -0.2, 1.1], quat, q
     mujoco.mj_kinematics(m, d)
-    names = [m.body(b).name for b in range(1, m.nbody)]
-    rot, pos = robot.frame_poses(q, names, d.qpos[:3], quat)
-    np.testing.assert_allclose(pos, d.xpos[1:], atol=1e-6)
-    np.testing.assert_allclose(rot, d.xmat[1:].reshape(-1, 3, 3), atol=1e-6)
+    ids = [b for b in range(1, m.nbody) if m.body(b).name != TERRAIN_BODY]
+    rot, pos = robot.frame_poses(q, [m.body(b).name for b in ids], d.qpos[:3], quat)
+    np.testing.assert_allclose(pos, d.xpos[ids], atol=1e-6)
+    np.testing.assert_allclose(rot, d.xmat[ids].reshape(-1, 3, 3), atol=1e-6)
     sites = ["L_SOLE", "R_SOLE", "L_TOE"]
     _, spos = robot.frame_poses(q, sites, d.qpos[:3], quat)
     np.testing.assert_allclose(spos, np.stack([d.site(s).xpos for s in sites]), atol=1e-6)
@@ -131,7 +132,8 @@ def test_randomization_ranges_and_pushes(sim_model):
     assert fr.min() >= rc.friction[0] and fr.max() <= rc.friction[1] and np.ptp(fr) > 0
     kp = np.array([e.actuator_gainprm[:, 0] / m.actuator_gainprm[:, 0] for e in env.models])
     assert kp.min() >= rc.kp_scale[0] - 1e-12 and kp.max() <= rc.kp_scale[1] + 1e-12
-    ms = np.array([e.body_mass[1:] / m.body_mass[1:] for e in env.models])
+    heavy = m.body_mass > 0  # the world and the static terrain body have no mass
+    ms = np.array([e.body_mass[heavy] / m.body_mass[heavy] for e in env.models])
     assert ms.min() >= rc.mass_scale[0] - 1e-12 and ms.max() <= rc.mass_scale[1] + 1e-12
     env.reset()
     v0 = env.qvel[:, :2].copy()

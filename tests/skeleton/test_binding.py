@@ -197,10 +197,13 @@ def _variant(path: Path, seed: int) -> str:
     return "\n".join(head + body) + "\n"
 
 
-def test_unseen_skeletons_of_each_family_bind(clips, urdf, tmp_path):
+def test_unseen_skeletons_of_each_family_bind(clips, bound, urdf, tmp_path):
+    """Every clip in the data directory, whatever its name: a variant with other bone lengths
+    and other motion binds to the family of its original (pinned by name where known)."""
     for i, path in enumerate(clips):
         p = tmp_path / f"variant_{path.name}"
         p.write_text(_variant(path, seed=i))
         res = run_bind(p, urdf, tmp_path / f"{p.stem}.json", BindConfig(plot=False))
-        assert res.family == FAMILIES[path.name]
+        assert res.family == FAMILIES.get(path.name, bound[path.name].family)
+        assert res.family == bound[path.name].family
         assert len(res.binding.bones) == 17 and all(b.ratio > 0 for b in res.binding.bones)

@@ -1,0 +1,1 @@
+"""hmimic.deploy: standalone runner of exported policies."""

@@ -1,0 +1,176 @@
+"""Standalone deployment runner: an exported ONNX policy, its layout JSON and a MuJoCo model.
+
+It rebuilds observations from the layout alone (no hmimic.sim.env, no training code): base
+gyro, command, projected gravity, joint positions and velocities, last target; applies the PD
+law of the layout through MuJoCo position actuators; and can run under physics setups other
+than training's (timestep, solver, cone, contact softness, friction, mass, motor strength,
+action latency, observation noise). Quaternions (w, x, y, z).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Setup:
+    """One physics setup; defaults reproduce the layout's training physics."""
+
+    name: str = "training"
+    timestep_s: float | None = None  # None: the layout's; substeps follow the policy rate
+    solver: str | None = None  # "Newton", "CG", "PGS"
+    cone: str | None = None  # "pyramidal", "elliptic"
+    solref_timeconst: float | None = None  # contact softness
+    friction: float | None = None  # all geoms' sliding friction
+    mass_scale: float = 1.0
+    motor_strength: float = 1.0  # scales the effort limits
+    latency_steps: int = 0  # policy steps between observation and applied action
+    obs_noise: float = 0.0  # std of Gaussian noise on gyro, gravity, q, dq
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def load_layout(path: str) -> dict[str, Any]:
+    import json
+    with open(path) as f:
+        return json.load(f)
+
+
+def build_model(mjcf_xml: str, layout: dict[str, Any], setup: Setup) -> tuple[mujoco.MjModel,
+                                                                              int]:
+    """The model under `setup`, and the physics steps per policy step."""
+    m = mujoco.MjModel.from_xml_string(mjcf_xml)
+    phys = layout["physics"]
+    ts = setup.timestep_s or phys["timestep_s"]
+    m.opt.timestep = ts
+    substeps = max(1, int(round(1.0 / layout["policy_hz"] / ts)))
+    if setup.solver:
+        m.opt.solver = getattr(mujoco.mjtSolver, f"mjSOL_{setup.solver.upper()}")
+    if setup.cone:
+        m.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{setup.cone.upper()}")
+    if setup.solref_timeconst:
+        m.geom_solref[:, 0] = setup.solref_timeconst
+    if setup.friction:
+        m.geom_friction[:, 0] = setup.friction
+    m.body_mass[:] *= setup.mass_scale
+    m.body_inertia[:] *= setup.mass_scale
+    pd = layout["pd"]
+    kp, kd = np.asarray(pd["kp"]), np.asarray(pd["kd"])
+    m.actuator_gainprm[:, 0] = kp
+    m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2] = -kp, -kd
+    eff = np.asarray(pd["effort_limit_nm"]) * setup.motor_strength
+    m.actuator_forcerange[:] = np.stack([-eff, eff], axis=1)
+    return m, substeps
+
+
+def _rotate_inverse(q: Array, v: Array) -> Array:
+    w, u = q[0], -q[1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def observe(d: mujoco.MjData, command: Array, last_target: Array) -> Array:
+    quat = d.qpos[3:7]
+    gravity = _rotate_inverse(quat, np.array([0.0, 0.0, -1.0]))
+    return np.concatenate([d.qvel[3:6], command, gravity, d.qpos[7:], d.qvel[6:], last_target])
+
+
+class OnnxPolicy:
+    def __init__(self, path: str):
+        import onnxruntime as ort
+
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = 1
+        self.sess = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
+
+    def __call__(self, obs: Array) -> Array:
+        x = np.atleast_2d(obs).astype(np.float32)
+        return self.sess.run(None, {"obs": x})[0].astype(np.float64)
+
+
+def reset(m: mujoco.MjModel, layout: dict[str, Any]) -> mujoco.MjData:
+    d = mujoco.MjData(m)
+    init = layout["initial_state"]
+    d.qpos[:3], d.qpos[3:7] = init["base_pos_m"], init["base_quat_wxyz"]
+    d.qpos[7:] = init["stand_q_rad"]
+    mujoco.mj_forward(m, d)
+    return d
+
+
+def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: Setup,
+                 commands: Array, seconds: float, seed: int = 0, min_height_m: float = 0.5
+                 ) -> dict[str, Any]:
+    """One episode per command row (batched through the policy): survival and tracking."""
+    m, substeps = build_model(mjcf_xml, layout, setup)
+    datas = [reset(m, layout) for _ in commands]
+    rng = np.random.default_rng(seed)
+    nu = m.nu
+    last = np.stack([d.qpos[7:].copy() for d in datas])
+    pending: deque[Array] = deque([last.copy()] * setup.latency_steps)
+    alive = np.ones(len(datas), dtype=bool)
+    steps = int(round(seconds * layout["policy_hz"]))
+    x0 = np.stack([d.qpos[:2].copy() for d in datas])
+    for _ in range(steps):
+        obs = np.stack([observe(d, c, lt) for d, c, lt in zip(datas, commands, last,
+                                                              strict=True)])
+        if setup.obs_noise > 0:
+            n_obs = rng.normal(0.0, setup.obs_noise, size=obs.shape)
+            n_obs[:, 3:6] = 0.0  # the command is not measured
+            n_obs[:, 9 + 2 * nu:] = 0.0  # nor the last action
+            obs = obs + n_obs
+        target = policy(obs)
+        pending.append(target)
+        applied = pending.popleft()
+        for i, d in enumerate(datas):
+            if not alive[i]:
+                continue
+            d.ctrl[:] = applied[i]
+            for _ in range(substeps):
+                mujoco.mj_step(m, d)
+            if d.qpos[2] < min_height_m or not np.isfinite(d.qpos).all():
+                alive[i] = False
+        last = applied.copy()
+    dist = np.stack([d.qpos[:2] for d in datas]) - x0
+    speed = dist[:, 0] / seconds
+    return {"setup": setup.name, "survival": float(alive.mean()),
+            "speed_x_m_s": speed.tolist(), "command_m_s": commands[:, 0].tolist(),
+            "tracking_error_m_s": float(np.mean(np.abs(speed - commands[:, 0])[alive]))
+            if alive.any() else float("nan"), "substeps": substeps,
+            "timestep_s": float(m.opt.timestep)}
+
+
+def standard_setups() -> list[Setup]:
+    """The sim-to-sim table: training physics, then each change on its own."""
+    return [Setup(), Setup("timestep 2 ms", timestep_s=0.002),
+            Setup("timestep 1 ms", timestep_s=0.001), Setup("solver CG", solver="CG"),
+            Setup("elliptic cone", cone="elliptic"),
+            Setup("soft contact (solref 0.05)", solref_timeconst=0.05),
+            Setup("friction 0.3", friction=0.3), Setup("friction 2.0", friction=2.0),
+            Setup("mass -20%", mass_scale=0.8), Setup("mass +20%", mass_scale=1.2),
+            Setup("motor -20%", motor_strength=0.8), Setup("motor +20%", motor_strength=1.2),
+            Setup("latency 1 step", latency_steps=1), Setup("latency 2 steps", latency_steps=2),
+            Setup("obs noise 0.05", obs_noise=0.05)]
+
+
+def trace(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], command: Array,
+          steps: int) -> Array:
+    """Observations of the first `steps` policy steps under the training physics (tests)."""
+    m, substeps = build_model(mjcf_xml, layout, Setup())
+    d = reset(m, layout)
+    last = d.qpos[7:].copy()
+    out = []
+    for _ in range(steps):
+        obs = observe(d, command, last)
+        out.append(obs)
+        last = policy(obs)[0]
+        d.ctrl[:] = last
+        for _ in range(substeps):
+            mujoco.mj_step(m, d)
+    return np.stack(out)

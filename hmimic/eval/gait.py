@@ -1,0 +1,179 @@
+"""Gait metrics from body trajectories, one rule for the simulated robot and the reference clip.
+
+A foot is in contact when its sole point is less than `max_height_m` above the ground *and*
+moves horizontally slower than `max_speed_m_s`; a swing (no contact) counts only if it lasts at
+least `min_swing_s`, so that chatter is not a step. Everything here takes arrays sampled at a
+fixed step `dt_s` (policy rate for the robot, clip rate for the reference): sole positions in
+the world (T, 2, 3) with the left foot first, base position (T, 3) and base quaternion (T, 4),
+(w, x, y, z) as everywhere in hmimic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.sim.spaces import projected_gravity
+
+Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class ContactRule:
+    max_height_m: float = 0.06  # the sole point rises ~5 cm at heel-off with the toe down
+    max_speed_m_s: float = 0.3
+    min_swing_s: float = 0.06
+    # a gait with more flight than this is a run: by the sole force sensors (simulation), or
+    # by the kinematic rule (reference clips: its heel-strike/toe-off edges read as ~7% flight
+    # in the CMU walk, so the kinematic threshold is higher)
+    flight_run_fraction: float = 0.05
+    kinematic_flight_run_fraction: float = 0.25
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+DEFAULT_RULE = ContactRule()
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, bool]]:
+    """(start, end_exclusive, value) of the runs of equal values in a 1-d mask."""
+    if len(mask) == 0:
+        return []
+    edges = np.flatnonzero(np.diff(mask.astype(np.int8))) + 1
+    starts = np.concatenate([[0], edges])
+    ends = np.concatenate([edges, [len(mask)]])
+    return [(int(s), int(e), bool(mask[s])) for s, e in zip(starts, ends, strict=True)]
+
+
+def horizontal_speed(pos_world_m: Array, dt_s: float) -> Array:
+    """|d(x, y)/dt| by central differences, (T, ...) -> (T, ...)."""
+    if len(pos_world_m) < 2:
+        return np.zeros(pos_world_m.shape[:-1])
+    v = np.gradient(pos_world_m[..., :2], dt_s, axis=0)
+    return np.linalg.norm(v, axis=-1)
+
+
+def fill_short_swings(contact: Mask, dt_s: float, min_swing_s: float) -> Mask:
+    """Interior swings shorter than min_swing_s become contact (one foot, (T,))."""
+    out = contact.copy()
+    for s, e, val in _runs(contact):
+        interior = s > 0 and e < len(contact)
+        if not val and interior and (e - s) * dt_s < min_swing_s - 1e-9:
+            out[s:e] = True
+    return out
+
+
+def kinematic_contact(sole_pos_world_m: Array, dt_s: float, rule: ContactRule = ContactRule(),
+                      ground_height_m: Array | float = 0.0) -> Mask:
+    """(T, 2) contact mask of both feet by the height-and-speed rule."""
+    h = sole_pos_world_m[..., 2] - ground_height_m
+    raw = (h < rule.max_height_m) & (horizontal_speed(sole_pos_world_m, dt_s) < rule.max_speed_m_s)
+    return np.stack([fill_short_swings(raw[:, f], dt_s, rule.min_swing_s) for f in range(2)],
+                    axis=1)
+
+
+def base_yaw(base_quat_wxyz: Array) -> Array:
+    """Heading angle [rad] of the base x axis projected on the ground, unwrapped, (T,)."""
+    w, x, y, z = (base_quat_wxyz[:, i] for i in range(4))
+    return np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def trunk_pitch(base_quat_wxyz: Array) -> Array:
+    """Forward lean of the base [rad] (positive: leaning forward), from gravity in its frame."""
+    g = projected_gravity(base_quat_wxyz)
+    return np.arctan2(g[:, 0], -g[:, 2])
+
+
+def heading_speed(base_pos_m: Array, base_quat_wxyz: Array, dt_s: float) -> tuple[Array, Array]:
+    """Instantaneous base speed along its own heading and along world x, (T,) each."""
+    v = np.gradient(base_pos_m[:, :2], dt_s, axis=0) if len(base_pos_m) > 1 else \
+        np.zeros((len(base_pos_m), 2))
+    yaw = base_yaw(base_quat_wxyz)
+    along = v[:, 0] * np.cos(yaw) + v[:, 1] * np.sin(yaw)
+    return along, v[:, 0]
+
+
+def _touchdowns(c: Mask) -> NDArray[np.int64]:
+    """Frames where a swing ends (contact begins after at least one non-contact frame)."""
+    return np.flatnonzero(c[1:] & ~c[:-1]) + 1
+
+
+def _frequency(td: NDArray[np.int64], n_frames: int, dt_s: float) -> float:
+    if len(td) >= 2:
+        return float((len(td) - 1) / ((td[-1] - td[0]) * dt_s))
+    return float(len(td) / max(n_frames * dt_s, 1e-9))
+
+
+def _swing_peaks(c: Mask, h: Array) -> list[float]:
+    return [float(h[s:e].max()) for s, e, val in _runs(c) if not val and s > 0 and e < len(c)]
+
+
+def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
+                 ground_height_m: Array | float = 0.0) -> dict[str, float]:
+    """Per-foot step frequency [Hz], stride [m], peak swing clearance [m], stance slip [m/s]."""
+    out: dict[str, float] = {}
+    h_all = sole_pos_world_m[..., 2] - ground_height_m
+    speed = horizontal_speed(sole_pos_world_m, dt_s)
+    for f, side in enumerate(("l", "r")):
+        c, p, h = contact[:, f], sole_pos_world_m[:, f], h_all[:, f]
+        td = _touchdowns(c)
+        strides = np.linalg.norm(np.diff(p[td, :2], axis=0), axis=1) if len(td) > 1 else []
+        peaks = _swing_peaks(c, h)
+        out[f"step_freq_hz_{side}"] = _frequency(td, len(c), dt_s)
+        out[f"stride_m_{side}"] = float(np.mean(strides)) if len(strides) else float("nan")
+        out[f"clearance_m_{side}"] = float(np.mean(peaks)) if peaks else 0.0
+        out[f"slip_m_s_{side}"] = float(speed[c, f].mean()) if c.any() else float("nan")
+        out[f"duty_{side}"] = float(c.mean())
+        out[f"steps_{side}"] = float(len(td))
+    return out
+
+
+def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Array,
+                 dt_s: float, rule: ContactRule = ContactRule(),
+                 ground_height_m: Array | float = 0.0,
+                 contact: Mask | None = None) -> dict[str, float]:
+    """Every gait number of one trajectory window (both feet averaged where it says `mean`)."""
+    c = kinematic_contact(sole_pos_world_m, dt_s, rule, ground_height_m) if contact is None \
+        else contact
+    m = foot_metrics(c, sole_pos_world_m, dt_s, ground_height_m)
+    along, world_x = heading_speed(base_pos_m, base_quat_wxyz, dt_s)
+    yaw = base_yaw(base_quat_wxyz)
+    duration = max((len(yaw) - 1) * dt_s, 1e-9)
+    for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty"):
+        m[k] = float(np.nanmean([m[f"{k}_l"], m[f"{k}_r"]])) \
+            if not np.isnan([m[f"{k}_l"], m[f"{k}_r"]]).all() else float("nan")
+    m["double_support"] = float((c[:, 0] & c[:, 1]).mean())
+    m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
+    m["speed_heading_m_s"] = float(along.mean())
+    m["speed_world_x_m_s"] = float(world_x.mean())
+    t = np.arange(len(yaw)) * dt_s  # slope of a line fit: robust to the pelvis' yaw sway
+    m["yaw_rate_deg_s"] = float(np.degrees(np.polyfit(t, yaw, 1)[0])) if duration > 0.1 \
+        else 0.0
+    m["base_height_m"] = float(np.mean(base_pos_m[:, 2] - np.mean(ground_height_m)))
+    m["trunk_pitch_deg"] = float(np.degrees(trunk_pitch(base_quat_wxyz)).mean())
+    m["gait"] = classify_gait(m, rule)  # type: ignore[assignment]
+    return m
+
+
+def classify_gait(m: dict[str, float], rule: ContactRule = DEFAULT_RULE) -> str:
+    """stand (no steps), run (flight phases above the rule's fraction) or walk. Uses the
+    force-sensor flight fraction `flight_force` when present, else the kinematic one."""
+    if m["steps_l"] + m["steps_r"] == 0:
+        return "stand"
+    if "flight_force" in m:
+        return "run" if m["flight_force"] > rule.flight_run_fraction else "walk"
+    return "run" if m["flight"] > rule.kinematic_flight_run_fraction else "walk"
+
+
+def per_cycle_speed(contact: Mask, along: Array, dt_s: float) -> tuple[Array, Array]:
+    """Mean heading speed over each left-foot gait cycle: (cycle mid time [s], speed [m/s])."""
+    td = _touchdowns(contact[:, 0])
+    if len(td) < 2:
+        return np.zeros(0), np.zeros(0)
+    mids = 0.5 * (td[1:] + td[:-1]) * dt_s
+    speeds = np.array([along[a:b].mean() for a, b in zip(td[:-1], td[1:], strict=True)])
+    return mids.astype(np.float64), speeds.astype(np.float64)

@@ -1,0 +1,242 @@
+"""The paper's evaluation experiments as functions: a policy and an env in, tables out.
+
+Every number is computed from the recorded physics (hmimic.eval.rollout), never from the
+policy's outputs. The env is built by the caller with the protocol's number of environments,
+pushes off (the push matrix scripts its own) and a long episode, so only falls end one.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from hmimic.eval.gait import (
+    DEFAULT_RULE,
+    ContactRule,
+    classify_gait,
+    gait_metrics,
+    heading_speed,
+    kinematic_contact,
+    per_cycle_speed,
+)
+from hmimic.eval.posture import posture_metrics
+from hmimic.eval.rollout import Policy, Recording, constant, ramp, record
+from hmimic.sim.env import VecEnv
+from hmimic.sim.reference import ClipArrays, clip_style_features
+
+Array = NDArray[np.float64]
+
+
+def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactRule,
+                   joint_names: list[str], q_lo: Array, q_hi: Array) -> dict[str, Any] | None:
+    """Gait and posture metrics of environment i over steps [start, stop), None if it was
+    not alive for at least half of them."""
+    w = rec.env(i, start, stop)
+    if len(w["base_pos_m"]) < max(0.5 * (stop - start), 10):
+        return None
+    m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
+                                     w["base_quat_wxyz"], rec.dt_s, rule,
+                                     w["ground_under_soles_m"])
+    force_contact = w["sole_force_z_n"] > 20.0
+    m["duty_force"] = float(force_contact.mean())
+    m["flight_force"] = float((~force_contact.any(axis=1)).mean())
+    m["gait"] = classify_gait(m, rule)  # physics flight: a sliding foot is not a flight
+    m["mean_force_z_n_l"], m["mean_force_z_n_r"] = (float(x) for x in w["sole_force_z_n"].mean(0))
+    m.update(posture_metrics(w["q"], joint_names, q_lo, q_hi))
+    cmd = w["command"][:, 0]
+    m["command_m_s"] = float(cmd.mean())
+    m["tracking_error_m_s"] = float(abs(m["speed_heading_m_s"] - cmd.mean()))
+    return m
+
+
+# ---------------------------------------------------------------------------------- sweep
+def velocity_sweep(env: VecEnv, policy: Policy, v_max: float, accel: float = 0.1,
+                   bin_m_s: float = 0.25, hold_s: float = 2.0, rule: ContactRule = DEFAULT_RULE,
+                   joint_names: list[str] | None = None) -> dict[str, Any]:
+    """Paper Fig. 4: forward command ramped 0 -> v_max; a table per command bin and the time
+    series (env 0) for the plots."""
+    names = joint_names or [f"j{k}" for k in range(env.nu)]
+    steps = int(round((hold_s + v_max / accel + 1.0) / env.dt))
+    rec = record(env, policy, ramp(v_max, accel, env.n, hold_s), steps)
+    cmd = rec.command[:, 0, 0]
+    rows = []
+    edges = np.arange(0.0, v_max + 1e-9, bin_m_s)
+    for lo in edges:
+        sel = np.flatnonzero((cmd >= lo - 1e-9) & (cmd < lo + bin_m_s - 1e-9)) if lo > 0 else \
+            np.flatnonzero(cmd < bin_m_s - 1e-9)
+        if len(sel) < 10:
+            continue
+        per_env = [window_metrics(rec, i, int(sel[0]), int(sel[-1]) + 1, rule, names, env.q_lo,
+                                  env.q_hi) for i in range(env.n)]
+        alive = [m for m in per_env if m is not None]
+        falls = int(sum((rec.fell_at >= sel[0]) & (rec.fell_at <= sel[-1])))
+        rows.append(_bin_row(lo, bin_m_s, alive, falls, env.n))
+    table = pd.DataFrame(rows)
+    return {"table": table, "recording": rec, "transitions": detect_transitions(table),
+            "series": sweep_series(rec, rule)}
+
+
+def _bin_row(lo: float, width: float, alive: list[dict[str, Any]], falls: int, n: int
+             ) -> dict[str, Any]:
+    row: dict[str, Any] = {"bin_m_s": f"{lo:.2f}-{lo + width:.2f}", "envs_alive": len(alive),
+                           "falls": falls}
+    keys = ("command_m_s", "tracking_error_m_s", "speed_heading_m_s", "speed_world_x_m_s",
+            "yaw_rate_deg_s", "step_freq_hz_l", "step_freq_hz_r", "stride_m", "duty",
+            "double_support", "flight", "duty_force", "flight_force", "clearance_m", "slip_m_s",
+            "base_height_m", "trunk_pitch_deg")
+    for k in keys:
+        vals = [m[k] for m in alive if np.isfinite(m[k])]
+        row[k] = float(np.mean(vals)) if vals else float("nan")
+    gaits = [m["gait"] for m in alive]
+    row["gait"] = max(set(gaits), key=gaits.count) if gaits else "fell"
+    return row
+
+
+def detect_transitions(table: pd.DataFrame) -> list[dict[str, Any]]:
+    """Command bins where the majority gait changes (stand -> walk -> run)."""
+    out: list[dict[str, Any]] = []
+    if table.empty:
+        return out
+    g = table["gait"].tolist()
+    for k in range(1, len(g)):
+        if g[k] != g[k - 1]:
+            out.append({"from": g[k - 1], "to": g[k], "at_bin_m_s": table["bin_m_s"].iloc[k]})
+    return out
+
+
+def sweep_series(rec: Recording, rule: ContactRule, i: int = 0) -> pd.DataFrame:
+    """Time series of environment i for the plots: command, measured speed, foot forces."""
+    n = int(rec.alive[:, i].sum())
+    w = rec.env(i)
+    along, world_x = heading_speed(w["base_pos_m"], w["base_quat_wxyz"], rec.dt_s)
+    c = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, w["ground_under_soles_m"])
+    mids, cyc = per_cycle_speed(c, along, rec.dt_s)
+    t = np.arange(n) * rec.dt_s
+    df = pd.DataFrame({"t_s": t, "command_m_s": w["command"][:, 0], "speed_heading_m_s": along,
+                       "speed_world_x_m_s": world_x, "force_z_l_n": w["sole_force_z_n"][:, 0],
+                       "force_z_r_n": w["sole_force_z_n"][:, 1], "contact_l": c[:, 0],
+                       "contact_r": c[:, 1]})
+    df["cycle_speed_m_s"] = np.interp(t, mids, cyc) if len(mids) > 1 else np.nan
+    return df
+
+
+# ------------------------------------------------------------------------ gait vs reference
+def clip_speed(c: ClipArrays) -> float:
+    along, _ = heading_speed(c.root_pos_m, c.root_quat_wxyz, 1.0 / c.fps)
+    return float(along.mean())
+
+
+def reference_metrics(c: ClipArrays, rule: ContactRule, joint_names: list[str], q_lo: Array,
+                      q_hi: Array) -> dict[str, Any]:
+    dt = 1.0 / c.fps
+    m: dict[str, Any] = gait_metrics(c.feet_pos_world_m, c.root_pos_m, c.root_quat_wxyz, dt, rule)
+    m.update(posture_metrics(c.q, joint_names, q_lo, q_hi))
+    m["command_m_s"] = clip_speed(c)
+    return m
+
+
+def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], reps: int,
+                      joint_names: list[str], rule: ContactRule = DEFAULT_RULE,
+                      accel: float = 0.5, settle_s: float = 2.0, window_s: float = 8.0
+                      ) -> dict[str, Any]:
+    """Policy at each clip's measured speed (reps envs each) beside the clip itself.
+
+    env_for(n) builds an env of n environments. Returns the side-by-side table and, per clip,
+    the policy's style features of the analysed window (for the W-1 distance)."""
+    speeds = np.array([clip_speed(c) for c in clips])
+    n = len(clips) * reps
+    env = env_for(n)
+    target = np.repeat(speeds, reps)
+    ramp_s = float(target.max() / accel)
+    start = int(round((ramp_s + settle_s) / env.dt))
+    steps = start + int(round(window_s / env.dt))
+
+    def schedule(t: int, s: float) -> Array:
+        v = np.minimum(target, accel * s)
+        return np.stack([v, 0 * v, 0 * v], axis=1)
+    rec = record(env, policy, schedule, steps)
+    rows, feats = [], {}
+    for k, c in enumerate(clips):
+        ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi)
+        ids = range(k * reps, (k + 1) * reps)
+        pol = [window_metrics(rec, i, start, steps, rule, joint_names, env.q_lo, env.q_hi)
+               for i in ids]
+        alive = [m for m in pol if m is not None]
+        rows.append(_pair_row(c, ref, alive, reps))
+        feats[c.name] = np.concatenate([rec.env(i, start, steps)["style"] for i in ids])
+    return {"table": pd.DataFrame(rows), "policy_features": feats,
+            "reference_features": {c.name: clip_style_features(c) for c in clips}}
+
+
+PAIR_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight", "clearance_m",
+             "slip_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "base_height_m",
+             "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_RARM", "amplitude_rad_LLEG",
+             "amplitude_rad_CHEST", "near_limit_max", "joints_near_limit_over_20pct")
+
+
+def _pair_row(c: ClipArrays, ref: dict[str, Any], alive: list[dict[str, Any]], reps: int
+              ) -> dict[str, Any]:
+    row: dict[str, Any] = {"clip": c.name, "label": c.label, "command_m_s": ref["command_m_s"],
+                           "survived": f"{len(alive)}/{reps}", "gait_ref": ref["gait"],
+                           "gait_policy": alive[0]["gait"] if alive else "fell"}
+    for k in PAIR_KEYS:
+        row[f"{k}_ref"] = ref.get(k, float("nan"))
+        vals = [m[k] for m in alive if k in m and np.isfinite(m[k])]
+        row[f"{k}_policy"] = float(np.mean(vals)) if vals else float("nan")
+    for k in ("duty_force", "flight_force"):
+        row[f"{k}_policy"] = float(np.mean([m[k] for m in alive])) if alive else float("nan")
+    return row
+
+
+# --------------------------------------------------------------------------- push matrix
+DIRECTIONS = ("forward", "forward-left", "left", "back-left", "back", "back-right", "right",
+              "forward-right")
+
+
+def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_m_s: float,
+                push_at_s: float = 3.0, after_s: float = 5.0) -> pd.DataFrame:
+    """Paper Fig. 6: one scripted velocity kick per episode, 8 directions relative to the
+    robot's heading x magnitudes x reps; survival = no fall until after_s past the kick.
+    env must have len(DIRECTIONS) * len(magnitudes) * reps environments."""
+    nd, nm = len(DIRECTIONS), len(magnitudes)
+    assert env.n == nd * nm * reps, (env.n, nd, nm, reps)
+    ang = np.repeat(np.arange(nd) * np.pi / 4, nm * reps)
+    mag = np.tile(np.repeat(magnitudes, reps), nd)
+    push_step = int(round(push_at_s / env.dt))
+
+    def kick(e: VecEnv, t: int) -> None:
+        if t == push_step:
+            w, z = e.qpos[:, 3], e.qpos[:, 6]
+            yaw = np.arctan2(2 * w * z, 1 - 2 * z * z)  # heading (small roll and pitch)
+            a = yaw + ang
+            e.kick(np.arange(e.n), np.stack([mag * np.cos(a), mag * np.sin(a)], axis=1))
+    steps = push_step + int(round(after_s / env.dt))
+    rec = record(env, policy, constant((walk_m_s, 0.0, 0.0), env.n), steps, (kick,))
+    survived = rec.alive[-1]
+    pre_fall = (rec.fell_at >= 0) & (rec.fell_at < push_step)
+    rows = []
+    for d in range(nd):
+        for m in range(nm):
+            ids = np.arange(reps) + (d * nm + m) * reps
+            rows.append({"direction": DIRECTIONS[d], "magnitude_m_s": float(magnitudes[m]),
+                         "survival": float(survived[ids].mean()),
+                         "fell_before_push": int(pre_fall[ids].sum())})
+    return pd.DataFrame(rows)
+
+
+# -------------------------------------------------------------------------------- stairs
+def stairs_trial(env: VecEnv, policy: Policy, layout: dict[str, float], command_m_s: float,
+                 seconds: float) -> dict[str, Any]:
+    """Blind stairs: success = past the end of the flight without falling."""
+    steps = int(round(seconds / env.dt))
+    rec = record(env, policy, constant((command_m_s, 0.0, 0.0), env.n), steps)
+    x_max = np.array([rec.env(i)["base_pos_m"][:, 0].max() if rec.alive[:, i].any() else 0.0
+                      for i in range(env.n)])
+    fell = rec.fell_at >= 0
+    return {"envs": env.n, "command_m_s": command_m_s,
+            "reached_landing": float((x_max > layout["landing_start_x_m"]).mean()),
+            "success": float(((x_max > layout["end_x_m"]) & ~fell).mean()),
+            "fell": float(fell.mean()), "mean_max_x_m": float(x_max.mean())}

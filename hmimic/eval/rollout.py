@@ -1,0 +1,111 @@
+"""Roll a policy in the vectorised env and record what the physics did, step by step.
+
+Everything recorded comes from the simulated state (base and sole positions, joint angles,
+contact sensors), never from the policy's outputs. Each environment contributes its first
+episode only: after a fall (or a time-out) it is marked dead and its later steps are ignored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.sim.env import VecEnv
+from hmimic.sim.spaces import quat_rotate
+from hmimic.sim.terrain import terrain_height
+
+Array = NDArray[np.float64]
+Policy = Callable[[Array], Array]
+#: command schedule: (step index, time [s]) -> (N, 3) command (vx, vy, yaw rate)
+Schedule = Callable[[int, float], Array]
+#: called before each step with (env, step index): scripted pushes etc.
+Hook = Callable[[VecEnv, int], None]
+
+
+@dataclass
+class Recording:
+    """Per step (T) and environment (N): world-frame physics of the first episode."""
+
+    dt_s: float
+    base_pos_m: Array  # (T, N, 3)
+    base_quat_wxyz: Array  # (T, N, 4)
+    sole_pos_world_m: Array  # (T, N, 2, 3), left first
+    ground_under_soles_m: Array  # (T, N, 2) terrain height under each sole
+    sole_force_z_n: Array  # (T, N, 2) vertical contact force of each sole (sensor)
+    q: Array  # (T, N, nu)
+    style: Array  # (T, N, style_dim)
+    command: Array  # (T, N, 3)
+    alive: NDArray[np.bool_]  # (T, N): step t belongs to the first episode
+    fell_at: Array = field(default_factory=lambda: np.zeros(0))  # (N,) step of the fall or -1
+
+    @property
+    def steps(self) -> int:
+        return self.base_pos_m.shape[0]
+
+    def env(self, i: int, start: int = 0, stop: int | None = None) -> dict[str, Array]:
+        """One environment's arrays over [start, stop) (its living steps only)."""
+        stop = self.steps if stop is None else stop
+        live = np.flatnonzero(self.alive[start:stop, i]) + start
+        return {k: getattr(self, k)[live, i] for k in (
+            "base_pos_m", "base_quat_wxyz", "sole_pos_world_m", "ground_under_soles_m",
+            "sole_force_z_n", "q", "style", "command")}
+
+
+def _soles_world(env: VecEnv) -> Array:
+    s, qp = env.sensordata, env.qpos
+    rel = np.stack([s[:, env.sens["l_sole_pos_base"]], s[:, env.sens["r_sole_pos_base"]]], 1)
+    quat = np.repeat(qp[:, None, 3:7], 2, axis=1)
+    return qp[:, None, :3] + quat_rotate(quat, rel)
+
+
+def _snapshot(env: VecEnv) -> dict[str, Array]:
+    s = env.sensordata
+    soles = _soles_world(env)
+    return {"base_pos_m": env.qpos[:, :3].copy(), "base_quat_wxyz": env.qpos[:, 3:7].copy(),
+            "sole_pos_world_m": soles,
+            "ground_under_soles_m": terrain_height(env.terrain_boxes, soles[..., :2]),
+            "sole_force_z_n": np.abs(np.stack([s[:, env.sens["l_sole_contact"]][:, 3],
+                                               s[:, env.sens["r_sole_contact"]][:, 3]], 1)),
+            "q": env.qpos[:, 7:].copy(), "style": env.style(), "command": env.command.copy()}
+
+
+def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
+           hooks: tuple[Hook, ...] = (), progress: Callable[[int], None] | None = None
+           ) -> Recording:
+    """Reset all environments to the stand pose, then step `steps` times under `schedule`."""
+    env.reset()
+    frames: dict[str, list[Array]] = {}
+    alive = np.ones(env.n, dtype=bool)
+    alive_t = np.zeros((steps, env.n), dtype=bool)
+    fell_at = np.full(env.n, -1)
+    for t in range(steps):
+        env.command[:] = schedule(t, t * env.dt)
+        for h in hooks:
+            h(env, t)
+        res = env.step(policy(env.observe()))
+        fell = res.done & ~res.timeout
+        fell_at[alive & fell] = t
+        alive &= ~res.done
+        alive_t[t] = alive
+        for k, v in _snapshot(env).items():
+            frames.setdefault(k, []).append(v)
+        if progress:
+            progress(t)
+    arr = {k: np.stack(v) for k, v in frames.items()}
+    return Recording(env.dt, alive=alive_t, fell_at=fell_at, **arr)
+
+
+def constant(command: tuple[float, float, float], n: int) -> Schedule:
+    c = np.tile(np.asarray(command, dtype=float), (n, 1))
+    return lambda t, s: c
+
+
+def ramp(v_max: float, accel: float, n: int, hold_s: float = 2.0) -> Schedule:
+    """Forward command 0 for hold_s, then up at `accel` [m/s^2] to v_max, then held."""
+    def f(t: int, s: float) -> Array:
+        v = float(np.clip((s - hold_s) * accel, 0.0, v_max))
+        return np.tile([v, 0.0, 0.0], (n, 1))
+    return f

@@ -1,0 +1,99 @@
+"""Figures of the evaluation report (arrays and tables in, matplotlib figures out)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+
+def sweep_figure(series: pd.DataFrame, table: pd.DataFrame, title: str) -> Figure:
+    """Commanded vs measured speed, vertical foot forces, detected gait per bin (Fig. 4)."""
+    fig, ax = plt.subplots(3, 1, figsize=(10, 9), sharex=False)
+    t = series["t_s"]
+    ax[0].plot(t, series["command_m_s"], "k--", label="command")
+    ax[0].plot(t, series["speed_heading_m_s"], alpha=0.4, label="measured (heading, instant)")
+    ax[0].plot(t, series["cycle_speed_m_s"], lw=2, label="measured (per gait cycle)")
+    ax[0].plot(t, series["speed_world_x_m_s"], alpha=0.6, label="measured (world x)")
+    ax[0].set_ylabel("speed [m/s]")
+    ax[0].legend(fontsize=8)
+    ax[1].plot(t, series["force_z_l_n"], lw=0.8, label="left sole")
+    ax[1].plot(t, series["force_z_r_n"], lw=0.8, label="right sole")
+    ax[1].set_ylabel("vertical contact force [N]")
+    ax[1].set_xlabel("time [s]")
+    ax[1].legend(fontsize=8)
+    if not table.empty:
+        codes = {"stand": 0, "walk": 1, "run": 2, "fell": -1}
+        x = np.arange(len(table))
+        ax[2].bar(x, [codes.get(g, -1) for g in table["gait"]], color="tab:green")
+        ax[2].set_xticks(x, table["bin_m_s"], rotation=45, fontsize=7)
+        ax[2].set_yticks([-1, 0, 1, 2], ["fell", "stand", "walk", "run"])
+        ax2 = ax[2].twinx()
+        ax2.plot(x, table["step_freq_hz_l"], "o-", color="tab:red", label="step freq L [Hz]")
+        ax2.set_ylabel("step frequency [Hz]")
+        ax[2].set_xlabel("command bin [m/s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def push_heatmap(table: pd.DataFrame, title: str) -> Figure:
+    piv = table.pivot(index="direction", columns="magnitude_m_s", values="survival")
+    order = [d for d in ("forward", "forward-left", "left", "back-left", "back", "back-right",
+                         "right", "forward-right") if d in piv.index]
+    piv = piv.loc[order]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    im = ax.imshow(piv.to_numpy(), vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
+    ax.set_xticks(range(piv.shape[1]), [f"{c:.1f}" for c in piv.columns])
+    ax.set_yticks(range(piv.shape[0]), piv.index)
+    for i in range(piv.shape[0]):
+        for j in range(piv.shape[1]):
+            ax.text(j, i, f"{piv.iat[i, j]:.2f}", ha="center", va="center", fontsize=7)
+    ax.set_xlabel("push [m/s]")
+    fig.colorbar(im, ax=ax, label="survival")
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def gait_bars(table: pd.DataFrame, keys: list[str], title: str) -> Figure:
+    """Policy beside reference for each clip and metric."""
+    fig, axes = plt.subplots(1, len(keys), figsize=(3.2 * len(keys), 4))
+    for ax, k in zip(np.atleast_1d(axes), keys, strict=True):
+        x = np.arange(len(table))
+        ax.bar(x - 0.2, table[f"{k}_ref"], 0.4, label="reference")
+        ax.bar(x + 0.2, table[f"{k}_policy"], 0.4, label="policy")
+        ax.set_xticks(x, table["clip"], rotation=70, fontsize=6)
+        ax.set_title(k, fontsize=9)
+    np.atleast_1d(axes)[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def compare_figure(runs: dict[str, pd.DataFrame]) -> Figure:
+    """Critic output on reference and policy samples and style reward over samples (Fig. 5)."""
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4))
+    for name, df in runs.items():
+        x = df["samples"] / 1e6
+        for col, ls in (("critic/d_ref_mean", "-"), ("critic/d_gen_mean", "--")):
+            if col in df:
+                ax[0].plot(x, df[col].rolling(20, min_periods=1).mean(), ls,
+                           label=f"{name} {col.split('_')[1]}")
+        if "reward/style_reward" in df:
+            m = df["reward/style_reward"].rolling(20, min_periods=1).mean()
+            line = ax[1].plot(x, m, label=name)[0]
+            if "reward/style_reward_std" in df:
+                s = df["reward/style_reward_std"].rolling(20, min_periods=1).mean()
+                ax[1].fill_between(x, m - s, m + s, alpha=0.2, color=line.get_color())
+    ax[0].set_title("critic output D (solid: reference, dashed: policy)")
+    ax[1].set_title("style reward (mean +- std)")
+    for a in ax:
+        a.set_xlabel("samples [M]")
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
