@@ -1,6 +1,7 @@
 """The standalone deploy runner against the training env, and terrain contacts."""
 
 import json
+import re
 
 import mujoco
 import numpy as np
@@ -31,7 +32,9 @@ def test_deploy_agrees_with_the_env_for_50_steps(exported, urdf):
     layout = json.loads(out.with_suffix(".json").read_text())
     assert layout["initial_state"]["stand_q_rad"] and layout["physics"]["substeps"] == 4
     assert layout["lineage"]["trained_at_commit"] and layout["lineage"]["iteration"] > 0
-    assert "/work" not in out.with_suffix(".json").read_text()  # no absolute machine paths
+    paths = [m.group(1) for m in
+             re.finditer(r'"path": "([^"]*)"', out.with_suffix(".json").read_text())]
+    assert paths and not [p for p in paths if p.startswith("/")]  # no absolute machine paths
     _, cfg, robot = load_policy(run, urdf)
     _, model, xml = load_sim(urdf, cfg.env.sim)
     onnx = D.OnnxPolicy(str(out.with_suffix(".onnx")))
