@@ -76,10 +76,15 @@ def kinematic_contact(sole_pos_world_m: Array, dt_s: float, rule: ContactRule = 
                     axis=1)
 
 
+def yaw_of(quat_wxyz: Array) -> Array:
+    """Heading angle [rad] of the x axis projected on the ground, in (-pi, pi], (...,)."""
+    w, x, y, z = (quat_wxyz[..., i] for i in range(4))
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
 def base_yaw(base_quat_wxyz: Array) -> Array:
-    """Heading angle [rad] of the base x axis projected on the ground, unwrapped, (T,)."""
-    w, x, y, z = (base_quat_wxyz[:, i] for i in range(4))
-    return np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    """Heading of a base trajectory (T, 4), unwrapped over time, (T,)."""
+    return np.unwrap(yaw_of(base_quat_wxyz))
 
 
 def trunk_pitch(base_quat_wxyz: Array) -> Array:
@@ -144,8 +149,8 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     yaw = base_yaw(base_quat_wxyz)
     duration = max((len(yaw) - 1) * dt_s, 1e-9)
     for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty"):
-        m[k] = float(np.nanmean([m[f"{k}_l"], m[f"{k}_r"]])) \
-            if not np.isnan([m[f"{k}_l"], m[f"{k}_r"]]).all() else float("nan")
+        pair = [v for v in (m[f"{k}_l"], m[f"{k}_r"]) if np.isfinite(v)]  # mean of both feet
+        m[k] = float(np.mean(pair)) if pair else float("nan")
     m["double_support"] = float((c[:, 0] & c[:, 1]).mean())
     m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
     m["speed_heading_m_s"] = float(along.mean())

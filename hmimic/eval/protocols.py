@@ -21,6 +21,7 @@ from hmimic.eval.gait import (
     heading_speed,
     kinematic_contact,
     per_cycle_speed,
+    yaw_of,
 )
 from hmimic.eval.posture import posture_metrics
 from hmimic.eval.rollout import Policy, Recording, constant, ramp, record
@@ -65,8 +66,7 @@ def velocity_sweep(env: VecEnv, policy: Policy, v_max: float, accel: float = 0.1
     rows = []
     edges = np.arange(0.0, v_max + 1e-9, bin_m_s)
     for lo in edges:
-        sel = np.flatnonzero((cmd >= lo - 1e-9) & (cmd < lo + bin_m_s - 1e-9)) if lo > 0 else \
-            np.flatnonzero(cmd < bin_m_s - 1e-9)
+        sel = np.flatnonzero((cmd >= lo - 1e-9) & (cmd < lo + bin_m_s - 1e-9))
         if len(sel) < 10:
             continue
         per_env = [window_metrics(rec, i, int(sel[0]), int(sel[-1]) + 1, rule, names, env.q_lo,
@@ -209,9 +209,7 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
 
     def kick(e: VecEnv, t: int) -> None:
         if t == push_step:
-            w, z = e.qpos[:, 3], e.qpos[:, 6]
-            yaw = np.arctan2(2 * w * z, 1 - 2 * z * z)  # heading (small roll and pitch)
-            a = yaw + ang
+            a = yaw_of(e.qpos[:, 3:7]) + ang
             e.kick(np.arange(e.n), np.stack([mag * np.cos(a), mag * np.sin(a)], axis=1))
     steps = push_step + int(round(after_s / env.dt))
     rec = record(env, policy, constant((walk_m_s, 0.0, 0.0), env.n), steps, (kick,))

@@ -27,16 +27,17 @@ def _box(spec: mujoco.MjSpec, name: str, pos, half) -> None:
 
 def add_stairs(spec: mujoco.MjSpec, step_height_m: float = 0.05, step_depth_m: float = 0.3,
                n_steps: int = 6, start_x_m: float = 1.0, width_m: float = 4.0) -> None:
-    """A flight of n_steps up, a landing, and n_steps down, along +X."""
-    top = n_steps * step_height_m
+    """A flight of n_steps up, a landing, and n_steps down, along +X (see stairs_layout)."""
+    lay = stairs_layout(step_height_m, step_depth_m, n_steps, start_x_m)
+    top = lay["top_m"]
     for i in range(n_steps):
         h = (i + 1) * step_height_m
         _box(spec, f"stair_up_{i}", (start_x_m + (i + 0.5) * step_depth_m, 0, h / 2),
              (step_depth_m / 2, width_m / 2, h / 2))
-    landing = start_x_m + n_steps * step_depth_m
+    landing = lay["landing_start_x_m"]
     _box(spec, "stair_landing", (landing + step_depth_m, 0, top / 2),
          (step_depth_m, width_m / 2, top / 2))
-    down = landing + 2 * step_depth_m
+    down = lay["landing_end_x_m"]
     for i in range(n_steps):
         h = top - (i + 1) * step_height_m
         if h > 0:

@@ -160,7 +160,7 @@ def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any
 
 def _video(ctx: Context, rec: Any, path: Path, env_i: int = 0) -> str:
     from hmimic.eval.gait import heading_speed
-    from hmimic.stages.sim import _write_video
+    from hmimic.stages.sim import write_video
     from hmimic.viz.video import render_frames
 
     w = rec.env(env_i)
@@ -170,7 +170,7 @@ def _video(ctx: Context, rec: Any, path: Path, env_i: int = 0) -> str:
         frames = render_frames(ctx.model, qpos, w["command"][:, 0], along)
     except Exception as e:  # noqa: BLE001 (no GL context)
         raise HmimicError(f"rendering unavailable ({e}); set MUJOCO_GL=egl") from None
-    _write_video(path, frames, int(round(0.5 / rec.dt_s)))
+    write_video(path, frames, int(round(0.5 / rec.dt_s)))
     return path.name
 
 

@@ -101,7 +101,7 @@ def replay(clip: Path, urdf: Path, sim: SimConfig, physics: bool, hold_base: boo
         play_kinematic(model, qpos, grab)
         rep = {"frames": len(qpos)}
     if video:
-        _write_video(video, frames, fps_video)
+        write_video(video, frames, fps_video)
         rep["video"] = str(video)
     return rep | {"clip": clip.name, "physics": physics, "hold_base": hold_base}
 
@@ -127,7 +127,7 @@ def _video_grabber(model: mujoco.MjModel, frames: list, fps_clip: float, fps_vid
     return grab
 
 
-def _write_video(path: Path, frames: list, fps: int) -> None:
+def write_video(path: Path, frames: list, fps: int) -> None:
     try:
         import imageio.v2 as imageio
     except ImportError:

@@ -7,6 +7,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from hmimic.eval.gait import yaw_of
+
 Array = NDArray[np.float64]
 
 
@@ -34,8 +36,7 @@ def render_frames(model: mujoco.MjModel, qpos: Array, command: Array, measured: 
     for t in range(0, len(qpos), every):
         d.qpos[:] = qpos[t]
         mujoco.mj_forward(model, d)
-        w, z = qpos[t, 3], qpos[t, 6]
-        yaw = np.degrees(np.arctan2(2 * w * z, 1 - 2 * z * z))
+        yaw = np.degrees(yaw_of(qpos[t, 3:7]))
         cam.lookat[:] = [qpos[t, 0], qpos[t, 1], 0.85]
         cam.azimuth = yaw + 90.0  # side view, robot walking to the right
         renderer.update_scene(d, cam)
