@@ -47,10 +47,9 @@ def urdf(data_dir: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def robot(urdf: Path):
-    from hmimic.robot.config import load_robot_config
-    from hmimic.robot.model import load_robot
+    from hmimic.stages._robot import load_model
 
-    return load_robot(load_robot_config(), urdf)
+    return load_model(urdf)
 
 
 @pytest.fixture(scope="session")
@@ -74,7 +73,7 @@ def retargeted(data_dir: Path, urdf: Path, tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def sim_model(urdf: Path):
     from hmimic.sim.config import SimConfig
-    from hmimic.stages.sim import load_sim
+    from hmimic.stages._sim import load_sim
 
     robot, model, _ = load_sim(urdf, SimConfig())
     return robot, model

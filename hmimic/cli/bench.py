@@ -10,8 +10,8 @@ from rich.table import Table
 from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.io.datadir import find_clips, resolve_data_dir
+from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.bench import bench_bvh, bench_retarget
-from hmimic.stages.common import default_urdf
 
 app = typer.Typer(help="Benchmarks (throughput against a stated limit).", no_args_is_help=True)
 
@@ -40,13 +40,13 @@ def bvh(clips: list[Path] = typer.Argument(None, help="BVH files (default: all i
 @app.command("retarget")
 @user_errors
 def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_01_walk.bvh)"),
-             robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+             robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """IK frames/s on one core, against a per-frame mink differential-IK baseline."""
     root = resolve_data_dir(data_dir)
     res = bench_retarget(clip or root / "mocap/cmu_02_01_walk.bvh",
-                         robot or default_urdf(data_dir))
+                         resolve_robot(robot, data_dir))
     t = Table(title=f"retarget IK on {res['clip']} ({res['frames']} frames, one core)")
     for col in ("solver", "frames/s", "key err mean cm", "q viol", "dq viol"):
         t.add_column(col, justify="left" if col == "solver" else "right")
@@ -66,13 +66,13 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
 def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
         seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
-        robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+        robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
         data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Env policy steps/s against raw batched MuJoCo stepping of the same model."""
-    from hmimic.stages.sim import bench_sim
+    from hmimic.stages.bench import bench_sim
 
-    res = bench_sim(robot or default_urdf(data_dir), envs, seconds, threads)
+    res = bench_sim(resolve_robot(robot, data_dir), envs, seconds, threads)
     t = Table(title=f"sim: {envs} envs, {threads} threads, {res['substeps']} x "
               f"{res['timestep_s'] * 1000:.0f} ms per policy step")
     for col in ("env steps/s", "raw rollout policy steps/s", "ratio"):
@@ -92,14 +92,14 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
           compile_loss: bool = typer.Option(False, "--compile",
                                             help="torch.compile the PPO loss"),
-          robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+          robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Training samples/s against env-only stepping, and the update cost per sample."""
     from hmimic.stages.bench import bench_train
 
-    res = bench_train(robot or default_urdf(data_dir), index, iterations, envs, preset,
-                      compile_loss)
+    res = bench_train(resolve_robot(robot, data_dir) if robot else None, index, iterations,
+                      envs, preset, compile_loss)
     what = preset + (", compiled loss" if compile_loss else "")
     t = Table(title=f"train ({what}): {res['num_envs']} envs x {res['steps_per_env']} steps "
                     "per iteration")

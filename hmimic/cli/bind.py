@@ -1,4 +1,4 @@
-"""`hmimic bind SKELETON.bvh [ROBOT.urdf]`: primitive-skeleton binding."""
+"""`hmimic bind SKELETON.bvh [ROBOT]`: primitive-skeleton binding."""
 
 from __future__ import annotations
 
@@ -8,14 +8,15 @@ import typer
 from rich.table import Table
 
 from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.errors import ConfigError
+from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.bind import BindConfig, BindResult, run_bind
-from hmimic.stages.common import default_urdf
 
 
 @user_errors
 def bind(
     skeleton: Path = typer.Argument(..., help="BVH file of the human skeleton"),
-    robot_urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
+    robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
     output: Path = typer.Option(
         None, "-o", "--output",
         help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),
@@ -23,18 +24,18 @@ def bind(
     summary: Path = typer.Option(None, "--summary", help="Write a JSON summary for scripts"),
     unit: str = typer.Option(None, "--unit", help="BVH unit: m, cm, inch or cmu (default: detect)"),
     up: str = typer.Option("y", "--up", help="Up axis of the BVH file: y or z"),
-    robot_config: Path = typer.Option(None, "--robot-config", help="Robot config YAML"),
+    robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
     plot: bool = typer.Option(True, "--plot/--no-plot", help="Write a PNG beside the artifact"),
     data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
 ) -> None:
     """Bind a BVH skeleton to the robot: key joints, bone-length ratios, end effectors."""
     cfg = BindConfig.model_validate({
         "unit": unit, "up": up, "plot": plot,
-        "robot_config": str(robot_config) if robot_config else None,
         "binding_map": str(binding) if binding else None})
-    urdf = robot_urdf or default_urdf(data_dir, cfg.robot_config)
+    if robot_arg and robot and robot_arg != robot:
+        raise ConfigError(f"bind: ROBOT {robot_arg!r} and --robot {robot!r} differ")
     out = output or Path("data/processed/bindings") / f"{skeleton.stem}.binding.json"
-    res = run_bind(skeleton, urdf, out, cfg, summary)
+    res = run_bind(skeleton, resolve_robot(robot_arg or robot, data_dir), out, cfg, summary)
     print_binding(res, skeleton.name)
 
 

@@ -10,8 +10,8 @@ from rich.table import Table
 from hmimic.cli._common import DATA_DIR_HELP, console, err_console, user_errors
 from hmimic.errors import ConfigError
 from hmimic.io.artifacts import write_json
-from hmimic.stages.common import default_urdf
-from hmimic.stages.eval_report import compare_runs
+from hmimic.stages._report import compare_runs
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages.evaluate import PROTOCOLS, run_evaluate
 
 
@@ -35,7 +35,7 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                           help="Compare the training metrics of several runs"),
              index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                         help="Dataset index (reference clips for `gait`)"),
-             robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+             robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Velocity sweep, gait vs reference (with W-1), push matrix, stairs, sim-to-sim."""
@@ -52,7 +52,8 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
     name = (r if r.is_dir() else r.parent).name
     out = output or Path("reports") / name
     protos = list(PROTOCOLS) if protocol == "all" else [p.strip() for p in protocol.split(",")]
-    res = run_evaluate(r, robot or default_urdf(data_dir), index, out, protos, seed, envs,
+    res = run_evaluate(r, resolve_robot(robot, data_dir) if robot else None, index, out,
+                       protos, seed, envs,
                        v_max, video, push_reps,
                        progress=lambda p: err_console.print(f"[dim]evaluate: {p} ...[/]"))
     _print(res)

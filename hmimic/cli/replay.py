@@ -9,13 +9,13 @@ import typer
 from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.sim.config import SimConfig
-from hmimic.stages.common import default_urdf
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages.sim import replay as run_replay
 
 
 @user_errors
 def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
-           robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+           robot: str = typer.Option(None, "--robot", help="Robot (default: the clip's)"),
            physics: bool = typer.Option(False, "--physics", help="Track it with the PD control"),
            hold_base: bool = typer.Option(False, "--hold-base",
                                           help="With --physics: the base follows the clip"),
@@ -23,7 +23,8 @@ def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
            summary: Path = typer.Option(None, "--summary", help="Write the report as JSON"),
            data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Play a clip kinematically, or track it in physics and report the tracking error."""
-    rep = run_replay(clip, robot or default_urdf(data_dir), SimConfig(), physics, hold_base,
+    rep = run_replay(clip, resolve_robot(robot, data_dir) if robot else None, SimConfig(),
+                     physics, hold_base,
                      video)
     if physics:
         console.print(f"{clip.name}: {rep['frames']} frames tracked "

@@ -12,7 +12,7 @@ from rich.table import Table
 from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.retarget.config import RetargetConfig
-from hmimic.stages.common import default_urdf
+from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.retarget import run_retarget
 
 COLUMNS = [("clip", "clip", "{}"), ("T", "frames", "{}"),
@@ -30,8 +30,10 @@ SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_m
 @user_errors
 def retarget(
     clips: list[Path] = typer.Argument(..., help="BVH clips (several skeleton families may mix)"),
-    robot: Path = typer.Option(None, "--robot", help="Robot URDF (default: JAXON in data dir)"),
+    robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "binding")),
     binding: list[Path] = typer.Option(None, "--binding", help="Binding artifact(s)"),
+    manifest: Path = typer.Option(None, "--manifest", help="Clip manifest YAML: labels and "
+                                  "label probabilities (default: the bundled clips.yaml)"),
     output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output"),
     fps: float = typer.Option(50.0, "--fps", help="Output rate [Hz]"),
     stand_seconds: float = typer.Option(5.1, "--stand-seconds",
@@ -47,12 +49,13 @@ def retarget(
     """Retarget clips: key-joint and end-effector targets, IK under hard limits, post-processing."""
     raw = yaml.safe_load(config.read_text()) if config else {}
     cfg = RetargetConfig.model_validate({**(raw or {}), "fps": fps, **parse_overrides(set_)})
-    urdf = robot or default_urdf(data_dir)
+    robot_ref = resolve_robot(robot, data_dir) if robot else None
     with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=True) as bar:
         task = bar.add_task("retargeting", total=len(clips))
-        reports, index = run_retarget(clips, urdf, output, cfg, binding or None, jobs, force,
-                                      keep_flagged, lambda r: bar.advance(task), stand_seconds)
+        reports, index = run_retarget(clips, robot_ref, output, cfg, binding or None, jobs,
+                                      force, keep_flagged, lambda r: bar.advance(task),
+                                      stand_seconds, manifest)
     table = Table(title=f"retarget -> {output} ({cfg.weights} weights, {cfg.solver})")
     for head, _, _ in COLUMNS:
         table.add_column(head, justify="left" if head == "clip" else "right",

@@ -4,49 +4,58 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import typer
 from rich.table import Table
 
 from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
-from hmimic.stages.common import default_urdf
+from hmimic.errors import ConfigError
+from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.robot import robot_info
 
 app = typer.Typer(help="Inspect robot descriptions.", no_args_is_help=True)
 
 
+def _robot(arg: str | None, opt: str | None) -> str | None:
+    if arg and opt and arg != opt:
+        raise ConfigError(f"robot: ROBOT {arg!r} and --robot {opt!r} differ")
+    return arg or opt
+
+
 @app.command("info")
 @user_errors
-def info(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
-         robot_config: Path = typer.Option(None, "--robot-config", help="Robot config YAML"),
+def info(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
+         robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
          data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
-    """Actuated joints with limits, rotor armature (VRML) and masses."""
-    cfg_path = str(robot_config) if robot_config else None
-    res = robot_info(urdf or default_urdf(data_dir, cfg_path), cfg_path)
+    """Actuated joints with limits and gains, rotor armature, masses, observation sizes."""
+    res = robot_info(resolve_robot(_robot(robot_arg, robot), data_dir))
     r = res.robot
     t = Table(title=f"{r.config.name}: {r.num_actuated} actuated joints, "
-              f"{r.total_mass_kg:.1f} kg (URDF)")
-    for col in ("joint", "lower rad", "upper rad", "vel rad/s", "effort Nm", "armature kg m2"):
+              f"{r.total_mass_kg:.1f} kg ({Path(r.urdf_path).name})")
+    for col in ("joint", "lower rad", "upper rad", "vel rad/s", "effort Nm", "kp Nm/rad",
+                "kd Nms/rad", "armature kg m2"):
         t.add_column(col, justify="left" if col == "joint" else "right")
     for i, name in enumerate(r.actuated_joints):
-        vj = res.vrml.joints.get(name) if res.vrml else None
-        arm = vj.armature_kgm2 if vj else np.nan
+        g = r.config.actuator_for(name) if r.config.actuators else None
         t.add_row(name, f"{r.q_lower[i]:.3f}", f"{r.q_upper[i]:.3f}", f"{r.v_max[i]:.1f}",
-                  f"{r.effort_max[i]:.1f}", f"{arm:.3f}")
+                  f"{r.effort_max[i]:.1f}", f"{g.kp:.4g}" if g else "-",
+                  f"{g.kd:.4g}" if g else "-", f"{res.armature_kgm2[i]:.4f}")
     console.print(t)
-    if res.vrml:
-        console.print(f"VRML main model mass {res.vrml.total_mass_kg:.1f} kg "
-                      f"(URDF {r.total_mass_kg:.1f} kg, used)")
+    console.print(f"observation {res.observation_dim}-d, style feature {res.style_dim}-d; "
+                  f"armature from the {res.rotor_source}")
+    if res.rotor_mass_kg is not None:
+        console.print(f"VRML main model mass {res.rotor_mass_kg:.1f} kg "
+                      f"(model file {r.total_mass_kg:.1f} kg, used)")
 
 
 @app.command("export")
 @user_errors
-def export(urdf: Path = typer.Argument(None, help="Robot URDF (default: JAXON in the data dir)"),
+def export(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
+           robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
            output: Path = typer.Option(Path("jaxon.xml"), "-o", "--output", help="MJCF file"),
            data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Write the MuJoCo model (MJCF) hmimic simulates, for MuJoCo's viewer."""
     from hmimic.sim.config import SimConfig
     from hmimic.stages.sim import export_mjcf
 
-    out = export_mjcf(urdf or default_urdf(data_dir), output, SimConfig())
+    out = export_mjcf(resolve_robot(_robot(robot_arg, robot), data_dir), output, SimConfig())
     console.print(f"wrote {out} (open it with: python -m mujoco.viewer --mjcf {out})")

@@ -9,33 +9,38 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
-from hmimic.stages.common import default_urdf
+from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.train import resolve_config, run_train
 
 
 @user_errors
 def train(
-    loss: str = typer.Option("wgan-sb", "--loss", help="bce, lsgan, wgan or wgan-sb"),
+    loss: str = typer.Option(None, "--loss", help="bce, lsgan, wgan or wgan-sb [default: "
+                             "wgan-sb]"),
     preset: str = typer.Option("demo", "--preset", help="demo (fast on CPU) or paper"),
     config: Path = typer.Option(None, "--config", help="Training config YAML"),
     set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),
-    iterations: int = typer.Option(100, "--iterations", help="Iterations to run (now)"),
+    iterations: int = typer.Option(None, "--iterations", help="Iterations to run now "
+                                   "[default: the config's `iterations`, 200]"),
     num_envs: int = typer.Option(None, "--num-envs", help="Number of environments"),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
     output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
     resume: bool = typer.Option(False, "--resume", help="Continue the run in --output"),
     index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                help="Dataset index of the retargeted clips"),
-    robot: Path = typer.Option(None, "--robot", help="Robot URDF"),
+    robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "index")),
     summary: Path = typer.Option(None, "--summary", help="Write the summary as JSON"),
     data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
 ) -> None:
-    """Train a velocity-conditioned policy against the motion critic."""
+    """Train a velocity-conditioned policy against the motion critic.
+
+    Config precedence: defaults < --preset < --config < explicit flags < --set."""
     over = parse_overrides(set_)
-    base: dict = {"loss": loss, "seed": seed}
+    flags: dict = {"loss": loss, "seed": seed}
     if num_envs:
-        base["env"] = {"num_envs": num_envs}
-    cfg = resolve_config(preset, config, over, base)
+        flags["env"] = {"num_envs": num_envs}
+    cfg = resolve_config(preset, config, flags, over)
+    iterations = iterations if iterations is not None else cfg.iterations
     with Progress(TextColumn("[bold]train[/] it {task.completed}/{task.total}"), BarColumn(),
                   MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeRemainingColumn(), console=console) as bar:
@@ -49,8 +54,8 @@ def train(
             if not console.is_terminal and m["iteration"] % 50 == 0:
                 console.print(f"it {m['iteration']} | {info}")  # a log line when not on a tty
 
-        res = run_train(output, cfg, robot or default_urdf(data_dir), index, iterations,
-                        resume, show, over if resume else None)
+        res = run_train(output, cfg, resolve_robot(robot, data_dir) if robot else None, index,
+                        iterations, resume, show, over if resume else None)
     console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
                   f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "
                   f"checkpoint {res['checkpoint']}")

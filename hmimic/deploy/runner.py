@@ -76,10 +76,28 @@ def _rotate_inverse(q: Array, v: Array) -> Array:
     return v + w * t + np.cross(u, t)
 
 
-def observe(d: mujoco.MjData, command: Array, last_target: Array) -> Array:
-    quat = d.qpos[3:7]
-    gravity = _rotate_inverse(quat, np.array([0.0, 0.0, -1.0]))
-    return np.concatenate([d.qvel[3:6], command, gravity, d.qpos[7:], d.qvel[6:], last_target])
+def measurements(d: mujoco.MjData, command: Array, last_target: Array) -> dict[str, Array]:
+    """What the robot measures, by the observation field names of policy.json."""
+    gravity = _rotate_inverse(d.qpos[3:7], np.array([0.0, 0.0, -1.0]))
+    return {"base_ang_vel_base_rad_s": d.qvel[3:6], "command_vx_vy_m_s_yaw_rad_s": command,
+            "projected_gravity_base": gravity, "joint_pos_rad": d.qpos[7:],
+            "joint_vel_rad_s": d.qvel[6:], "last_action_rad": last_target}
+
+
+def observe(d: mujoco.MjData, command: Array, last_target: Array,
+            fields: list[dict[str, Any]]) -> Array:
+    """The observation assembled as policy.json's fields say (order, size, scale)."""
+    m = measurements(d, command, last_target)
+    parts = []
+    for f in fields:
+        if f["name"] not in m:
+            raise KeyError(f"policy.json: observation field {f['name']!r} is not measured here")
+        v = np.asarray(m[f["name"]], dtype=np.float64)
+        if v.shape[-1] != f["size"]:
+            raise ValueError(f"policy.json: field {f['name']!r} has size {f['size']}, "
+                             f"measured {v.shape[-1]}")
+        parts.append(f.get("scale", 1.0) * v)
+    return np.concatenate(parts)
 
 
 class OnnxPolicy:
@@ -111,19 +129,22 @@ def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setu
     m, substeps = build_model(mjcf_xml, layout, setup)
     datas = [reset(m, layout) for _ in commands]
     rng = np.random.default_rng(seed)
-    nu = m.nu
+    fields = layout["observation"]["fields"]
+    noisy = np.zeros(layout["observation"]["size"], dtype=bool)
+    for f in fields:
+        if f["name"] not in ("command_vx_vy_m_s_yaw_rad_s", "last_action_rad"):
+            noisy[f["start"]:f["start"] + f["size"]] = True
     last = np.stack([d.qpos[7:].copy() for d in datas])
     pending: deque[Array] = deque([last.copy()] * setup.latency_steps)
     alive = np.ones(len(datas), dtype=bool)
     steps = int(round(seconds * layout["policy_hz"]))
     x0 = np.stack([d.qpos[:2].copy() for d in datas])
     for _ in range(steps):
-        obs = np.stack([observe(d, c, lt) for d, c, lt in zip(datas, commands, last,
-                                                              strict=True)])
+        obs = np.stack([observe(d, c, lt, fields) for d, c, lt in zip(datas, commands, last,
+                                                                      strict=True)])
         if setup.obs_noise > 0:
             n_obs = rng.normal(0.0, setup.obs_noise, size=obs.shape)
-            n_obs[:, 3:6] = 0.0  # the command is not measured
-            n_obs[:, 9 + 2 * nu:] = 0.0  # nor the last action
+            n_obs[:, ~noisy] = 0.0  # the command and the last action are not measured
             obs = obs + n_obs
         target = policy(obs)
         pending.append(target)
@@ -167,7 +188,7 @@ def trace(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], command: Ar
     last = d.qpos[7:].copy()
     out = []
     for _ in range(steps):
-        obs = observe(d, command, last)
+        obs = observe(d, command, last, layout["observation"]["fields"])
         out.append(obs)
         last = policy(obs)[0]
         d.ctrl[:] = last

@@ -14,13 +14,13 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.robot.config import RobotConfig
+from hmimic.robot.spec import RobotSpec
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
 Array = NDArray[np.float64]
 
 
-def mujoco_fixed_base(urdf_xml: str, config: RobotConfig) -> mujoco.MjModel:
+def mujoco_fixed_base(urdf_xml: str, config: RobotSpec) -> mujoco.MjModel:
     """MuJoCo model of the URDF (root welded) with locked joints fixed and extra-frame sites."""
     import xml.etree.ElementTree as ET
 

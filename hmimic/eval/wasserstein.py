@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from hmimic.sim.spaces import style_spec
+
 Array = NDArray[np.float64]
 
 #: Floor of the reference std used to normalise a feature (raw units: m, m/s, rad, rad/s).
@@ -17,11 +19,8 @@ STD_FLOOR = 1e-2
 
 
 def style_groups(num_joints: int) -> dict[str, slice]:
-    """Slices of the style feature (hmimic.sim.spaces) by group, for n actuated joints."""
-    n = num_joints
-    return {"height": slice(0, 1), "base_lin_vel": slice(1, 4), "base_ang_vel": slice(4, 7),
-            "gravity": slice(7, 10), "joint_pos": slice(10, 10 + n),
-            "joint_vel": slice(10 + n, 10 + 2 * n), "feet": slice(10 + 2 * n, 16 + 2 * n)}
+    """Slices of the style feature by group (its ObservationSpec), for n actuated joints."""
+    return style_spec(num_joints).slices()
 
 
 def w1_exact(a: Array, b: Array) -> float:

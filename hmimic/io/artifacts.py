@@ -22,7 +22,9 @@ from hmimic import __version__
 from hmimic.errors import InputFileError
 
 #: Current version of each artifact schema written by this hmimic.
-SCHEMAS: dict[str, int] = {"hmimic.binding": 1}
+SCHEMAS: dict[str, int] = {"hmimic.binding": 2}  # the version written
+#: versions read (v2 added the robot's spec record and the BVH up axis; v1 files still bind)
+READABLE: dict[str, tuple[int, ...]] = {"hmimic.binding": (1, 2)}
 
 
 def sha256_file(path: str | Path) -> str:
@@ -104,7 +106,7 @@ def read_json_artifact(path: str | Path, schema: str) -> dict[str, Any]:
     got = obj.get("schema", {}) if isinstance(obj, dict) else {}
     if got.get("name") != schema:
         raise InputFileError(p, f"expected a {schema} artifact, got schema {got.get('name')!r}")
-    if got.get("version") != SCHEMAS[schema]:
+    if got.get("version") not in READABLE[schema]:
         raise InputFileError(p, f"{schema} version {got.get('version')} is not supported by this "
                              f"hmimic (reads version {SCHEMAS[schema]}); re-run the stage")
     return obj

@@ -10,56 +10,17 @@ project's Z-up metric world is `hmimic.skeleton.tree.skeleton_from_bvh`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.errors import InputFileError
+from hmimic.skeleton.bvh_data import BvhClip, BvhJoint
+
+__all__ = ["BvhClip", "BvhJoint", "read_bvh"]
 
 VALID_CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
-
-
-@dataclass(frozen=True)
-class BvhJoint:
-    """One node of the BVH hierarchy. End Sites are nodes with no channels."""
-
-    name: str
-    parent: int  # index into BvhClip.joints, -1 for the root
-    offset: tuple[float, float, float]  # file units, file axes
-    channels: tuple[str, ...]
-    channel_start: int  # first column of this joint in BvhClip.motion
-    line: int  # 1-based line of the ROOT/JOINT/End Site keyword
-    is_end_site: bool = False
-
-
-@dataclass(frozen=True)
-class BvhClip:
-    """A parsed BVH file: hierarchy plus motion (frames x channels, file units and degrees)."""
-
-    path: str
-    joints: tuple[BvhJoint, ...]
-    frame_time_s: float
-    motion: NDArray[np.float64] = field(repr=False)
-
-    @property
-    def num_frames(self) -> int:
-        return int(self.motion.shape[0])
-
-    @property
-    def fps(self) -> float:
-        return 1.0 / self.frame_time_s
-
-    @property
-    def joint_names(self) -> list[str]:
-        return [j.name for j in self.joints if not j.is_end_site]
-
-    def index(self, name: str) -> int:
-        for i, j in enumerate(self.joints):
-            if j.name == name:
-                return i
-        raise KeyError(name)
 
 
 class _Lines:

@@ -1,4 +1,5 @@
-"""Retargeted clip artifact: one Parquet file per clip (schema hmimic.clip v1).
+"""Retargeted clip artifact: one Parquet file per clip (schema hmimic.clip v2; v2 added the
+robot's spec record, `robot`; v1 files still read, as JAXON clips).
 
 Columns (plain pandas can read them): time_s; root_pos_{x,y,z}_m (world); root_quat_{w,x,y,z}
 (world, scalar first); root_lin_vel_world_{x,y,z}_m_s; root_ang_vel_world_{x,y,z}_rad_s;
@@ -21,7 +22,8 @@ import pyarrow.parquet as pq
 from hmimic.errors import InputFileError
 from hmimic.io.artifacts import atomic_path
 
-SCHEMA = {"name": "hmimic.clip", "version": 1}
+SCHEMA = {"name": "hmimic.clip", "version": 2}
+READABLE_VERSIONS = (1, 2)
 
 
 def clip_frame(t_s, root_pos, root_quat_wxyz, lin_vel, ang_vel, joints, q, dq, frames,
@@ -66,7 +68,8 @@ def read_clip_meta(path: str | Path) -> dict[str, Any]:
     if b"hmimic" not in md:
         raise InputFileError(p, "no hmimic metadata: not a retargeted clip")
     info = json.loads(md[b"hmimic"])
-    if info.get("schema") != SCHEMA:
+    got = info.get("schema") or {}
+    if got.get("name") != SCHEMA["name"] or got.get("version") not in READABLE_VERSIONS:
         raise InputFileError(p, f"unsupported clip schema {info.get('schema')}; expected {SCHEMA}")
     return info
 

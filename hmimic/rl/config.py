@@ -3,7 +3,8 @@ the default is a smaller, faster one for this 2-core CPU."""
 
 from __future__ import annotations
 
-from typing import Literal
+import copy
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -19,7 +20,7 @@ class TrainConfig(BaseModel):
     compile: bool = Field(False, description="torch.compile the PPO loss (needs a C++ compiler)")
     inference_threads: int = Field(
         1, ge=1, description="torch threads while MuJoCo steps (it has its own pool)")
-    iterations: int = Field(200, ge=1)
+    iterations: int = Field(200, ge=1, description="`hmimic train` without --iterations")
     steps_per_env: int = Field(24, ge=1, description="rollout length per iteration")
     actor_hidden: tuple[int, ...] = (256, 128, 64)
     critic_hidden: tuple[int, ...] = (256, 128, 64)
@@ -38,8 +39,6 @@ class TrainConfig(BaseModel):
     entropy_coef: float = 0.0
     desired_kl: float | None = 0.01
     lr_min: float = Field(1e-5, gt=0, description="floor of the KL-adaptive learning rate")
-    mu_vel: float = 0.5  # r = mu_vel r_env + mu_style r^S
-    mu_style: float = 0.5
     eta: float = 0.3
     gp_weight: float = 10.0
     style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")
@@ -61,3 +60,29 @@ PRESETS: dict[str, dict] = {
               "motion_critic_hidden": (1024, 512, 256), "learning_rate": 3e-5,
               "desired_kl": None, "epochs": 5},  # rsl_rl's 5 epochs (the paper names none)
 }
+
+
+def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
+    """A stored config (checkpoint, config.json) in today's schema, same behaviour:
+    - before the one weights table, r = mu_vel (mu_vel_env r^V + regularisers) + mu_style r^S
+      with mu_vel in two configs: now env.rewards.velocity = mu_vel mu_vel_env, style =
+      mu_style, each regulariser weight times mu_vel;
+    - env.style_history duplicated the trainer's (which the critic used): dropped;
+    - runs from before the privileged critic had none."""
+    d = copy.deepcopy(data)
+    rewards = d.setdefault("env", {}).setdefault("rewards", {})
+    if "mu_vel" in d or "mu_style" in d or "mu_vel" in rewards:
+        mv, ms = float(d.pop("mu_vel", 0.5)), float(d.pop("mu_style", 0.5))
+        env_mu = float(rewards.pop("mu_vel", 1.0))
+        regs = {"action_rate": -0.01, "action_jerk": -0.005, "torque": -1e-6,
+                "joint_acceleration": -1e-7, "termination": -5.0}  # the old defaults
+        for k, default in regs.items():
+            rewards[k] = mv * float(rewards.get(k, default))
+        rewards["velocity"], rewards["style"] = mv * env_mu, ms
+    d["env"].pop("style_history", None)
+    d.setdefault("privileged_critic", False)
+    return d
+
+
+def train_config_from_dict(data: dict[str, Any]) -> TrainConfig:
+    return TrainConfig.model_validate(migrate_train_config(data))

@@ -9,12 +9,13 @@ import torch
 from torch import nn
 
 from hmimic.rl.networks import ActorCritic, Normalizer
+from hmimic.sim.spaces import policy_spec
 
-LAYOUT_SCHEMA = {"name": "hmimic.policy_layout", "version": 2}
+LAYOUT_SCHEMA = {"name": "hmimic.policy_layout", "version": 3}  # v3: fields carry a scale
 
 
 class DeployedPolicy(nn.Module):
-    """raw 102-d observation -> target joint positions [rad] (deterministic mean action)."""
+    """raw observation (policy_spec) -> target joint positions [rad] (deterministic mean)."""
 
     mean: torch.Tensor
     inv_std: torch.Tensor
@@ -40,31 +41,12 @@ class DeployedPolicy(nn.Module):
         return torch.minimum(torch.maximum(target, self.lo), self.hi)
 
 
-def observation_fields(num_joints: int) -> list[dict[str, Any]]:
-    obs = [("base_ang_vel_base_rad_s", 3), ("command_vx_vy_m_s_yaw_rad_s", 3),
-           ("projected_gravity_base", 3), ("joint_pos_rad", num_joints),
-           ("joint_vel_rad_s", num_joints), ("last_action_rad", num_joints)]
-    start, fields = 0, []
-    for name, width in obs:
-        fields.append({"name": name, "start": start, "size": width})
-        start += width
-    return fields
-
-
 def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
            policy_hz: float, deployment: dict[str, Any] | None = None) -> dict[str, Any]:
-    fields = observation_fields(len(joints))
+    spec = policy_spec(len(joints))
     out: dict[str, Any] = {
         "schema": LAYOUT_SCHEMA,
-        "observation": {"size": fields[-1]["start"] + fields[-1]["size"], "fields": fields,
-                        "notes": {
-                            "base_ang_vel_base_rad_s": "gyro: base angular velocity in the base "
-                                                       "frame (MuJoCo free-joint qvel[3:6])",
-                            "projected_gravity_base": "unit gravity (0, 0, -1) in the base frame",
-                            "joint_pos_rad": "absolute joint positions (not offsets)",
-                            "last_action_rad": "the previous policy step's target joint "
-                                               "positions after clipping to the joint limits; "
-                                               "at reset the initial joint positions"}},
+        "observation": {"size": spec.size, "fields": spec.fields(), "notes": spec.notes()},
         "action": {"size": len(joints), "meaning": "absolute target joint positions [rad]",
                    "folded_into_network": "observation normaliser (mean, std, clip) and the "
                                           "clip of the targets to the joint limits"},

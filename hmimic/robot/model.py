@@ -1,7 +1,8 @@
-"""Robot description: a URDF loaded with pinocchio on a free-flyer root, the actuated joints and
-their limits, extra frames (soles, toes, hands) and the frame tree used by binding.
+"""Robot description: the spec's model file (URDF or MJCF) loaded with pinocchio on a free-flyer
+root, the actuated joints and their limits, extra frames (soles, toes, hands) and the frame tree
+used by binding.
 
-Two pinocchio models are kept: `full` (every URDF joint) gives the topology of the robot's
+Two pinocchio models are kept: `full` (every model joint) gives the topology of the robot's
 kinematic tree; `model` is reduced to the free flyer plus the actuated joints, with locked joints
 (head, fingers, lidar) frozen at their configured values. Configurations of `model` are
 pinocchio's: q = [base xyz (3), base quaternion (x, y, z, w) (4), actuated joints (n)].
@@ -9,7 +10,6 @@ pinocchio's: q = [base xyz (3), base quaternion (x, y, z, w) (4), actuated joint
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,34 +18,16 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from hmimic.errors import InputFileError, UnknownNameError
-from hmimic.robot.config import RobotConfig
+from hmimic.robot.spec import RobotSpec
 from hmimic.skeleton.rotations import rpy_to_matrix, wxyz_to_xyzw
 
 Array = NDArray[np.float64]
 
 
-def urdf_without_geometry(path: str | Path) -> str:
-    """URDF text with <visual> and <collision> removed, so absent meshes do not matter."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileError(p, "file not found")
-    try:
-        root = ET.parse(p).getroot()
-    except ET.ParseError as e:
-        raise InputFileError(p, f"not valid XML ({e.msg})", e.position[0]) from None
-    if root.tag != "robot":
-        raise InputFileError(p, f"root element is <{root.tag}>, expected <robot>")
-    for link in root.findall("link"):
-        for tag in ("visual", "collision"):
-            for el in link.findall(tag):
-                link.remove(el)
-    return ET.tostring(root, encoding="unicode")
-
-
 @dataclass
 class RobotModel:
-    config: RobotConfig
-    urdf_path: str
+    config: RobotSpec  # the spec it was loaded from (with actuated_joints resolved: `spec`)
+    urdf_path: str  # the model file (URDF or MJCF)
     full: pin.Model
     model: pin.Model
     actuated_joints: tuple[str, ...]
@@ -61,6 +43,11 @@ class RobotModel:
         for name, val in self.config.stand_q.items():
             q[self.actuated_joints.index(name)] = val
         return np.clip(q, self.q_lower, self.q_upper)
+
+    @property
+    def spec(self) -> RobotSpec:
+        """The spec with the resolved actuated joints: what artifacts record."""
+        return self.config.model_copy(update={"actuated_joints": self.actuated_joints})
 
     @property
     def num_actuated(self) -> int:
@@ -110,7 +97,7 @@ class RobotModel:
         return out
 
 
-def _add_extra_frames(model: pin.Model, config: RobotConfig, where: str) -> None:
+def _add_extra_frames(model: pin.Model, config: RobotSpec, where: str) -> None:
     for name, spec in config.extra_frames.items():
         if not model.existFrame(spec.parent):
             raise UnknownNameError("parent link", spec.parent, [f.name for f in model.frames],
@@ -122,14 +109,11 @@ def _add_extra_frames(model: pin.Model, config: RobotConfig, where: str) -> None
                                  pin.FrameType.OP_FRAME))
 
 
-def load_robot(config: RobotConfig, urdf_path: str | Path) -> RobotModel:
-    """Load the URDF with pinocchio (free flyer) and reduce it to the actuated joints."""
-    xml = urdf_without_geometry(urdf_path)
-    try:
-        full = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
-    except (RuntimeError, ValueError) as e:
-        raise InputFileError(urdf_path, f"pinocchio cannot build the model ({e})") from None
-    where = f"robot config {config.name}"
+def load_robot(config: RobotSpec, full: pin.Model, urdf_path: str | Path) -> RobotModel:
+    """Reduce the model file's pinocchio model (every joint, free flyer; `urdf_path` names the
+    file) to the actuated joints; the spec's effort and velocity figures replace the file's
+    where given."""
+    where = f"robot spec {config.name}"
     names = list(full.names)
     if not full.existFrame(config.base_link):
         raise UnknownNameError("base link", config.base_link, [f.name for f in full.frames], where)
@@ -148,7 +132,7 @@ def load_robot(config: RobotConfig, urdf_path: str | Path) -> RobotModel:
     return _finish(config, str(urdf_path), full, model, where)
 
 
-def _finish(config: RobotConfig, urdf: str, full: pin.Model, model: pin.Model,
+def _finish(config: RobotSpec, urdf: str, full: pin.Model, model: pin.Model,
             where: str) -> RobotModel:
     joints = tuple(model.names[2:])
     for jid in range(2, model.njoints):
@@ -170,5 +154,13 @@ def _finish(config: RobotConfig, urdf: str, full: pin.Model, model: pin.Model,
         if not model.existFrame(frame):
             raise UnknownNameError("robot frame", frame, [f.name for f in model.frames],
                                    f"{where}: roles/end_effectors.{role}")
-    return RobotModel(config, urdf, full, model, joints, lo, hi, model.velocityLimit[iv].copy(),
-                      model.effortLimit[iv].copy(), nominal)
+    if config.actuated_joints is not None and tuple(config.actuated_joints) != joints:
+        raise InputFileError(urdf, f"{where}: the model's actuated joints ({len(joints)}) are not "
+                             f"the spec's ({len(config.actuated_joints)}) in the same order")
+    v_max, effort = model.velocityLimit[iv].copy(), model.effortLimit[iv].copy()
+    if config.actuators:
+        for i, jn in enumerate(joints):
+            g = config.actuator_for(jn)
+            v_max[i] = g.velocity_rad_s if g.velocity_rad_s is not None else v_max[i]
+            effort[i] = g.effort_nm if g.effort_nm is not None else effort[i]
+    return RobotModel(config, urdf, full, model, joints, lo, hi, v_max, effort, nominal)

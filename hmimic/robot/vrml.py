@@ -4,17 +4,13 @@ The URDF of JAXON lacks rotor inertias and gear ratios; the simulation takes the
 inertia gear_ratio^2 * rotor_inertia as joint armature. This reader extracts only what hmimic
 uses: per `Joint` node its type, axis, translation, limits, gearRatio and rotorInertia, and per
 `Segment` node its mass, centre of mass and inertia, together with the joint it belongs to.
-The convex-hull files of the same model (plain `IndexedFaceSet` shapes) are read by `read_hull`.
+The files are read by `hmimic.io.robot_files` (also the convex hulls, `read_hull`).
 """
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
-from numpy.typing import NDArray
 
 from hmimic.errors import InputFileError
 
@@ -148,24 +144,3 @@ def _parse_node(toks, i, kind, name, cur_joint, ln, joints, segments, stack) -> 
         segments[name] = VrmlSegment(name, cur_joint or "", float(fields.get("mass", ["0"])[0]),
                                      com, ln)
     return i
-
-
-def read_vrml_model(path: str | Path) -> VrmlModel:
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileError(p, "file not found")
-    return parse_vrml_model(p.read_text(encoding="latin-1"), str(p))
-
-
-def read_hull(path: str | Path) -> NDArray[np.float64]:
-    """Vertices (N, 3) [m] of a convex-hull VRML file (all `point [...]` lists, link frame)."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileError(p, "file not found")
-    text = p.read_text(encoding="latin-1")
-    pts: list[float] = []
-    for m in re.finditer(r"point\s*\[([^\]]*)\]", text):
-        pts.extend(float(v) for v in m.group(1).replace(",", " ").split())
-    if not pts or len(pts) % 3:
-        raise InputFileError(p, "no 'point [...]' vertex list found")
-    return np.asarray(pts, dtype=np.float64).reshape(-1, 3)

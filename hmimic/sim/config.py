@@ -8,24 +8,14 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class PdGain(BaseModel):
-    """PD gains for the joints whose names start with `prefix` (first match wins)."""
+    """PD gains for the joints whose names start with `prefix` (first match wins); an override
+    of the robot spec's actuator gains (runs from before the spec stored JAXON's here)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     prefix: str
     kp: float = Field(gt=0, description="[N m / rad]")
     kd: float = Field(ge=0, description="[N m s / rad]")
 
-
-# Measured (tests/sim): with leg kp 2500 JAXON tips over backwards from the bent-knee stance
-# within 2 s (hip, knee and ankle compliances in series fall below the pendulum's m g h of about
-# 1,300 N m/rad); kp 5000 holds it. The effort limits clip the torque for large errors.
-DEFAULT_GAINS = (
-    PdGain(prefix="LLEG", kp=5000.0, kd=50.0),
-    PdGain(prefix="RLEG", kp=5000.0, kd=50.0),
-    PdGain(prefix="CHEST", kp=5000.0, kd=50.0),
-    PdGain(prefix="LARM", kp=600.0, kd=6.0),
-    PdGain(prefix="RARM", kp=600.0, kd=6.0),
-)
 
 
 class SimConfig(BaseModel):
@@ -42,12 +32,15 @@ class SimConfig(BaseModel):
     contact_solref: tuple[float, float] = (0.02, 1.0)  # contact softness (timeconst, damping)
     floor_friction: float = Field(1.0, gt=0)
     joint_frictionloss: float = Field(0.0, ge=0, description="[N m]")
-    armature: Literal["vrml", "none"] = "vrml"  # gear_ratio^2 * rotor inertia from the VRML
+    armature: Literal["vrml", "none"] = Field("vrml", description=(
+        "vrml: rotor inertia from the robot's rotor model (the spec's armature_kgm2, else "
+        "JAXON's VRML gear_ratio^2 x rotor inertia); none: no armature"))
     collision: Literal["primitives"] = "primitives"
-    gains: tuple[PdGain, ...] = DEFAULT_GAINS
+    gains: tuple[PdGain, ...] | None = Field(None, description=(
+        "override of the robot spec's actuator gains by joint-name prefix; None: the spec's"))
 
     def gains_for(self, joint: str) -> PdGain:
-        for g in self.gains:
+        for g in self.gains or ():
             if joint.startswith(g.prefix):
                 return g
         raise KeyError(joint)

@@ -1,12 +1,11 @@
-"""Vectorised JAXON environment on CPU MuJoCo, with an explicit batch API.
+"""Vectorised humanoid environment with an explicit batch API (reset / step / observe / style).
 
-All environments advance together: one `mujoco.rollout` call per policy step runs `substeps`
-physics steps for every environment on a thread pool (the GIL is released). Per-environment
-models carry the domain randomisation. A simulation that goes unstable (NaN, huge velocities)
-is reset and counted in `info["unstable_resets"]`; it never stops the batch.
-
-The backend is a small seam (`_physics_step`): a GPU backend (MuJoCo Warp) can replace it
-behind the same reset/step API.
+The env composes small parts: the physics backend (hmimic.sim.backend: one thread-pooled MuJoCo
+`rollout` per policy step on CPU), commands (sim.commands), domain randomisation drawn anew for
+each episode and pushes (sim.randomization), reference-state initialisation (sim.reference),
+reward terms and their one weights table (sim.rewards), terminations (sim.terminations), and
+the observation and style specs (sim.spaces). A simulation that goes unstable (NaN, huge
+velocities) is reset and counted in `info["unstable"]`; it never stops the batch.
 """
 
 from __future__ import annotations
@@ -17,30 +16,42 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from mujoco import rollout
 from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
+from hmimic.sim.backend import STATE_SPEC, make_backend
+from hmimic.sim.commands import CommandSampler
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS, stand_qpos
-from hmimic.sim.reference import ReferenceMotions
-from hmimic.sim.spaces import policy_observation, projected_gravity, quat_rotate, style_features
+from hmimic.sim.randomization import Pushes, nominal_params, randomize_model
+from hmimic.sim.reference import ReferenceMotions, initial_states
+from hmimic.sim.spaces import (
+    policy_observation,
+    policy_spec,
+    projected_gravity,
+    quat_rotate,
+    style_features,
+    style_spec,
+)
+from hmimic.sim.terminations import fallen, unstable
 from hmimic.sim.terrain import terrain_boxes, terrain_height
+
+__all__ = ["STATE_SPEC", "StepResult", "VecEnv"]
 
 Array = NDArray[np.float64]
 Ids = np.ndarray  # integer indices of environments
-STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 @dataclass
 class StepResult:
-    obs: Array  # (N, 102)
-    style: Array  # (N, 78) style feature after the step
-    reward: Array  # (N,) weighted sum of the terms below (style reward added by the trainer)
+    obs: Array  # (N, policy_spec size)
+    style: Array  # (N, style_spec size) style feature after the step
+    reward: Array  # (N,) the env's terms composed with the weights table (no style term)
     terms: dict[str, Array]  # unweighted terms, (N,) each
     done: NDArray[np.bool_]  # terminated (fall) or timed out; those envs were reset
     timeout: NDArray[np.bool_]
     info: dict[str, Any] = field(default_factory=dict)
+    final_obs: Array | None = None  # (N, obs) observation before the reset of done envs
 
 
 def _sensor_slices() -> dict[str, slice]:
@@ -53,31 +64,32 @@ def _sensor_slices() -> dict[str, slice]:
 
 class VecEnv:
     def __init__(self, model: mujoco.MjModel, cfg: EnvConfig, stand_q: Array,
-                 reference: ReferenceMotions | None = None, seed: int = 0):
+                 reference: ReferenceMotions | None = None, seed: int = 0,
+                 termination_height_m: float = 0.5):
         self.cfg, self.model, self.reference = cfg, model, reference
         self.n, self.nu = cfg.num_envs, model.nu
         self.rng = np.random.default_rng(seed)
         self.dt = cfg.sim.timestep_s * cfg.sim.substeps
         self.max_steps = int(round(cfg.episode_length_s / self.dt))
+        self.min_height_m = (cfg.min_base_height_m if cfg.min_base_height_m is not None
+                             else termination_height_m)
         self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
+        self.obs_spec, self.style_spec = policy_spec(self.nu), style_spec(self.nu)
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
         self.models = ([copy.copy(model) for _ in range(self.n)]
                        if cfg.randomization.enabled else [model] * self.n)
-        self._nominal = {k: getattr(model, k).copy() for k in (
-            "geom_friction", "geom_solref", "dof_frictionloss", "body_mass", "body_inertia",
-            "dof_armature", "actuator_gainprm", "actuator_biasprm", "actuator_forcerange")}
-        self.datas = [mujoco.MjData(model) for _ in range(max(cfg.nthread, 1))]
-        self.runner = rollout.Rollout(nthread=cfg.nthread)
+        self._nominal = nominal_params(model)
+        self.backend = make_backend(cfg.backend, model, self.n, cfg.sim.substeps, cfg.nthread)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
         self.terrain_boxes = terrain_boxes(model)
+        self.commands = CommandSampler(cfg.commands, self.dt)
+        self.pushes = Pushes(cfg.randomization, self.dt, self.n)
+        self.weights = cfg.rewards.weights(with_style=False)
         self._stand_state = self._make_stand_state(stand_q)
         self.state = np.tile(self._stand_state, (self.n, 1))
-        self._out_state = np.zeros((self.n, cfg.sim.substeps, self.nstate))
-        self._out_sens = np.zeros((self.n, cfg.sim.substeps, model.nsensordata))
         self.sensordata = np.zeros((self.n, model.nsensordata))
-        self._ctrl = np.zeros((self.n, cfg.sim.substeps, model.nu))
         self._alloc_buffers()
         if cfg.randomization.enabled:
             self.randomize(np.arange(self.n))
@@ -115,14 +127,8 @@ class VecEnv:
         s[:, 1:1 + self.model.nq] = qpos
         s[:, 1 + self.model.nq:1 + self.model.nq + self.model.nv] = qvel
         self.state[ids] = s
-        self._forward_sensors(ids)
-
-    def _forward_sensors(self, ids: Ids) -> None:
-        d = self.datas[0]
         for i in ids:
-            mujoco.mj_setState(self.models[i], d, self.state[i], STATE_SPEC)
-            mujoco.mj_forward(self.models[i], d)
-            self.sensordata[i] = d.sensordata
+            self.sensordata[i] = self.backend.forward(self.models[i], self.state[i])
 
     def _alloc_buffers(self) -> None:
         n, nu = self.n, self.nu
@@ -132,117 +138,75 @@ class VecEnv:
         self.last_dq = np.zeros((n, nu))
         self.command = np.zeros((n, 3))
         self.steps = np.zeros(n, dtype=int)
-        self.next_push = np.full(n, np.inf)
         self.unstable_resets = 0
 
-    # ------------------------------------------------------------------ randomisation
     def randomize(self, ids: Ids) -> None:
-        rc, rng = self.cfg.randomization, self.rng
-        nom = self._nominal
+        """New physics for environments `ids`, drawn from the randomisation ranges."""
         for i in ids:
-            m = self.models[i]
-            m.geom_friction[:, 0] = nom["geom_friction"][:, 0] * rng.uniform(*rc.friction)
-            m.geom_solref[:, 1] = rng.uniform(*rc.restitution_damping_ratio)
-            m.dof_frictionloss[6:] = rng.uniform(*rc.joint_friction_nm, size=m.nv - 6)
-            s = rng.uniform(*rc.mass_scale, size=m.nbody)
-            m.body_mass[:] = nom["body_mass"] * s
-            m.body_inertia[:] = nom["body_inertia"] * s[:, None]
-            m.dof_armature[6:] = nom["dof_armature"][6:] * rng.uniform(*rc.inertia_scale)
-            kp = rng.uniform(*rc.kp_scale, size=m.nu)
-            kd = rng.uniform(*rc.kd_scale, size=m.nu)
-            m.actuator_gainprm[:, 0] = nom["actuator_gainprm"][:, 0] * kp
-            m.actuator_biasprm[:, 1] = nom["actuator_biasprm"][:, 1] * kp
-            m.actuator_biasprm[:, 2] = nom["actuator_biasprm"][:, 2] * kd
-            m.actuator_forcerange[:] = nom["actuator_forcerange"] * rng.uniform(
-                *rc.motor_strength, size=(m.nu, 1))
+            randomize_model(self.models[i], self._nominal, self.cfg.randomization, self.rng)
 
     # ------------------------------------------------------------------ API
     def reset(self, env_ids: Ids | None = None) -> Array:
-        """Reset environments (all by default): RSI or stand pose, new commands."""
+        """Reset environments (all by default): RSI or stand pose, new commands and pushes."""
         ids = np.arange(self.n) if env_ids is None else np.asarray(env_ids)
         if len(ids) == 0:
             return self.observe()
-        use_ref = (self.rng.random(len(ids)) < self.cfg.reference_init_prob
-                   if self.reference is not None else np.zeros(len(ids), dtype=np.bool_))
-        qpos = np.tile(self._stand_state[1:1 + self.model.nq], (len(ids), 1))
-        qvel = np.zeros((len(ids), self.model.nv))
-        if use_ref.any() and self.reference is not None:
-            rq, rv, _ = self.reference.sample_states(self.rng, int(use_ref.sum()))
-            rq[:, :2] = 0.0  # start every episode at the origin
-            qpos[use_ref], qvel[use_ref] = rq, rv
+        stand = self._stand_state[1:1 + self.model.nq]
+        qpos, qvel = initial_states(self.rng, len(ids), stand, self.model.nv, self.reference,
+                                    self.cfg.reference_init_prob)
         self.set_state(ids, qpos, qvel)
         self.action[ids] = self.last_action[ids] = self.last_last_action[ids] = qpos[:, 7:]
         self.last_dq[ids] = qvel[:, 6:]
         self.steps[ids] = 0
-        self._sample_commands(ids)
-        rc = self.cfg.randomization
-        self.next_push[ids] = (self.rng.uniform(*rc.push_interval_s, size=len(ids)) / self.dt
-                               if rc.pushes else np.inf)
+        self.commands.sample(self.rng, self.command, ids)
+        self.pushes.schedule(self.rng, ids)
         return self.observe()
 
-    def _sample_commands(self, ids: Ids) -> None:
-        c = self.cfg.commands
-        hi = min(c.lin_vel_x[1], c.max_lin_vel_x)
-        self.command[ids, 0] = self.rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
-        self.command[ids, 1] = self.rng.uniform(*c.lin_vel_y, size=len(ids))
-        self.command[ids, 2] = self.rng.uniform(*c.yaw_rate, size=len(ids))
-        if c.stand_prob > 0:
-            stand = ids[self.rng.random(len(ids)) < c.stand_prob]
-            self.command[stand] = 0.0
-
     def observe(self) -> Array:
-        """(N, 102) actor/critic observation of the current state."""
+        """(N, obs) actor/critic observation of the current state."""
         qp, qv = self.qpos, self.qvel
         return policy_observation(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]),
                                   qp[:, 7:], qv[:, 6:], self.action)
 
     def style(self) -> Array:
-        """(N, 78) style features of the current state."""
+        """(N, style) style features of the current state."""
         qp, qv, s = self.qpos, self.qvel, self.sensordata
         feet = np.concatenate([s[:, self.sens["l_sole_pos_base"]],
                                s[:, self.sens["r_sole_pos_base"]]], axis=1)
         return style_features(self.base_height(), s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
                               projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:], feet)
 
-    def _physics_step(self, ctrl: Array) -> None:
-        self._ctrl[:] = ctrl[:, None, :]  # zero-order hold over the substeps
-        self.runner.rollout(self.models, self.datas, self.state, self._ctrl,
-                            nstep=self.cfg.sim.substeps, state=self._out_state,
-                            sensordata=self._out_sens, skip_checks=True)
-        self.state = self._out_state[:, -1].copy()
-        self.sensordata = self._out_sens[:, -1].copy()
-
     def step(self, action: Array) -> StepResult:
         """Apply target joint positions (clipped to the joint limits) for one policy step."""
         self.last_last_action, self.last_action = self.last_action, self.action
         self.action = np.clip(np.asarray(action, dtype=np.float64), self.q_lo, self.q_hi)
-        self._push()
+        self.pushes.apply(self.rng, self.steps, self.kick)
         t_before = self.state[:, 0].copy()
-        self._physics_step(self.action)
+        self.state, self.sensordata = self.backend.step(self.models, self.state, self.action)
         self.steps += 1
-        # MuJoCo resets a diverging simulation itself (time restarts at 0): count that too
-        unstable = (~np.isfinite(self.state).all(axis=1)
-                    | (np.abs(self.qvel).max(axis=1) > self.cfg.max_joint_vel_rad_s)
-                    | (self.state[:, 0] < t_before + 0.5 * self.dt))
-        self.state[unstable] = self._stand_state  # sanitise before any maths
-        terms, fell = self._rewards(unstable)
-        w = self.cfg.rewards
-        reward = (w.mu_vel * (terms["vel_lin"] + terms["vel_yaw"]) + w.action_rate *
-                  terms["action_rate"] + w.action_jerk * terms["action_jerk"] + w.torque *
-                  terms["torque"] + w.joint_acceleration * terms["joint_acc"] +
-                  w.termination * terms["termination"])
+        bad = unstable(self.state, self.qvel, t_before, self.dt, self.cfg.max_joint_vel_rad_s)
+        self.state[bad] = self._stand_state  # sanitise before any maths
+        terms, fell = self._terms(bad)
+        reward = R.compose(terms, self.weights)
         style = self.style()
         timeout = self.steps >= self.max_steps
-        done = fell | timeout | unstable
+        done = fell | timeout | bad
         self.last_dq = self.qvel[:, 6:].copy()
-        self._resample_due()
-        info = {"unstable": int(unstable.sum()), "fell": int(fell.sum())}
-        self.unstable_resets += int(unstable.sum())
+        self.commands.resample_due(self.rng, self.command, self.steps)
+        info = {"unstable": int(bad.sum()), "fell": int(fell.sum())}
+        self.unstable_resets += int(bad.sum())
+        final_obs = self.observe()
         if done.any():
-            self.reset(np.flatnonzero(done))
-        return StepResult(self.observe(), style, reward, terms, done, timeout & ~fell, info)
+            self._end_episodes(np.flatnonzero(done))
+        return StepResult(self.observe(), style, reward, terms, done, timeout & ~fell, info,
+                          final_obs)
 
-    def _rewards(self, unstable: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
+    def _end_episodes(self, ids: Ids) -> None:
+        if self.cfg.randomization.enabled and self.cfg.randomization.per_episode:
+            self.randomize(ids)  # new physics for each episode
+        self.reset(ids)
+
+    def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
         w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
         quat = qp[:, 3:7]
         lin_local = s[:, self.sens["base_lin_vel_local"]]
@@ -257,7 +221,7 @@ class VecEnv:
         sole_contacts = (s[:, self.sens["l_sole_contact"]][:, 0]
                          + s[:, self.sens["r_sole_contact"]][:, 0])
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - sole_contacts
-        fell = R.fallen(self.base_height(), self.cfg.min_base_height_m, others) & ~unstable
+        fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
@@ -268,33 +232,24 @@ class VecEnv:
         return terms, fell
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
-                   "last_dq", "command", "steps", "next_push", "unstable_resets")
+                   "last_dq", "command", "steps", "unstable_resets")
 
     def get_state(self) -> dict[str, Any]:
-        """Everything needed to continue exactly: physics states, buffers, counters, RNG."""
+        """Everything needed to continue exactly: physics states, buffers, counters, RNG and
+        each environment's randomised physics."""
         out = {k: copy.deepcopy(getattr(self, k)) for k in self._STATE_KEYS}
+        out["next_push"] = self.pushes.next_step.copy()
         out["rng"] = self.rng.bit_generator.state
+        if self.cfg.randomization.enabled:
+            out["physics"] = [{k: getattr(m, k).copy() for k in self._nominal}
+                              for m in self.models]
         return out
 
     def set_full_state(self, s: dict[str, Any]) -> None:
         for k in self._STATE_KEYS:
             setattr(self, k, copy.deepcopy(s[k]))
+        self.pushes.next_step = s["next_push"].copy()
         self.rng.bit_generator.state = s["rng"]
-
-    def _push(self) -> None:
-        due = self.steps >= self.next_push
-        if not due.any():
-            return
-        rc = self.cfg.randomization
-        kick = self.rng.uniform(-rc.push_velocity_m_s, rc.push_velocity_m_s, size=(due.sum(), 2))
-        self.kick(np.flatnonzero(due), kick)
-        self.next_push[due] = self.steps[due] + self.rng.uniform(
-            *rc.push_interval_s, size=due.sum()) / self.dt
-
-    def _resample_due(self) -> None:
-        every = int(round(self.cfg.commands.resample_s / self.dt))
-        due = np.flatnonzero((self.steps % every == 0) & (self.steps > 0))
-        if len(due):
-            self._sample_commands(due)
-
-
+        for m, phys in zip(self.models, s.get("physics") or [], strict=False):
+            for k, v in phys.items():
+                getattr(m, k)[:] = v

@@ -20,7 +20,8 @@ class CommandConfig(BaseModel):
 
 
 class RewardConfig(BaseModel):
-    """r = mu_vel r^V + (trainer) mu_style r^S + sum of weighted regularisers."""
+    """The one weights table: r = velocity r^V + style r^S + the weighted regularisers
+    (hmimic.sim.rewards.compose). r^V's shape: beta, lambda, min_command (the paper's r^V)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     beta_lin: float = 1.0
@@ -28,16 +29,26 @@ class RewardConfig(BaseModel):
     lambda_lin: float = 0.25
     lambda_yaw: float = 0.25
     min_command: float = 0.1
-    mu_vel: float = 1.0
-    action_rate: float = -0.01
-    action_jerk: float = -0.005
-    torque: float = -1e-6
-    joint_acceleration: float = -1e-7
-    termination: float = -5.0
+    velocity: float = Field(0.5, description="mu_1: weight of r^V (both terms)")
+    style: float = Field(0.5, description="mu_2: weight of the motion critic's r^S = exp(D)")
+    action_rate: float = -0.005
+    action_jerk: float = -0.0025
+    torque: float = -5e-7
+    joint_acceleration: float = -5e-8
+    termination: float = -2.5
+
+    def weights(self, with_style: bool) -> dict[str, float]:
+        """Term name -> weight, in summation order (style only where a critic gives it)."""
+        w = {"vel_lin": self.velocity, "vel_yaw": self.velocity}
+        if with_style:
+            w["style"] = self.style
+        return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
+                    "torque": self.torque, "joint_acc": self.joint_acceleration,
+                    "termination": self.termination}
 
 
 class RandomizationConfig(BaseModel):
-    """Per-environment ranges, drawn at construction and on re-randomisation."""
+    """Per-environment ranges, drawn at construction (and per episode with `per_episode`)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     enabled: bool = False
@@ -52,20 +63,23 @@ class RandomizationConfig(BaseModel):
     push_interval_s: tuple[float, float] = (4.0, 8.0)
     push_velocity_m_s: float = 0.5  # max horizontal base velocity change per push
     pushes: bool = False
+    per_episode: bool = Field(False, description=(
+        "draw new physics for every episode (else once per environment at construction)"))
 
 
 class EnvConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
     num_envs: int = Field(64, ge=1)
     nthread: int = Field(2, ge=0, description="MuJoCo rollout threads (0: calling thread)")
-    backend: Literal["mujoco"] = "mujoco"  # room for "mjwarp" (GPU) behind the same API
+    backend: Literal["mujoco"] = Field("mujoco", description=(
+        "simulator behind the batch API (hmimic.sim.backend); room for 'mjwarp' (GPU)"))
     episode_length_s: float = 20.0
-    min_base_height_m: float = 0.5
+    min_base_height_m: float | None = Field(None, description=(
+        "fall below this base height; None: the robot spec's termination_height_m"))
     max_joint_vel_rad_s: float = 100.0  # beyond this a state counts as unstable
     reference_init_prob: float = 0.5  # reset into reference frames (RSI), else the stand pose
     terrain: Literal["flat", "stairs", "rough"] = "flat"
     stair_height_m: float = 0.05
-    style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
     sim: SimConfig = SimConfig()
     commands: CommandConfig = CommandConfig()
     rewards: RewardConfig = RewardConfig()

@@ -14,14 +14,13 @@
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.robot.config import RobotConfig
-from hmimic.robot.vrml import VrmlModel, read_hull
+from hmimic.robot.spec import RobotSpec
+from hmimic.robot.vrml import VrmlModel
 from hmimic.sim.config import SimConfig
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
@@ -31,7 +30,7 @@ ROBOT_CONTYPE, FLOOR_CONTYPE = 2, 1  # robot-floor contacts only
 TERRAIN_BODY = "terrain"  # static body holding the floor plane and all terrain geoms
 
 
-def _urdf_for_mujoco(urdf_xml: str, config: RobotConfig) -> str:
+def _urdf_for_mujoco(urdf_xml: str, config: RobotSpec) -> str:
     root = ET.fromstring(urdf_xml)
     for j in root.findall("joint"):
         if j.get("name") in config.locked_joints:
@@ -39,15 +38,6 @@ def _urdf_for_mujoco(urdf_xml: str, config: RobotConfig) -> str:
     ET.SubElement(ET.SubElement(root, "mujoco"), "compiler",
                   {"fusestatic": "false", "discardvisual": "true", "balanceinertia": "true"})
     return ET.tostring(root, encoding="unicode")
-
-
-def _hull_file(hull_dir: Path | None, link: str) -> Path | None:
-    if hull_dir is None:
-        return None
-    for cand in (f"{link}.wrl", f"{link}_JVRC.wrl", f"{link}_detail.wrl"):
-        if (hull_dir / cand).is_file():
-            return hull_dir / cand
-    return None
 
 
 def fit_capsule(v: Array) -> tuple[Array, Array, float]:
@@ -64,13 +54,15 @@ def fit_capsule(v: Array) -> tuple[Array, Array, float]:
     return c + lo * axis, c + hi * axis, max(r, 0.01)
 
 
-def _add_geoms(spec: mujoco.MjSpec, config: RobotConfig, hull_dir: Path | None,
+Hulls = dict[str, Array]  # link name -> convex-hull vertices (N, 3) [m] in the link frame
+
+
+def _add_geoms(spec: mujoco.MjSpec, config: RobotSpec, hulls: Hulls,
                sole_links: set[str], friction: float) -> None:
     for body in spec.bodies[1:]:
-        hull = _hull_file(hull_dir, body.name)
-        if hull is None:
+        if body.name not in hulls:
             continue
-        v = read_hull(hull)
+        v = hulls[body.name]
         g = body.add_geom()
         g.name = f"{body.name}_col"
         g.contype, g.conaffinity = ROBOT_CONTYPE, FLOOR_CONTYPE
@@ -90,8 +82,8 @@ def _add_geoms(spec: mujoco.MjSpec, config: RobotConfig, hull_dir: Path | None,
         g.density = 0.0
 
 
-def build_spec(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlModel | None,
-               hull_dir: Path | None) -> mujoco.MjSpec:
+def build_spec(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel | None,
+               hulls: Hulls) -> mujoco.MjSpec:
     spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(urdf_xml, config))
     spec.modelname = config.name
     base = spec.body(config.base_link)
@@ -109,14 +101,15 @@ def build_spec(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlMod
     floor.rgba = [0.8, 0.8, 0.8, 1]
     light = spec.worldbody.add_light()
     light.pos, light.dir = [0, 0, 4], [0, 0, -1]
-    soles = {config.extra_frames[n].parent for n in config.extra_frames if n.endswith("SOLE")}
-    _add_geoms(spec, config, hull_dir, soles, sim.floor_friction)
-    _joints_and_actuators(spec, sim, vrml)
+    feet = _feet(config)
+    soles = {feet.left.link, feet.right.link}
+    _add_geoms(spec, config, hulls, soles, sim.floor_friction)
+    _joints_and_actuators(spec, config, sim, vrml)
     _add_sites(spec, config)
     return spec
 
 
-def _add_sites(spec: mujoco.MjSpec, config: RobotConfig) -> None:
+def _add_sites(spec: mujoco.MjSpec, config: RobotSpec) -> None:
     """Sites for the config's extra frames (soles, toes, hands) and an IMU site at the base."""
     for name, fr in config.extra_frames.items():
         quat = matrix_to_quat_wxyz(rpy_to_matrix(np.array(fr.rpy)))
@@ -135,12 +128,12 @@ SENSORS: tuple[tuple[str, int], ...] = (
     ("r_sole_contact", 4))
 
 
-def sensor_xml(config: RobotConfig, foot_geoms: tuple[str, str]) -> str:
+def sensor_xml(config: RobotSpec, foot_geoms: tuple[str, str], soles: tuple[str, str]) -> str:
     base = config.base_link
     return f"""<sensor>
-    <framepos name="l_sole_pos_base" objtype="site" objname="L_SOLE"
+    <framepos name="l_sole_pos_base" objtype="site" objname="{soles[0]}"
               reftype="xbody" refname="{base}"/>
-    <framepos name="r_sole_pos_base" objtype="site" objname="R_SOLE"
+    <framepos name="r_sole_pos_base" objtype="site" objname="{soles[1]}"
               reftype="xbody" refname="{base}"/>
     <velocimeter name="base_lin_vel_local" site="base_imu"/>
     <gyro name="base_ang_vel_local" site="base_imu"/>
@@ -152,12 +145,20 @@ def sensor_xml(config: RobotConfig, foot_geoms: tuple[str, str]) -> str:
   </sensor>"""
 
 
-def to_mjcf(spec: mujoco.MjSpec, config: RobotConfig) -> str:
+def _feet(config: RobotSpec):
+    if config.feet is None:
+        config.require("feet", "the simulator (foot contacts)")
+    assert config.feet is not None
+    return config.feet
+
+
+def to_mjcf(spec: mujoco.MjSpec, config: RobotSpec) -> str:
     """MJCF text of the model with the sensors hmimic reads (openable in MuJoCo's viewer)."""
-    feet = (f"{config.extra_frames['L_SOLE'].parent}_col",
-            f"{config.extra_frames['R_SOLE'].parent}_col")
+    f = _feet(config)
     xml = spec.to_xml()
-    return xml.replace("</mujoco>", sensor_xml(config, feet) + "\n</mujoco>", 1)
+    return xml.replace("</mujoco>", sensor_xml(config, (f"{f.left.link}_col",
+                                                        f"{f.right.link}_col"),
+                                               (f.left.sole, f.right.sole)) + "\n</mujoco>", 1)
 
 
 def _options(spec: mujoco.MjSpec, sim: SimConfig) -> None:
@@ -169,14 +170,21 @@ def _options(spec: mujoco.MjSpec, sim: SimConfig) -> None:
     o.impratio = sim.impratio
 
 
-def _joints_and_actuators(spec: mujoco.MjSpec, sim: SimConfig, vrml: VrmlModel | None) -> None:
+def _joints_and_actuators(spec: mujoco.MjSpec, config: RobotSpec, sim: SimConfig,
+                          vrml: VrmlModel | None) -> None:
     for j in spec.joints:
         if j.type != mujoco.mjtJoint.mjJNT_HINGE:
             continue
-        if sim.armature == "vrml" and vrml is not None and j.name in vrml.joints:
-            j.armature = vrml.joints[j.name].armature_kgm2
+        group = config.actuator_for(j.name)
+        if sim.armature == "vrml":  # the rotor model: the spec's figure, else JAXON's VRML
+            if group.armature_kgm2 is not None:
+                j.armature = group.armature_kgm2
+            elif vrml is not None and j.name in vrml.joints:
+                j.armature = vrml.joints[j.name].armature_kgm2
         j.frictionloss = sim.joint_frictionloss
-        gain = sim.gains_for(j.name)
+        if group.effort_nm is not None:
+            j.actfrcrange = [-group.effort_nm, group.effort_nm]
+        gain = sim.gains_for(j.name) if sim.gains is not None else group
         act = spec.add_actuator()
         act.name, act.target = j.name, j.name
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
@@ -185,10 +193,10 @@ def _joints_and_actuators(spec: mujoco.MjSpec, sim: SimConfig, vrml: VrmlModel |
         act.forcerange, act.forcelimited = list(j.actfrcrange), True
 
 
-def build_model(urdf_xml: str, config: RobotConfig, sim: SimConfig, vrml: VrmlModel | None,
-                hull_dir: Path | None) -> tuple[mujoco.MjModel, str]:
+def build_model(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel | None,
+                hulls: Hulls) -> tuple[mujoco.MjModel, str]:
     """The compiled model and its MJCF text."""
-    xml = to_mjcf(build_spec(urdf_xml, config, sim, vrml, hull_dir), config)
+    xml = to_mjcf(build_spec(urdf_xml, config, sim, vrml, hulls), config)
     return mujoco.MjModel.from_xml_string(xml), xml
 
 

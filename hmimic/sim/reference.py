@@ -33,6 +33,30 @@ class ClipArrays:
     feet_pos_world_m: Array  # (T, 2, 3) left, right sole
 
 
+def clip_arrays_from_frame(df, fps: float, name: str, label: str, source: str,
+                           soles: tuple[str, str] = ("L_SOLE", "R_SOLE")) -> ClipArrays:
+    """A retargeted clip's table (hmimic.io.clip_artifact columns) as arrays; `soles` are the
+    robot spec's sole frames (left, right)."""
+    from hmimic.errors import InputFileError
+    from hmimic.io.clip_artifact import as_array, joint_columns
+
+    names = joint_columns(df)
+
+    def cols(prefix: str, axes: list[str]) -> Array:
+        return df[[f"{prefix}_{a}" for a in axes]].to_numpy()
+
+    feet = [f for f in soles if f"ee_{f}_x_m" in df.columns]
+    if len(feet) != 2:
+        raise InputFileError(source, f"clip has no ee_{soles[0]} / ee_{soles[1]} columns")
+    feet_pos = np.stack([df[[f"ee_{f}_{a}_m" for a in "xyz"]].to_numpy() for f in feet], axis=1)
+    return ClipArrays(name, label, fps, cols("root_pos", ["x_m", "y_m", "z_m"]),
+                      cols("root_quat", list("wxyz")),
+                      cols("root_lin_vel_world", ["x_m_s", "y_m_s", "z_m_s"]),
+                      cols("root_ang_vel_world", ["x_rad_s", "y_rad_s", "z_rad_s"]),
+                      as_array(df, "q_", "_rad", names), as_array(df, "dq_", "_rad_s", names),
+                      feet_pos)
+
+
 def clip_style_features(c: ClipArrays) -> Array:
     """(T, 78) style features of a reference clip."""
     quat = c.root_quat_wxyz
@@ -91,3 +115,20 @@ class ReferenceMotions:
         ci, fr = self._pick(rng, n, steps + 1)
         return np.stack([self.features[k][f:f + steps + 1].reshape(-1)
                          for k, f in zip(ci, fr, strict=True)])
+
+
+def initial_states(rng: np.random.Generator, n: int, stand_qpos: Array, nv: int,
+                   reference: ReferenceMotions | None, reference_prob: float
+                   ) -> tuple[Array, Array]:
+    """Reset states (qpos, qvel) for n environments: with probability `reference_prob` a
+    reference frame (reference state initialisation, moved to the origin), else the stand pose
+    at rest."""
+    use_ref = (rng.random(n) < reference_prob if reference is not None
+               else np.zeros(n, dtype=np.bool_))
+    qpos = np.tile(stand_qpos, (n, 1))
+    qvel = np.zeros((n, nv))
+    if use_ref.any() and reference is not None:
+        rq, rv, _ = reference.sample_states(rng, int(use_ref.sum()))
+        rq[:, :2] = 0.0  # start every episode at the origin
+        qpos[use_ref], qvel[use_ref] = rq, rv
+    return qpos, qvel

@@ -1,4 +1,5 @@
-"""Reward terms as pure functions of explicit arrays; each returns (N,) values.
+"""Reward terms as pure functions of explicit arrays; each returns (N,) values. `compose` is
+the one place terms are weighted and summed.
 
 `velocity_tracking` is HumanMimic's r^V:
     r^V = beta_1 exp(-|v*_xy - v_xy|^2 / (lambda_l |v*_xy|)) + beta_2 exp(-(w*_z - w_z)^2 /
@@ -49,7 +50,13 @@ def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: 
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)
 
 
-def fallen(base_height_m: Array, min_height_m: float,
-           non_foot_contacts: Array) -> NDArray[np.bool_]:
-    """Termination: base below min_height_m, or any body but the soles touching the floor."""
-    return (base_height_m < min_height_m) | (non_foot_contacts > 0)
+def compose(terms: dict[str, Array], weights: dict[str, float]) -> Array:
+    """r = sum_k w_k term_k over the weights table (each weight named once; a term without a
+    weight is logged only). Summed in the table's order."""
+    missing = [k for k in weights if k not in terms]
+    if missing:
+        raise KeyError(f"reward weights name terms that were not computed: {missing}")
+    out = np.zeros_like(next(iter(terms.values())))
+    for k, w in weights.items():
+        out = out + w * terms[k]
+    return out

@@ -1,10 +1,13 @@
-"""Observation and style-feature spaces of HumanMimic (Sec. IV-A), as pure array functions.
+"""Observation and style-feature spaces of HumanMimic (Sec. IV-A): one `ObservationSpec` each
+(names, sizes, slices, scales), used by the env, the export (`policy.json`), the deploy runner
+(through `policy.json`) and the evaluation's feature groups.
 
-Actor/critic observation (102): base angular velocity (base frame, 3), velocity command (3),
-projected gravity (3), joint positions (31), joint velocities (31), last actions (31).
-Style feature (78): base height (1), base linear velocity (base frame, 3), base angular
-velocity (base frame, 3), projected gravity (3), joint positions (31), joint velocities (31),
-both feet positions relative to the base, in the base frame (6).
+Actor/critic observation (9 + 3 n; 102 for JAXON's 31 joints, 96 for G1's 29): base angular
+velocity (base frame, 3), velocity command (3), projected gravity (3), joint positions (n),
+joint velocities (n), last actions (n).
+Style feature (16 + 2 n; 78 / 74): base height (1), base linear velocity (base frame, 3), base
+angular velocity (base frame, 3), projected gravity (3), joint positions (n), joint velocities
+(n), both feet positions relative to the base, in the base frame (6).
 
 The same `style_features` serves simulator states and retargeted reference clips. Quaternions
 are (w, x, y, z) (see hmimic.skeleton.rotations).
@@ -12,14 +15,82 @@ are (w, x, y, z) (see hmimic.skeleton.rotations).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-POLICY_OBS_DIM = 102
-STYLE_DIM = 78
 GRAVITY_WORLD = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class Term:
+    name: str  # unit and frame in the name
+    size: int
+    scale: float = 1.0  # the term enters as scale * value
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class ObservationSpec:
+    """An ordered list of terms: sizes, slices and scales of a flat observation vector."""
+
+    terms: tuple[Term, ...]
+
+    @property
+    def size(self) -> int:
+        return sum(t.size for t in self.terms)
+
+    @property
+    def names(self) -> list[str]:
+        return [t.name for t in self.terms]
+
+    def slices(self) -> dict[str, slice]:
+        out, i = {}, 0
+        for t in self.terms:
+            out[t.name] = slice(i, i + t.size)
+            i += t.size
+        return out
+
+    def compose(self, values: dict[str, Array]) -> Array:
+        """(N, size) from one (N, term size) array per term name."""
+        parts = [values[t.name] if t.scale == 1.0 else t.scale * values[t.name]
+                 for t in self.terms]
+        return np.concatenate(parts, axis=-1)
+
+    def fields(self) -> list[dict]:
+        """The layout as `policy.json` records it."""
+        sl = self.slices()
+        return [{"name": t.name, "start": sl[t.name].start, "size": t.size, "scale": t.scale}
+                for t in self.terms]
+
+    def notes(self) -> dict[str, str]:
+        return {t.name: t.note for t in self.terms if t.note}
+
+
+def policy_spec(num_joints: int) -> ObservationSpec:
+    """HumanMimic's actor/critic observation, in the paper's order."""
+    n = num_joints
+    return ObservationSpec((
+        Term("base_ang_vel_base_rad_s", 3, note="gyro: base angular velocity in the base frame "
+                                                "(MuJoCo free-joint qvel[3:6])"),
+        Term("command_vx_vy_m_s_yaw_rad_s", 3),
+        Term("projected_gravity_base", 3, note="unit gravity (0, 0, -1) in the base frame"),
+        Term("joint_pos_rad", n, note="absolute joint positions (not offsets)"),
+        Term("joint_vel_rad_s", n),
+        Term("last_action_rad", n, note="the previous policy step's target joint positions "
+                                        "after clipping to the joint limits; at reset the "
+                                        "initial joint positions")))
+
+
+def style_spec(num_joints: int) -> ObservationSpec:
+    """The motion critic's per-frame style feature."""
+    n = num_joints
+    return ObservationSpec((
+        Term("height", 1), Term("base_lin_vel", 3), Term("base_ang_vel", 3),
+        Term("gravity", 3), Term("joint_pos", n), Term("joint_vel", n), Term("feet", 6)))
 
 
 def quat_rotate_inverse(q_wxyz: Array, v: Array) -> Array:
@@ -45,19 +116,23 @@ def projected_gravity(base_quat_wxyz: Array) -> Array:
 
 def policy_observation(base_ang_vel_base: Array, command: Array, proj_gravity: Array,
                        q: Array, dq: Array, last_action: Array) -> Array:
-    """(N, 102) actor/critic observation, in the paper's order."""
-    return np.concatenate([base_ang_vel_base, command, proj_gravity, q, dq, last_action], axis=-1)
+    """(N, 9 + 3 n) actor/critic observation (`policy_spec`)."""
+    return policy_spec(q.shape[-1]).compose({
+        "base_ang_vel_base_rad_s": base_ang_vel_base, "command_vx_vy_m_s_yaw_rad_s": command,
+        "projected_gravity_base": proj_gravity, "joint_pos_rad": q, "joint_vel_rad_s": dq,
+        "last_action_rad": last_action})
 
 
 def style_features(base_height_m: Array, base_lin_vel_base: Array, base_ang_vel_base: Array,
                    proj_gravity: Array, q: Array, dq: Array, feet_pos_base: Array) -> Array:
-    """(N, 78) style feature; feet_pos_base is (N, 2, 3) or (N, 6)."""
-    feet = feet_pos_base.reshape(feet_pos_base.shape[0], -1)
-    return np.concatenate([base_height_m.reshape(-1, 1), base_lin_vel_base, base_ang_vel_base,
-                           proj_gravity, q, dq, feet], axis=-1)
+    """(N, 16 + 2 n) style feature (`style_spec`); feet_pos_base is (N, 2, 3) or (N, 6)."""
+    return style_spec(q.shape[-1]).compose({
+        "height": base_height_m.reshape(-1, 1), "base_lin_vel": base_lin_vel_base,
+        "base_ang_vel": base_ang_vel_base, "gravity": proj_gravity, "joint_pos": q,
+        "joint_vel": dq, "feet": feet_pos_base.reshape(feet_pos_base.shape[0], -1)})
 
 
 def stack_transitions(features: Array, n: int) -> Array:
-    """Critic input from a (T, 78) sequence: rows (s_t, ..., s_t+n), shape (T - n, 78 (n + 1))."""
+    """Critic input from a (T, d) sequence: rows (s_t, ..., s_t+n), shape (T - n, d (n + 1))."""
     t = features.shape[0] - n
     return np.concatenate([features[i:i + t] for i in range(n + 1)], axis=-1)

@@ -12,13 +12,10 @@ A user map (`--binding MAP.yaml`):
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
-import yaml
-
 from hmimic.errors import ConfigError
-from hmimic.skeleton.families import Family
+from hmimic.skeleton.families import Family, detect_family
 
 Pair = tuple[str, str, str | None]
 Effector = tuple[str, str, str]
@@ -50,15 +47,9 @@ def _effector(item: Any, where: str) -> Effector:
     raise ConfigError(f"{where}: expected {{name, source, robot}}, got {item!r}")
 
 
-def load_user_map(path: str | Path) -> dict[str, Any]:
-    """Parse and validate a user binding YAML into {mode, key_joints, end_effectors}."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p}: binding map not found")
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{p}: invalid YAML ({e})") from None
+def parse_user_map(raw: Any, p: str) -> dict[str, Any]:
+    """Validate a user binding map (the YAML's mapping; `p` names its file in errors) into
+    {mode, key_joints, end_effectors}."""
     if not isinstance(raw, dict):
         raise ConfigError(f"{p}: expected a mapping with 'key_joints'")
     unknown = set(raw) - {"mode", "key_joints", "end_effectors"}
@@ -95,3 +86,22 @@ def merge_maps(default_pairs: list[Pair], default_effs: list[Effector],
     if user["end_effectors"] is None:
         effs = [e for e in effs if e[1] in sources]
     return pairs, effs
+
+
+def resolve_map(joint_names: tuple[str, ...] | list[str], families: tuple[Family, ...],
+                robot_roles: dict[str, str], robot_effectors: dict[str, str],
+                user: dict[str, Any] | None, source: str
+                ) -> tuple[Family | None, list[Pair], list[Effector]]:
+    """The key-joint pairs and end effectors of a skeleton: its family's default map joined with
+    the robot's roles, changed by a user map ('extend'), or the user map alone ('replace')."""
+    family = detect_family(joint_names, families)
+    if user is None or user["mode"] == "extend":
+        if family is None:
+            fams = ", ".join(f.name for f in families)
+            raise ConfigError(f"{source}: the skeleton matches no known family ({fams}); pass "
+                              "--binding MAP.yaml with key_joints [source joint, robot frame]")
+        pairs, effs = default_map(family, robot_roles, robot_effectors)
+        if user is not None:
+            pairs, effs = merge_maps(pairs, effs, user)
+        return family, pairs, effs
+    return family, *merge_maps([], [], user)

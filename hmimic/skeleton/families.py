@@ -1,12 +1,10 @@
-"""Known BVH skeleton families and their default role -> joint maps (data/families.yaml)."""
+"""BVH skeleton families and their default role -> joint maps (the bundled ones:
+hmimic/data/families.yaml, read by the stage layer)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from importlib import resources
-
-import yaml
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -21,14 +19,14 @@ class Family:
         return needed <= joint_names
 
 
-@lru_cache(maxsize=1)
-def known_families() -> tuple[Family, ...]:
-    raw = yaml.safe_load(resources.files("hmimic.data").joinpath("families.yaml").read_text())
+def families_from_mapping(raw: dict[str, Any]) -> tuple[Family, ...]:
+    """Families from families.yaml's mapping: name -> {description, signature, roles}."""
     return tuple(Family(name, spec["description"], tuple(spec["signature"]), dict(spec["roles"]))
                  for name, spec in raw.items())
 
 
-def detect_family(joint_names: list[str] | tuple[str, ...]) -> Family | None:
-    """The first known family whose signature and role joints all exist, else None."""
+def detect_family(joint_names: list[str] | tuple[str, ...],
+                  families: tuple[Family, ...]) -> Family | None:
+    """The first family whose signature and role joints all exist, else None."""
     names = set(joint_names)
-    return next((f for f in known_families() if f.matches(names)), None)
+    return next((f for f in families if f.matches(names)), None)

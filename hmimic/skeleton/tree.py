@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.errors import ConfigError, UnknownNameError
-from hmimic.io.bvh import BvhClip
+from hmimic.skeleton.bvh_data import BvhClip
 from hmimic.skeleton.rotations import axis_rotation, euler_to_matrix
 
 Array = NDArray[np.float64]

@@ -8,10 +8,20 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
+from hmimic.errors import ConfigError
 from hmimic.io.bvh import read_bvh
+from hmimic.robot.spec import ResolvedRobot
+from hmimic.sim.backend import STATE_SPEC
+from hmimic.sim.env_config import EnvConfig
 from hmimic.skeleton.tree import forward_kinematics, skeleton_from_bvh
+from hmimic.stages._config import resolve
+from hmimic.stages._robot import robot_for_input
+from hmimic.stages._sim import build_runner, index_robot, load_sim, make_env
+
+Robot = ResolvedRobot | str | Path | None
 
 
 def best_of(fn: Callable[[], Any], repeat: int = 5) -> float:
@@ -52,17 +62,19 @@ def bench_bvh(clips: list[Path], repeat: int = 5) -> list[dict[str, Any]]:
     return rows
 
 
-def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, Any]:
+def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[str, Any]:
     """IK frames/s of hmimic's solver and of a mink baseline on the same targets and model."""
     from hmimic.eval.ik_baseline import mujoco_fixed_base, run_mink, trajectory_metrics
+    from hmimic.io.robot_files import urdf_without_geometry
     from hmimic.retarget import pipeline as pl
     from hmimic.retarget.config import RetargetConfig
     from hmimic.robot.kinematics import fk_frames
-    from hmimic.robot.model import urdf_without_geometry
-    from hmimic.stages import retarget as st
+    from hmimic.stages._clips import ClipJob, prepare_clip
+    from hmimic.stages._robot import as_robot
 
     cfg = cfg or RetargetConfig(filmstrip=False)
-    pc = st.prepare_clip(st.ClipJob(clip_path, urdf, Path("/dev/null"), None, cfg, True))
+    resolved = as_robot(robot_ref)
+    pc = prepare_clip(ClipJob(clip_path, resolved, Path("/dev/null"), None, cfg, True))
     robot, prob, binding = pc.robot, pc.problem, pc.binding
     frames = tuple([k.robot for k in binding.key_joints[1:]] +
                    [e.robot_frame for e in binding.end_effectors])
@@ -71,7 +83,7 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
                                      pc.skip)
     x, fails, ours_fps = pl.solve_sequence(prob, tg, pc.limits, cfg, dt, ew)
     key, eep, eer = tg.local()
-    model = mujoco_fixed_base(urdf_without_geometry(urdf), robot.config)
+    model = mujoco_fixed_base(urdf_without_geometry(resolved.model_path), robot.config)
     q_mink, mink_fps = run_mink(model, robot.actuated_joints, robot.nominal_q, robot.v_max,
                                 list(frames[:prob.n_key]), list(frames[prob.n_key:]), key[:, 1:],
                                 eep, eer, dt, cfg.rot_weight_m_per_rad)
@@ -85,23 +97,26 @@ def bench_retarget(clip_path: Path, urdf: Path, cfg: Any = None) -> dict[str, An
     return {"clip": clip_path.name, "frames": len(key), "solver_failures": fails, **rows}
 
 
-def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | None = None,
-                preset: str = "demo", compile_loss: bool = False) -> dict[str, Any]:
+def bench_train(robot_ref: Robot, index: Path, iterations: int = 10,
+                num_envs: int | None = None, preset: str = "demo",
+                compile_loss: bool = False) -> dict[str, Any]:
     """Training samples/s against env-only stepping of the same envs, and update cost."""
-    from hmimic.stages.sim import bench_sim
-    from hmimic.stages.train import build_runner, resolve_config
+    from hmimic.rl.config import PRESETS, TrainConfig
 
     over: dict[str, Any] = {"compile": compile_loss}
     if num_envs:
         over["env"] = {"num_envs": num_envs}
-    cfg = resolve_config(preset, None, over)
+    if preset not in PRESETS:
+        raise ConfigError(f"--preset: unknown {preset!r}; valid: {', '.join(PRESETS)}")
+    cfg = resolve(TrainConfig, preset=PRESETS[preset], flags=over)
     num_envs = cfg.env.num_envs
-    runner = build_runner(cfg, urdf, index)
+    robot = robot_for_input(robot_ref, index_robot(index), str(index))
+    runner = build_runner(cfg, robot, index)
     runner.train_iteration()  # warm-up
     ms = [runner.train_iteration() for _ in range(iterations)]
     n = num_envs * cfg.steps_per_env
     total = sum(m["collect_s"] + m["update_s"] for m in ms)
-    env_only = bench_sim(urdf, num_envs, 3.0)["env_steps_per_s"]
+    env_only = bench_sim(robot, num_envs, 3.0)["env_steps_per_s"]
     train_rate = n * len(ms) / total
     return {"preset": preset, "compile": compile_loss, "num_envs": num_envs,
             "steps_per_env": cfg.steps_per_env,
@@ -110,3 +125,43 @@ def bench_train(urdf: Path, index: Path, iterations: int = 10, num_envs: int | N
             "collect_s_per_iteration": float(np.mean([m["collect_s"] for m in ms])),
             "update_s_per_iteration": float(np.mean([m["update_s"] for m in ms])),
             "update_us_per_sample": 1e6 * float(np.mean([m["update_s"] for m in ms])) / n}
+
+
+def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2
+              ) -> dict[str, Any]:
+    """Env policy steps/s against raw rollout stepping of the same model and substeps."""
+    cfg = EnvConfig(num_envs=num_envs, nthread=nthread)
+    robot, model, _ = load_sim(robot_ref, cfg.sim)
+    env = make_env(cfg, robot, model, None, seed=0)
+    env.reset()
+    action = np.tile(robot.stand_q(), (num_envs, 1))
+    env_rate = _rate(lambda: env.step(action), seconds) * num_envs
+    from mujoco import rollout
+
+    datas = [mujoco.MjData(model) for _ in range(max(nthread, 1))]
+    state = env.state.copy()
+    ctrl = np.tile(action[:, None, :], (1, cfg.sim.substeps, 1))
+    out = np.zeros((num_envs, cfg.sim.substeps, state.shape[1]))
+    sens = np.zeros((num_envs, cfg.sim.substeps, model.nsensordata))
+    runner = rollout.Rollout(nthread=nthread)
+    models = [model] * num_envs
+
+    def raw() -> None:
+        runner.rollout(models, datas, state, ctrl, nstep=cfg.sim.substeps, state=out,
+                       sensordata=sens, skip_checks=True)
+        state[:] = out[:, -1]
+    raw_rate = _rate(raw, seconds) * num_envs
+    return {"num_envs": num_envs, "nthread": nthread, "substeps": cfg.sim.substeps,
+            "timestep_s": cfg.sim.timestep_s, "env_steps_per_s": env_rate,
+            "raw_policy_steps_per_s": raw_rate, "ratio": env_rate / raw_rate,
+            "state_size": int(mujoco.mj_stateSize(model, STATE_SPEC))}
+
+
+def _rate(fn, seconds: float) -> float:
+    for _ in range(5):
+        fn()
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        fn()
+        n += 1
+    return n / (time.perf_counter() - t0)

@@ -1,4 +1,5 @@
-"""Stage `bind`: BVH skeleton + robot URDF -> binding artifact (JSON), PNG and summary."""
+"""Stage `bind`: BVH skeleton + robot (spec and model file) -> binding artifact (JSON, with the
+robot's resolved spec), PNG and summary."""
 
 from __future__ import annotations
 
@@ -7,19 +8,23 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+import yaml
 from pydantic import BaseModel, ConfigDict
 
 from hmimic.errors import ConfigError
-from hmimic.io.artifacts import make_meta, write_json
+from hmimic.io.artifacts import make_meta, portable_path, write_json
 from hmimic.io.binding_artifact import make_binding_artifact
 from hmimic.io.bvh import read_bvh
-from hmimic.robot.config import RobotConfig, load_robot_config
+from hmimic.io.package_data import package_yaml
 from hmimic.robot.kinematics import fk_joints, tree_from_robot
-from hmimic.robot.model import RobotModel, load_robot
-from hmimic.skeleton.binding import Binding, TreeSide, build_binding, scaled_primitive
-from hmimic.skeleton.binding_map import default_map, load_user_map, merge_maps
-from hmimic.skeleton.families import Family, detect_family, known_families
+from hmimic.robot.model import RobotModel
+from hmimic.robot.spec import ResolvedRobot
+from hmimic.skeleton.binding import Binding, TreeSide, scaled_primitive
+from hmimic.skeleton.binding_map import parse_user_map
+from hmimic.skeleton.families import Family, families_from_mapping
+from hmimic.skeleton.sides import bind_skeleton
 from hmimic.skeleton.tree import Skeleton, UnitInfo, skeleton_from_bvh
+from hmimic.stages._robot import as_robot, load_model, robot_record
 from hmimic.viz.skeletons import binding_figure, save_figure
 
 
@@ -29,7 +34,6 @@ class BindConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
     unit: Literal["m", "cm", "inch", "cmu"] | None = None  # None: detect from skeleton size
     up: Literal["y", "z"] = "y"  # up axis of the BVH file
-    robot_config: str | None = None  # robot config YAML; None: bundled JAXON config
     binding_map: str | None = None  # user key-joint map YAML; None: the family default
     plot: bool = True
 
@@ -45,56 +49,43 @@ class BindResult:
     summary: dict[str, Any]
 
 
-def source_side(skel: Skeleton) -> TreeSide:
-    rest = skel.rest_positions_m()
-    names = skel.names
-    return TreeSide("source", names, {n: rest[i] for i, n in enumerate(names)},
-                    {n: np.eye(3) for n in names},
-                    {n: tuple(names[a] for a in skel.ancestors(i)) for i, n in enumerate(names)})
+def bundled_families() -> tuple[Family, ...]:
+    return families_from_mapping(package_yaml("families.yaml"))
 
 
-def robot_side(robot: RobotModel) -> TreeSide:
-    names = tuple(robot.frame_names)
-    rot, pos = robot.frame_poses(robot.nominal_q, list(names))
-    return TreeSide("robot", names, {n: pos[i] for i, n in enumerate(names)},
-                    {n: rot[i] for i, n in enumerate(names)},
-                    {n: tuple(robot.frame_ancestors(n)) for n in names})
+def read_user_map(path: str | Path | None) -> dict[str, Any] | None:
+    """A user key-joint map YAML (`--binding MAP.yaml`), validated; None without one."""
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: binding map not found")
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{p}: invalid YAML ({e})") from None
+    return parse_user_map(raw, str(p))
 
 
-def resolve_map(skel: Skeleton, rcfg: RobotConfig, path: str | None, bvh: Path):
-    family = detect_family(skel.names)
-    user = load_user_map(path) if path else None
-    if user is None or user["mode"] == "extend":
-        if family is None:
-            fams = ", ".join(f.name for f in known_families())
-            raise ConfigError(f"{bvh}: the skeleton matches no known family ({fams}); pass "
-                              "--binding MAP.yaml with key_joints [source joint, robot frame]")
-        pairs, effs = default_map(family, rcfg.roles, rcfg.end_effectors)
-        if user is not None:
-            pairs, effs = merge_maps(pairs, effs, user)
-        return family, pairs, effs
-    return family, *merge_maps([], [], user)
-
-
-def run_bind(bvh: Path, urdf: Path, out: Path, config: BindConfig,
-             summary_path: Path | None = None) -> BindResult:
+def run_bind(bvh: Path, robot_ref: ResolvedRobot | str | Path | None, out: Path,
+             config: BindConfig, summary_path: Path | None = None) -> BindResult:
     clip = read_bvh(bvh)
     skel, _, unit = skeleton_from_bvh(clip, config.unit, config.up)
-    rcfg = load_robot_config(config.robot_config)
-    robot = load_robot(rcfg, urdf)
-    family, pairs, effs = resolve_map(skel, rcfg, config.binding_map, bvh)
-    src, rob = source_side(skel), robot_side(robot)
-    binding = build_binding(pairs, effs, src, rob)
-    inputs: dict[str, str | Path] = {"bvh": bvh, "urdf": urdf}
+    resolved_robot = as_robot(robot_ref)
+    robot = load_model(resolved_robot)
+    rcfg = robot.config
+    rcfg.require("roles", "binding")
+    family, binding, src, rob = bind_skeleton(
+        skel, robot, rcfg.roles, rcfg.end_effectors, bundled_families(),
+        read_user_map(config.binding_map), str(bvh))
+    inputs: dict[str, str | Path] = {"bvh": bvh, "robot_model": Path(robot.urdf_path)}
     if config.binding_map:
         inputs["binding_map"] = config.binding_map
-    if config.robot_config:
-        inputs["robot_config"] = config.robot_config
     resolved = config.model_dump() | {"unit": unit.unit}
     artifact = make_binding_artifact(
         binding, make_meta(resolved, inputs),
-        source=_source_info(skel, unit, family, clip.fps, clip.num_frames),
-        robot=_robot_info(robot))
+        source=_source_info(skel, unit, family, clip.fps, clip.num_frames) | {"up": config.up},
+        robot=_robot_info(robot) | {"record": robot_record(robot)})
     png = out.with_suffix(".png") if config.plot else None
     if png is not None:
         _plot(binding, skel, robot, src, rob, png, f"{bvh.name} -> {rcfg.name}")
@@ -114,7 +105,7 @@ def _source_info(skel: Skeleton, unit: UnitInfo, family: Family | None, fps: flo
 
 
 def _robot_info(robot: RobotModel) -> dict[str, Any]:
-    return {"name": robot.config.name, "urdf": robot.urdf_path,
+    return {"name": robot.config.name, "urdf": portable_path(robot.urdf_path),
             "actuated_joints": list(robot.actuated_joints), "nominal_q": robot.nominal_q.tolist(),
             "total_mass_kg": robot.total_mass_kg}
 

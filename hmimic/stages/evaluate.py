@@ -23,12 +23,15 @@ from hmimic.errors import ConfigError, HmimicError
 from hmimic.eval import protocols as P
 from hmimic.eval.gait import ContactRule
 from hmimic.eval.wasserstein import distance_table
-from hmimic.io.artifacts import atomic_path, make_meta, write_json
+from hmimic.io.artifacts import make_meta, write_json
+from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
-from hmimic.stages.eval_report import write_report
-from hmimic.stages.export import export_run, load_policy
-from hmimic.stages.sim import load_reference, load_sim
+from hmimic.stages._policy import load_policy, write_policy_files
+from hmimic.stages._report import save_fig as _save_fig
+from hmimic.stages._report import save_table as _save_table
+from hmimic.stages._report import write_report
+from hmimic.stages._sim import load_reference, load_sim, make_env, write_video
 
 PROTOCOLS = ("sweep", "gait", "push", "stairs", "sim2sim")
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
@@ -38,10 +41,11 @@ STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
 class Context:
     """The policy, its config and an env factory shared by the protocols."""
 
-    def __init__(self, run: Path, urdf: Path, seed: int):
-        self.run, self.urdf, self.seed = run, urdf, seed
-        self.pol, self.cfg, self.robot = load_policy(run, urdf)
-        _, self.model, self.xml = load_sim(urdf, self.cfg.env.sim)
+    def __init__(self, run: Path, robot: ResolvedRobot | str | Path | None, seed: int):
+        self.run, self.seed = run, seed
+        self.tp = load_policy(run, robot)
+        self.pol, self.cfg, self.robot = self.tp.policy, self.tp.cfg, self.tp.robot
+        self.model, self.xml = self.tp.model, self.tp.xml
         self.names = list(self.robot.actuated_joints)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
@@ -55,24 +59,9 @@ class Context:
         cfg = e.model_copy(update={"num_envs": n, "reference_init_prob": 0.0,
                                    "episode_length_s": 1e4, "randomization": rc,
                                    "commands": cmd})
-        env = VecEnv(model or self.model, cfg, self.robot.stand_q(), None, self.seed)
+        env = make_env(cfg, self.robot, model or self.model, None, self.seed)
         env.models[0] = env.model  # environment 0: nominal physics
         return env
-
-
-def _save_fig(fig: Any, path: Path) -> str:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path, keep_suffix=True) as tmp:
-        fig.savefig(tmp, dpi=80)
-    plt.close(fig)
-    return path.name
-
-
-def _save_table(df: pd.DataFrame, path: Path) -> str:
-    with atomic_path(path) as tmp:
-        df.to_parquet(tmp, index=False)
-    return path.name
 
 
 def run_sweep(ctx: Context, out: Path, envs: int, v_max: float | None, video: bool
@@ -129,7 +118,8 @@ def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
 def run_stairs(ctx: Context, out: Path, envs: int, command: float = 0.5) -> dict[str, Any]:
     rows = []
     for h in STAIR_HEIGHTS_M:
-        _, model, _ = load_sim(ctx.urdf, ctx.cfg.env.sim, terrain="stairs", stair_height_m=h)
+        _, model, _ = load_sim(ctx.tp.resolved, ctx.cfg.env.sim, terrain="stairs",
+                               stair_height_m=h)
         lay = stairs_layout(step_height_m=h)
         seconds = lay["end_x_m"] / command + 6.0
         rows.append({"step_height_mm": h * 1000} | P.stairs_trial(ctx.env(envs, model), ctx.act,
@@ -142,7 +132,7 @@ def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any
     from hmimic.deploy import runner as D
 
     exp = out / "export"
-    export_run(ctx.run, ctx.urdf, exp / "policy")
+    write_policy_files(ctx.tp, exp / "policy")
     layout = D.load_layout(str(exp / "policy.json"))
     pol = D.OnnxPolicy(str(exp / "policy.onnx"))
     commands = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.0]])
@@ -160,7 +150,6 @@ def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any
 
 def _video(ctx: Context, rec: Any, path: Path, env_i: int = 0) -> str:
     from hmimic.eval.gait import heading_speed
-    from hmimic.stages.sim import write_video
     from hmimic.viz.video import render_frames
 
     w = rec.env(env_i)
@@ -188,7 +177,8 @@ def _push_video(ctx: Context, out: Path) -> str:
     return _video(ctx, rec, out / "push_stand_0.5mps.mp4")
 
 
-def run_evaluate(run: Path, urdf: Path, index: Path | None, out: Path, protocols: list[str],
+def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Path | None,
+                 out: Path, protocols: list[str],
                  seed: int = 12345, envs: int = 8, v_max: float | None = None,
                  video: bool = False, push_reps: int = 2,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
@@ -197,7 +187,7 @@ def run_evaluate(run: Path, urdf: Path, index: Path | None, out: Path, protocols
         raise ConfigError(f"--protocol: unknown {bad[0]!r}; valid: {', '.join(PROTOCOLS)}, all")
     if "gait" in protocols and (index is None or not index.is_file()):
         raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
-    ctx = Context(run, urdf, seed)
+    ctx = Context(run, robot, seed)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}
     timing: dict[str, float] = {}
@@ -213,8 +203,8 @@ def run_evaluate(run: Path, urdf: Path, index: Path | None, out: Path, protocols
         t0 = time.perf_counter()
         results[p] = steps[p]()
         timing[p] = time.perf_counter() - t0
-    inputs: dict[str, str | Path] = {"checkpoint": run / "checkpoint.pt" if run.is_dir() else run,
-                                     "urdf": urdf}
+    inputs: dict[str, str | Path] = {"checkpoint": ctx.tp.checkpoint,
+                                     "robot_model": Path(ctx.tp.resolved.model_path)}
     if index is not None and "gait" in protocols:
         inputs["index"] = index
     config = {"protocols": protocols, "seed": seed, "envs": envs, "v_max": v_max,

@@ -5,20 +5,39 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from hmimic.robot.config import load_robot_config
-from hmimic.robot.model import RobotModel, load_robot
-from hmimic.robot.vrml import VrmlModel, read_vrml_model
-from hmimic.stages.common import robot_sibling
+import numpy as np
+
+from hmimic.io.robot_files import read_vrml_model
+from hmimic.robot.model import RobotModel
+from hmimic.robot.spec import ResolvedRobot, observation_dim, style_dim
+from hmimic.stages._robot import as_robot, load_model
+from hmimic.stages._sim import robot_sibling
 
 
 @dataclass
 class RobotInfo:
     robot: RobotModel
-    vrml: VrmlModel | None
+    armature_kgm2: np.ndarray  # (n,) the rotor model's figure per joint, NaN where unknown
+    rotor_source: str
+    rotor_mass_kg: float | None  # the VRML main model's total mass (JAXON), for comparison
+    observation_dim: int
+    style_dim: int
 
 
-def robot_info(urdf: Path, robot_config: str | None = None) -> RobotInfo:
-    cfg = load_robot_config(robot_config)
-    robot = load_robot(cfg, urdf)
-    vrml_path = robot_sibling(urdf, cfg.vrml)
-    return RobotInfo(robot, read_vrml_model(vrml_path) if vrml_path else None)
+def robot_info(robot_ref: ResolvedRobot | str | Path | None,
+               data_dir: Path | None = None) -> RobotInfo:
+    r = as_robot(robot_ref, data_dir)
+    robot = load_model(r)
+    vrml_path = robot_sibling(r.model_path, r.spec.vrml)
+    vrml = read_vrml_model(vrml_path) if vrml_path else None
+    arm = np.full(robot.num_actuated, np.nan)
+    for i, name in enumerate(robot.actuated_joints):
+        group = r.spec.actuator_for(name) if r.spec.actuators else None
+        if group is not None and group.armature_kgm2 is not None:
+            arm[i] = group.armature_kgm2
+        elif vrml is not None and name in vrml.joints:
+            arm[i] = vrml.joints[name].armature_kgm2
+    source = "VRML rotors" if vrml is not None else "robot spec"
+    n = robot.num_actuated
+    return RobotInfo(robot, arm, source, vrml.total_mass_kg if vrml else None,
+                     observation_dim(n), style_dim(n))

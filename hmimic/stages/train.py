@@ -13,35 +13,22 @@ import pandas as pd
 
 from hmimic.errors import ConfigError
 from hmimic.io.artifacts import atomic_path, make_meta, write_json
-from hmimic.rl.config import PRESETS, TrainConfig
+from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
-from hmimic.sim.env import VecEnv
-from hmimic.stages.sim import load_reference, load_sim
+from hmimic.robot.spec import ResolvedRobot
+from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
+from hmimic.stages._config import resolve
+from hmimic.stages._robot import load_model, robot_for_input, robot_from_record, robot_record
+from hmimic.stages._sim import build_runner, index_robot
 
 
-def resolve_config(preset: str, config_file: Path | None, overrides: dict[str, Any],
-                   base: dict[str, Any] | None = None) -> TrainConfig:
+def resolve_config(preset: str, config_file: Path | None, flags: dict[str, Any],
+                   sets: dict[str, Any] | None = None) -> TrainConfig:
+    """defaults < preset < --config file < explicit flags < --set (hmimic.stages._config)."""
     if preset not in PRESETS:
         raise ConfigError(f"--preset: unknown {preset!r}; valid: {', '.join(PRESETS)}")
-    data: dict[str, Any] = TrainConfig().model_dump()  # defaults, nested, then layers on top
-    _merge(data, base or {})
-    _merge(data, PRESETS[preset])
-    if config_file is not None:
-        import yaml
-
-        if not config_file.is_file():
-            raise ConfigError(f"{config_file}: config not found")
-        _merge(data, yaml.safe_load(config_file.read_text()) or {})
-    _merge(data, overrides)
-    return TrainConfig.model_validate(data)
-
-
-def _merge(dst: dict[str, Any], src: dict[str, Any]) -> None:
-    for k, v in src.items():
-        if isinstance(v, dict) and isinstance(dst.get(k), dict):
-            _merge(dst[k], v)
-        else:
-            dst[k] = v
+    return resolve(TrainConfig, preset=PRESETS[preset], config_file=config_file, flags=flags,
+                   sets=sets, source="train config")
 
 
 def write_metrics(run: Runner, out: Path) -> None:
@@ -84,15 +71,6 @@ class TensorBoardLog:
         self.writer.close()
 
 
-def build_runner(cfg: TrainConfig, urdf: Path, index: Path) -> Runner:
-    """The simulated robot, the reference motions of `index`, the envs and the trainer."""
-    robot, model, _ = load_sim(urdf, cfg.env.sim, terrain=cfg.env.terrain,
-                               stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
-    reference = load_reference(index)
-    env = VecEnv(model, cfg.env, robot.stand_q(), reference, cfg.seed)
-    return Runner(env, reference, cfg, robot.stand_q())
-
-
 def read_metrics(out: Path) -> list[dict[str, Any]]:
     """The history written by `write_metrics` (rows and events, in iteration order)."""
     rows: list[dict[str, Any]] = []
@@ -104,32 +82,49 @@ def read_metrics(out: Path) -> list[dict[str, Any]]:
     return sorted(rows, key=lambda m: m["iteration"])
 
 
-def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: int,
-              resume: bool, on_iteration: Callable[[dict[str, Any]], None] | None = None,
+def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> TrainConfig:
+    """The run's stored config (migrated), with a curriculum step's overrides on top."""
+    if not (out / "checkpoint.pt").is_file():
+        raise ConfigError(f"--resume: no checkpoint in {out}")
+    saved = json.loads((out / "config.json").read_text())
+    data = migrate_train_config(saved["config"])
+    cfg = resolve(TrainConfig, base=data, sets=resume_overrides, source=str(out / "config.json"))
+    if resume_overrides:
+        saved.setdefault("resumed_with", []).append(resume_overrides)
+        saved["config"] = cfg.model_dump(mode="json")
+        write_json(out / "config.json", saved)
+    return cfg
+
+
+def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> ResolvedRobot:
+    """The index's robot; an explicit --robot must be the same one."""
+    return robot_for_input(explicit, index_robot(index), str(index))
+
+
+def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
+              index: Path, iterations: int, resume: bool,
+              on_iteration: Callable[[dict[str, Any]], None] | None = None,
               resume_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     ckpt = out / "checkpoint.pt"
     if resume:
-        if not ckpt.is_file():
-            raise ConfigError(f"--resume: no checkpoint in {out}")
-        saved = json.loads((out / "config.json").read_text())
-        data = saved["config"]
-        # fields added since the run started keep the behaviour the run was started with
-        data.setdefault("privileged_critic", False)
-        _merge(data, resume_overrides or {})  # a curriculum step: e.g. new command ranges
-        cfg = TrainConfig.model_validate(data)
-        if resume_overrides:
-            saved.setdefault("resumed_with", []).append(resume_overrides)
-            saved["config"] = cfg.model_dump(mode="json")
-            write_json(out / "config.json", saved)
-    runner = build_runner(cfg, urdf, index)
+        cfg = _resumed_config(out, resume_overrides)
+        saved_robot = json.loads((out / "config.json").read_text()).get("robot")
+        recorded = robot_from_record(saved_robot, str(out / "config.json"))
+        robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
+            train_robot(index, robot_ref)
+    else:
+        robot = train_robot(index, robot_ref)
+    runner = build_runner(cfg, robot, index)
+    record = robot_record(load_model(robot))
     if resume:
         runner.metrics = read_metrics(out)
-        runner.load(ckpt)
+        load_checkpoint(runner, ckpt)
     else:
         out.mkdir(parents=True, exist_ok=True)
-        write_json(out / "config.json", {"config": cfg.model_dump(mode="json"),
-                                         "meta": make_meta(cfg.model_dump(mode="json"),
-                                                           {"urdf": urdf, "index": index})})
+        write_json(out / "config.json", {
+            "config": cfg.model_dump(mode="json"), "robot": record,
+            "meta": make_meta(cfg.model_dump(mode="json"),
+                              {"robot_model": Path(robot.model_path), "index": index})})
     t0 = time.perf_counter()
     tb = TensorBoardLog(out)
 
@@ -137,21 +132,30 @@ def run_train(out: Path, cfg: TrainConfig, urdf: Path, index: Path, iterations: 
         tb.log(m)
         if on_iteration:
             on_iteration(m)
-        if m["iteration"] % cfg.checkpoint_every == 0:
-            write_metrics(runner, out)
-            tb.flush()
+
+    def checkpoint(r: Runner) -> None:
+        save_checkpoint(r, ckpt, record)
+        write_metrics(r, out)
+        tb.flush()
 
     try:
-        runner.learn(iterations, ckpt, each)
+        runner.learn(iterations, each, checkpoint)
     finally:
         tb.close()
     write_metrics(runner, out)
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
-    summary = {"iterations": runner.iteration, "samples": runner.samples,
-               "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
-               "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out)}
-    return summary
+    return {"iterations": runner.iteration, "samples": runner.samples,
+            "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
+            "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
+            "robot": robot.spec.name}
+
+
+def _robot_line(saved: dict[str, Any]) -> str:
+    ins = saved["meta"]["inputs"]
+    model = ins.get("robot_model", ins.get("urdf", {})).get("path", "?")
+    name = (saved.get("robot") or {}).get("spec", {}).get("name", "JAXON_JVRC")
+    return f"{name} (`{model}`)"
 
 
 def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
@@ -181,7 +185,7 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
              f"{__import__('os').cpu_count()} CPU cores, no GPU",
              f"- data: `{saved['meta']['inputs']['index']['path']}` (sha256 "
              f"{saved['meta']['inputs']['index']['sha256'][:12]}...), robot "
-             f"`{saved['meta']['inputs']['urdf']['path']}`",
+             f"{_robot_line(saved)}",
              f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
              f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
              f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",

@@ -28,7 +28,8 @@ def test_retarget_crouch_walk_end_to_end(data_dir, urdf, robot, tmp_path):
                 "jerk_before", "jerk_after", "solver_failures", "solve_frames_per_s", "flagged"):
         assert key in rep, key
     df, info = read_clip(out / "cmu_136_10_crouch_walk.parquet")
-    assert info["schema"] == {"name": "hmimic.clip", "version": 1}
+    assert info["schema"] == {"name": "hmimic.clip", "version": 2}
+    assert info["robot"]["spec"]["name"] == "JAXON_JVRC"
     assert info["quaternion_order"] == "wxyz" and len(info["meta"]["inputs"]["bvh"]["sha256"]) == 64
     plain = pd.read_parquet(out / "cmu_136_10_crouch_walk.parquet")
     assert list(plain.columns) == list(df.columns) and len(df) == rep["frames"]

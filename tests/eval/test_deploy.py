@@ -11,8 +11,9 @@ from hmimic.deploy import runner as D
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, RandomizationConfig
-from hmimic.stages.export import export_run, load_policy
-from hmimic.stages.sim import load_sim
+from hmimic.stages._policy import load_policy
+from hmimic.stages._sim import load_sim
+from hmimic.stages.export import export_run
 
 COMMITTED = "models/wgan-sb-stand"
 
@@ -35,8 +36,8 @@ def test_deploy_agrees_with_the_env_for_50_steps(exported, urdf):
     paths = [m.group(1) for m in
              re.finditer(r'"path": "([^"]*)"', out.with_suffix(".json").read_text())]
     assert paths and not [p for p in paths if p.startswith("/")]  # no absolute machine paths
-    _, cfg, robot = load_policy(run, urdf)
-    _, model, xml = load_sim(urdf, cfg.env.sim)
+    tp = load_policy(run, urdf)
+    cfg, robot, model, xml = tp.cfg, tp.robot, tp.model, tp.xml
     onnx = D.OnnxPolicy(str(out.with_suffix(".onnx")))
     cmd = np.array([0.5, 0.0, 0.0])
     ours = D.trace(onnx, xml, layout, cmd, 50)

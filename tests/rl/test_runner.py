@@ -13,7 +13,8 @@ from hmimic.rl.config import TrainConfig
 from hmimic.rl.runner import Runner
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig
-from hmimic.stages.sim import load_reference
+from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
+from hmimic.stages._sim import load_reference
 
 TINY = {"steps_per_env": 4, "actor_hidden": (32, 32), "critic_hidden": (32, 32),
         "motion_critic_hidden": (32,), "critic_batch": 16, "buffer_size": 1000,
@@ -44,10 +45,10 @@ def test_same_seed_same_metrics(sim_model, retargeted):
 def test_resume_continues_exactly(sim_model, retargeted, tmp_path):
     a = _runner(sim_model, retargeted)
     a.train_iteration()
-    a.save(tmp_path / "ck.pt")
+    save_checkpoint(a, tmp_path / "ck.pt", None)
     ref = [a.train_iteration() for _ in range(2)]
     b = _runner(sim_model, retargeted)
-    b.load(tmp_path / "ck.pt")
+    load_checkpoint(b, tmp_path / "ck.pt")
     got = [b.train_iteration() for _ in range(2)]
     assert _strip(got) == _strip(ref)
 
@@ -165,11 +166,11 @@ def test_non_finite_loss_rolls_back_to_the_last_checkpoint(sim_model, retargeted
                                                            monkeypatch):
     import torch
 
-    from hmimic.rl import runner as runner_mod
+    from hmimic.rl import algorithm as alg_mod
 
     r = _runner(sim_model, retargeted, checkpoint_every=2)
-    ck = tmp_path / "ck.pt"
-    real = runner_mod.critic_loss
+    saved = []
+    real = alg_mod.critic_loss
     calls = {"n": 0}
 
     def flaky(*args, **kwargs):
@@ -179,8 +180,9 @@ def test_non_finite_loss_rolls_back_to_the_last_checkpoint(sim_model, retargeted
             loss = loss * torch.tensor(float("nan"))
         return loss, stats
 
-    monkeypatch.setattr(runner_mod, "critic_loss", flaky)
-    r.learn(4, ck)
+    monkeypatch.setattr(alg_mod, "critic_loss", flaky)
+    r.learn(4, on_checkpoint=lambda run: saved.append(run.iteration))
+    assert saved == [2, 4]  # the stage writes the file at these points
     events = [m for m in r.metrics if "event" in m]
     assert len(events) == 1 and events[0]["iteration"] == 2
     assert "critic loss is not finite" in events[0]["event"]
@@ -194,20 +196,19 @@ def test_a_persistent_nan_stops_after_three_rollbacks(sim_model, retargeted, tmp
                                                      monkeypatch):
     import torch
 
-    from hmimic.rl import runner as runner_mod
+    from hmimic.rl import algorithm as alg_mod
 
     r = _runner(sim_model, retargeted, checkpoint_every=1)
-    ck = tmp_path / "ck.pt"
-    r.learn(1, ck)
-    real = runner_mod.critic_loss
+    r.learn(1)
+    real = alg_mod.critic_loss
 
     def poisoned(*args, **kwargs):
         loss, stats = real(*args, **kwargs)
         return loss * torch.tensor(float("nan")), stats
 
-    monkeypatch.setattr(runner_mod, "critic_loss", poisoned)
+    monkeypatch.setattr(alg_mod, "critic_loss", poisoned)
     with pytest.raises(FloatingPointError, match="critic loss"):
-        r.learn(2, ck)
+        r.learn(2)
     assert [m["iteration"] for m in r.metrics if "event" in m] == [1, 1, 1]
 
 
@@ -217,15 +218,16 @@ def test_a_plain_critic_checkpoint_widens_into_a_privileged_critic(sim_model, re
 
     plain = _runner(sim_model, retargeted, privileged_critic=False)
     plain.train_iteration()
-    plain.save(tmp_path / "ck.pt")
+    save_checkpoint(plain, tmp_path / "ck.pt", None)
     priv = _runner(sim_model, retargeted, privileged_critic=True)
-    priv.load(tmp_path / "ck.pt")
+    load_checkpoint(priv, tmp_path / "ck.pt")
     o = torch.randn(5, 102)
     extra = torch.randn(5, 78)  # whatever the new inputs are, the value is unchanged at first
     with torch.no_grad():
-        torch.testing.assert_close(priv.ac.value(torch.cat([o, extra], -1)), plain.ac.value(o))
-    w = priv.ac.state_dict()["critic.0.weight"]
+        torch.testing.assert_close(priv.alg.ac.value(torch.cat([o, extra], -1)),
+                                   plain.alg.ac.value(o))
+    w = priv.alg.ac.state_dict()["critic.0.weight"]
     assert w.shape[1] == 180 and float(w[:, 102:].abs().max()) == 0.0
     m = priv.train_iteration()  # Adam's padded moments fit the wider weight
     assert np.isfinite(m["ppo/value_loss"])
-    assert float(priv.ac.state_dict()["critic.0.weight"][:, 102:].abs().max()) > 0.0
+    assert float(priv.alg.ac.state_dict()["critic.0.weight"][:, 102:].abs().max()) > 0.0

@@ -9,11 +9,11 @@ import pinocchio as pin
 import pytest
 
 from hmimic.errors import InputFileError, UnknownNameError
-from hmimic.robot.config import load_robot_config
+from hmimic.io.robot_files import read_hull, read_pinocchio_model, read_vrml_model
 from hmimic.robot.kinematics import fk_frames, tree_from_robot
 from hmimic.robot.model import load_robot
-from hmimic.robot.vrml import read_hull, read_vrml_model
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
+from hmimic.stages._robot import bundled_spec, load_model
 
 
 def test_jaxon_has_31_actuated_joints_and_urdf_mass(robot):
@@ -79,26 +79,27 @@ def test_vrml_rotor_data_and_masses(data_dir):
 
 
 def test_bad_robot_inputs(tmp_path, urdf):
-    cfg = load_robot_config()
+    cfg = bundled_spec("jaxon")
     with pytest.raises(InputFileError, match="file not found"):
-        load_robot(cfg, tmp_path / "none.urdf")
+        load_model(tmp_path / "none.urdf")
     broken = tmp_path / "broken.urdf"
     broken.write_text(urdf.read_text()[:5000])
     with pytest.raises(InputFileError, match="not valid XML"):
-        load_robot(cfg, broken)
+        load_model(broken)
+    full = read_pinocchio_model("urdf", urdf)
     bad_cfg = cfg.model_copy(update={"roles": {**cfg.roles, "l_knee": "NO_SUCH_FRAME"}})
     with pytest.raises(UnknownNameError, match="NO_SUCH_FRAME.*valid names: .*LLEG_JOINT3"):
-        load_robot(bad_cfg, urdf)
+        load_robot(bad_cfg, full, urdf)
     bad_lock = cfg.model_copy(update={"locked_joints": {"NECK": 0.0}})
     with pytest.raises(UnknownNameError, match="NECK"):
-        load_robot(bad_lock, urdf)
+        load_robot(bad_lock, full, urdf)
 
 
 def test_pinocchio_and_mujoco_agree_on_the_same_urdf(robot, urdf):
     """Independent reference: MuJoCo's URDF import (root welded at BODY) vs pinocchio."""
     import mujoco
 
-    from hmimic.robot.model import urdf_without_geometry
+    from hmimic.io.robot_files import urdf_without_geometry
 
     xml = urdf_without_geometry(urdf).replace(
         '<robot name="JAXON_JVRC">',

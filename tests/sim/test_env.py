@@ -12,8 +12,7 @@ from hmimic.sim.env_config import EnvConfig, RandomizationConfig
 from hmimic.sim.model import TERRAIN_BODY
 from hmimic.sim.reference import clip_style_features
 from hmimic.sim.replay import track
-from hmimic.sim.spaces import STYLE_DIM
-from hmimic.stages.sim import load_reference, load_sim
+from hmimic.stages._sim import load_reference, load_sim
 
 
 def test_model_structure_matches_the_robot(sim_model, data_dir):
@@ -101,7 +100,7 @@ def test_shapes_finiteness_and_determinism(sim_model, retargeted):
             a = robot.stand_q() + rng.normal(0, 0.05, size=(4, 31))
             res = env.step(a)
             out.append((res.obs, res.reward))
-        assert obs.shape == (4, 102) and res.style.shape == (4, STYLE_DIM)
+        assert obs.shape == (4, 102) and res.style.shape == (4, 78)
         assert all(np.isfinite(o).all() and np.isfinite(r).all() for o, r in out)
         assert set(res.terms) >= {"vel_lin", "vel_yaw", "action_rate", "torque", "joint_acc"}
         return out
@@ -139,7 +138,7 @@ def test_randomization_ranges_and_pushes(sim_model):
     v0 = env.qvel[:, :2].copy()
     for _ in range(12):  # pushes every 0.1-0.2 s must have happened by 0.24 s
         env.step(np.tile(robot.stand_q(), (8, 1)))
-    assert np.all(env.next_push > 10)  # rescheduled after firing
+    assert np.all(env.pushes.next_step > 10)  # rescheduled after firing
     assert not np.allclose(env.qvel[:, :2], v0)
 
 

@@ -6,14 +6,15 @@ from scipy.spatial.transform import Rotation
 
 from hmimic.sim import rewards as R
 from hmimic.sim.spaces import (
-    POLICY_OBS_DIM,
-    STYLE_DIM,
     policy_observation,
+    policy_spec,
     projected_gravity,
     quat_rotate_inverse,
     stack_transitions,
     style_features,
+    style_spec,
 )
+from hmimic.sim.terminations import fallen
 from hmimic.skeleton.rotations import xyzw_to_wxyz
 
 
@@ -39,12 +40,12 @@ def test_space_dimensions_and_order():
     n = 4
     obs = policy_observation(np.ones((n, 3)), 2 * np.ones((n, 3)), 3 * np.ones((n, 3)),
                              4 * np.ones((n, 31)), 5 * np.ones((n, 31)), 6 * np.ones((n, 31)))
-    assert obs.shape == (n, POLICY_OBS_DIM)
+    assert obs.shape == (n, 102) == (n, policy_spec(31).size)
     assert obs[0, 0] == 1 and obs[0, 3] == 2 and obs[0, 6] == 3 and obs[0, 9] == 4
     assert obs[0, 40] == 5 and obs[0, 71] == 6
     st = style_features(np.full(n, 0.9), np.ones((n, 3)), np.ones((n, 3)), np.ones((n, 3)),
                         np.ones((n, 31)), np.ones((n, 31)), np.ones((n, 2, 3)))
-    assert st.shape == (n, STYLE_DIM) and st[0, 0] == 0.9
+    assert st.shape == (n, 78) == (n, style_spec(31).size) and st[0, 0] == 0.9
     seq = np.arange(10 * 78, dtype=float).reshape(10, 78)
     stacked = stack_transitions(seq, 2)
     assert stacked.shape == (8, 78 * 3)
@@ -75,5 +76,5 @@ def test_regularisers_and_pd_torque():
                       np.array([50.0, 50, 50]))
     np.testing.assert_allclose(tau, [[10.0, -10.0, 50.0]])  # signs, and clipped at 50
     assert R.torque(tau)[0] == pytest.approx(100 + 100 + 2500)
-    fell = R.fallen(np.array([0.9, 0.3, 0.9]), 0.5, np.array([0, 0, 2]))
+    fell = fallen(np.array([0.9, 0.3, 0.9]), 0.5, np.array([0, 0, 2]))
     np.testing.assert_array_equal(fell, [False, True, True])

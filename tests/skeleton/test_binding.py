@@ -114,9 +114,12 @@ def test_end_effector_offsets_reproduce_robot_rest_pose(bound, robot):
 def test_artifact_round_trip_and_metadata(bound):
     res = bound["mass_run.bvh"]
     b, art = load_binding(res.output)
-    assert art["schema"] == {"name": "hmimic.binding", "version": 1}
+    assert art["schema"] == {"name": "hmimic.binding", "version": 2}
     meta = art["meta"]
-    assert meta["hmimic_version"] and set(meta["inputs"]) == {"bvh", "urdf"}
+    assert meta["hmimic_version"] and set(meta["inputs"]) == {"bvh", "robot_model"}
+    assert art["robot"]["record"]["spec"]["name"] == "JAXON_JVRC"
+    assert len(art["robot"]["record"]["spec"]["actuated_joints"]) == 31
+    assert art["source"]["up"] == "y"
     assert len(meta["inputs"]["bvh"]["sha256"]) == 64
     assert meta["config"]["unit"] == "cm"
     for x, y in zip(b.bones, res.binding.bones, strict=True):

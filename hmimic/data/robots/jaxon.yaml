@@ -1,6 +1,7 @@
-# Robot description config for JSK's JAXON (JVRC release). Paths are relative to the data dir.
+# Robot spec of JSK's JAXON (JVRC release), schema hmimic.robot_spec v1 (hmimic/robot/spec.py).
+# Paths are relative to the data dir.
 name: JAXON_JVRC
-urdf: robots/JAXON_JVRC/JAXON_JVRC.urdf
+model: robots/JAXON_JVRC/JAXON_JVRC.urdf
 vrml: robots/JAXON_JVRC/JAXON_JVRCmain.wrl
 hull_dir: robots/JAXON_JVRC/convex_hull
 base_link: BODY
@@ -67,3 +68,19 @@ stand_q:
   RLEG_JOINT2: -0.265
   RLEG_JOINT3: 0.70
   RLEG_JOINT4: -0.435
+# Feet: the sole frame, the link carrying the foot's collision box (fitted to the link's hull).
+feet:
+  left: {sole: L_SOLE, link: LLEG_LINK5}
+  right: {sole: R_SOLE, link: RLEG_LINK5}
+# Position actuators: tau = kp (q* - q) - kd dq, clipped at the URDF effort limit; armature from
+# the VRML rotors (gear_ratio^2 x rotor inertia). Measured (tests/sim): with leg kp 2500 JAXON
+# tips over backwards from the bent-knee stance within 2 s (hip, knee and ankle compliances in
+# series fall below the pendulum's m g h of about 1,300 N m/rad); kp 5000 holds it.
+actuators:
+  - {joints: "LLEG_.*", kp: 5000.0, kd: 50.0}
+  - {joints: "RLEG_.*", kp: 5000.0, kd: 50.0}
+  - {joints: "CHEST_.*", kp: 5000.0, kd: 50.0}
+  - {joints: "LARM_.*", kp: 600.0, kd: 6.0}
+  - {joints: "RARM_.*", kp: 600.0, kd: 6.0}
+# A base lower than this (above the ground under it) ends an episode as a fall.
+termination_height_m: 0.5

@@ -1,4 +1,5 @@
-"""report.md of an evaluation folder, and the loss comparison (`hmimic evaluate --compare`)."""
+"""Shared by the stages (not a stage): report.md of an evaluation folder, the loss comparison
+(`hmimic evaluate --compare`), and the figure / table writers they use."""
 
 from __future__ import annotations
 
@@ -10,6 +11,21 @@ import numpy as np
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
+
+
+def save_fig(fig: Any, path: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=80)
+    plt.close(fig)
+    return path.name
+
+
+def save_table(df: pd.DataFrame, path: Path) -> str:
+    with atomic_path(path) as tmp:
+        df.to_parquet(tmp, index=False)
+    return path.name
 
 
 def md_table(df: pd.DataFrame, cols: list[str] | None = None, digits: int = 3) -> str:
@@ -131,7 +147,6 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
 
 def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
     """Paper Fig. 5: critic output and style reward of runs that differ in --loss."""
-    from hmimic.stages.evaluate import _save_fig
     from hmimic.viz.eval_plots import compare_figure
 
     dfs, rows = {}, []
@@ -150,7 +165,7 @@ def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
         rows.append(row | _evaluation_numbers(r))
     out.mkdir(parents=True, exist_ok=True)
     table = pd.DataFrame(rows)
-    fig = _save_fig(compare_figure(dfs), out / "compare.png")
+    fig = save_fig(compare_figure(dfs), out / "compare.png")
     lines = ["# Loss comparison", "", md_table(table), "", f"![compare]({fig})", ""]
     with atomic_path(out / "compare.md") as tmp:
         tmp.write_text("\n".join(lines) + "\n")

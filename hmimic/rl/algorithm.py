@@ -1,0 +1,198 @@
+"""The learning algorithm, after rsl_rl's split: PPO with an optional adversarial motion critic
+(AMP / HumanMimic's Wasserstein critic), owning its networks, optimisers, rollout storage,
+policy-transition buffer and random streams.
+
+It works with any vectorised env that gives observations, rewards and dones:
+
+    alg = AmpPpo(cfg, obs_dim, act_dim, num_envs)
+    for each iteration:
+        for each step:  a = alg.act(obs); obs, r, done, timeout = env.step(a)
+                        alg.process_step(r, done, timeout)
+        alg.finish_rollout(obs); metrics = alg.update()
+
+With a motion critic (`style_dim > 0` and a reference sampler), the caller also scores each
+step's style transitions with `alg.style_reward(x)` (which stores them for the critic) and
+composes the total reward from its named terms before `process_step`. `update` runs PPO, then
+the critic. `snapshot` / `restore` keep a copy of the whole learning state in memory.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import numpy as np
+import torch
+
+from hmimic.rl.config import TrainConfig
+from hmimic.rl.critic import (
+    CriticParams,
+    MotionCritic,
+    TransitionBuffer,
+    critic_loss,
+    style_reward,
+)
+from hmimic.rl.networks import ActorCritic, Normalizer
+from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
+from hmimic.rl.storage import RolloutStorage
+
+
+class TransitionSource(Protocol):
+    """Reference style transitions for the critic (hmimic.sim.reference.ReferenceMotions)."""
+
+    def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
+        ...
+
+
+class AmpPpo:
+    def __init__(self, cfg: TrainConfig, obs_dim: int, act_dim: int, num_envs: int,
+                 priv_dim: int = 0, style_dim: int = 0,
+                 reference: TransitionSource | None = None):
+        self.cfg, self.device = cfg, torch.device(cfg.device)
+        self.priv_dim = priv_dim
+        self.amp = style_dim > 0 and reference is not None
+        self.reference = reference
+        self.dim_x = style_dim * (cfg.style_history + 1)
+        with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
+            torch.manual_seed(cfg.seed)
+            self.ac = ActorCritic(obs_dim, act_dim, cfg.actor_hidden, cfg.critic_hidden,
+                                  cfg.init_std, priv_dim).to(self.device)
+            self.obs_norm = Normalizer(obs_dim).to(self.device)
+            self.priv_norm = Normalizer(priv_dim or style_dim or 1).to(self.device)
+            self.critic = MotionCritic(max(self.dim_x, 1), cfg.motion_critic_hidden
+                                       ).to(self.device)
+        # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
+        self.opt = torch.optim.Adam(self.ac.parameters(), lr=cfg.learning_rate, foreach=True)
+        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
+                                           foreach=True)
+        self.storage = RolloutStorage(cfg.steps_per_env, num_envs, obs_dim, act_dim, self.device,
+                                      obs_dim + priv_dim if priv_dim else 0)
+        self.buffer = TransitionBuffer(cfg.buffer_size if self.amp else 1, max(self.dim_x, 1),
+                                       self.device)
+        self.gen = torch.Generator().manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)
+        self.ppo = PpoParams(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
+                             minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
+                             lr_min=cfg.lr_min)
+        self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if cfg.compile else ppo_loss
+        self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
+                               max_logit=cfg.style_max_logit)
+        self._pending: tuple[torch.Tensor, ...] | None = None
+
+    # ------------------------------------------------------------------ acting
+    def t(self, x: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(x, dtype=torch.float32, device=self.device)
+
+    def _critic_input(self, o: torch.Tensor, priv: np.ndarray | None,
+                      update: bool) -> torch.Tensor:
+        """The value function's input: normalised observation [+ normalised privileged]."""
+        if not self.priv_dim or priv is None:
+            return o
+        p = self.t(priv)
+        if update:
+            self.priv_norm.update(p)
+        return torch.cat([o, self.priv_norm(p)], dim=-1)
+
+    def act(self, obs: np.ndarray, priv: np.ndarray | None = None) -> np.ndarray:
+        """Sample actions (policy units) for raw observations; remembers the step for
+        `process_step`. `priv`: privileged value inputs (asymmetric actor-critic)."""
+        obs_t = self.t(obs)
+        self.obs_norm.update(obs_t)
+        o = self.obs_norm(obs_t)
+        c = self._critic_input(o, priv, update=True)
+        with torch.no_grad():
+            mean = self.ac.actor(o)
+            noise = torch.randn(mean.shape, generator=self.gen).to(self.device)
+            a = mean + self.ac.log_std.exp() * noise  # own generator: no global RNG state
+            logp, value = self.ac.log_prob(mean, a), self.ac.value(c)
+        self._pending = (o, a, logp, value, c)
+        return a.cpu().numpy().astype(np.float64)
+
+    def style_reward(self, x: np.ndarray) -> torch.Tensor:
+        """r^S of policy style transitions (N, dim_x); stores them for the critic update."""
+        xt = self.t(x)
+        with torch.no_grad():
+            r = style_reward(self.critic(xt), self.cp)
+        self.buffer.add(xt)
+        return r
+
+    def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
+                     timeout: np.ndarray) -> None:
+        """Store the step of the last `act`; time-outs bootstrap with gamma V(s_t)."""
+        assert self._pending is not None, "process_step without act"
+        o, a, logp, value, c = self._pending
+        r = reward if isinstance(reward, torch.Tensor) else self.t(reward)
+        r = r + self.cfg.gamma * value * self.t(timeout.astype(np.float64))
+        self.storage.add(o, a, logp, value, r, self.t(done.astype(np.float64)), c)
+        self._pending = None
+
+    def finish_rollout(self, last_obs: np.ndarray, last_priv: np.ndarray | None = None) -> None:
+        with torch.no_grad():
+            c = self._critic_input(self.obs_norm(self.t(last_obs)), last_priv, False)
+            last = self.ac.value(c)
+        self.storage.finish(last, self.cfg.gamma, self.cfg.lam)
+
+    # ------------------------------------------------------------------ learning
+    def update(self) -> dict[str, float]:
+        """PPO epochs, then the motion critic's minibatches; raises on a non-finite loss."""
+        ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss)
+        if not all(np.isfinite(v) for v in ppo.values()):
+            raise FloatingPointError("PPO loss is not finite")
+        out = {f"ppo/{k}": v for k, v in ppo.items()}
+        return out | (self._update_critic() if self.amp else {})
+
+    def _update_critic(self) -> dict[str, float]:
+        cfg, stats = self.cfg, dict[str, float]()
+        assert self.reference is not None
+        for _ in range(cfg.critic_updates):
+            ref = self.t(self.reference.sample_transitions(self.np_rng, cfg.critic_batch,
+                                                           cfg.style_history))
+            gen = self.buffer.sample(cfg.critic_batch, self.gen)
+            self.critic.norm.update(torch.cat([ref, gen]))
+            loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)
+            if not torch.isfinite(loss):
+                raise FloatingPointError("critic loss is not finite")
+            self.critic_opt.zero_grad()
+            loss.backward()
+            self.critic_opt.step()
+        return {f"critic/{k}": v for k, v in stats.items()}
+
+    def reseed(self, seed: int, iteration: int, attempt: int) -> None:
+        """New (still seed-determined) sampling streams, e.g. for a retry after a rollback."""
+        self.gen.manual_seed(seed * 1_000_003 + iteration * 101 + attempt)
+        self.np_rng = np.random.default_rng([seed, iteration, attempt])
+
+    # ------------------------------------------------------------------ state
+    def state_dict(self) -> dict[str, Any]:
+        return {"ac": self.ac.state_dict(), "obs_norm": self.obs_norm.state_dict(),
+                "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
+                "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+                "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state}
+
+    def load_state_dict(self, s: dict[str, Any]) -> None:
+        self.ac.load_state_dict(s["ac"])
+        self.obs_norm.load_state_dict(s["obs_norm"])
+        if "priv_norm" in s:
+            self.priv_norm.load_state_dict(s["priv_norm"])
+        self.critic.load_state_dict(s["critic"])
+        self.opt.load_state_dict(s["opt"])
+        self.critic_opt.load_state_dict(s["critic_opt"])
+        self.gen.set_state(s["gen"])
+        self.np_rng.bit_generator.state = s["np_rng"]
+
+    def buffer_state(self) -> tuple[torch.Tensor, int]:
+        return self.buffer.data[:self.buffer.size].clone(), self.buffer.pos
+
+    def load_buffer_state(self, data: torch.Tensor, pos: int) -> None:
+        self.buffer.size = data.shape[0]
+        self.buffer.data[:self.buffer.size] = data
+        self.buffer.pos = pos
+
+    def snapshot(self) -> dict[str, Any]:
+        """A deep copy of the learning state (networks, optimisers, streams, buffer)."""
+        return copy.deepcopy(self.state_dict()) | {"buffer": self.buffer_state()}
+
+    def restore(self, snap: dict[str, Any]) -> None:
+        self.load_state_dict(copy.deepcopy(snap))
+        self.load_buffer_state(*snap["buffer"])

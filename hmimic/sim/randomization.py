@@ -1,0 +1,68 @@
+"""Domain randomisation of per-environment MuJoCo models, and scripted random pushes.
+
+`randomize_model` draws new physics for one environment's model from the configured ranges
+(friction, contact damping, joint friction, masses and inertias, armature, PD gains, motor
+strength) around the nominal values; `Pushes` kicks the base at random intervals."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.sim.env_config import RandomizationConfig
+
+Array = NDArray[np.float64]
+NOMINAL_FIELDS = ("geom_friction", "geom_solref", "dof_frictionloss", "body_mass",
+                  "body_inertia", "dof_armature", "actuator_gainprm", "actuator_biasprm",
+                  "actuator_forcerange")
+
+
+def nominal_params(model: mujoco.MjModel) -> dict[str, Array]:
+    return {k: getattr(model, k).copy() for k in NOMINAL_FIELDS}
+
+
+def randomize_model(m: mujoco.MjModel, nom: dict[str, Array], rc: RandomizationConfig,
+                    rng: np.random.Generator) -> None:
+    """Draw new physics for `m` (in place) around the nominal values `nom`."""
+    m.geom_friction[:, 0] = nom["geom_friction"][:, 0] * rng.uniform(*rc.friction)
+    m.geom_solref[:, 1] = rng.uniform(*rc.restitution_damping_ratio)
+    m.dof_frictionloss[6:] = rng.uniform(*rc.joint_friction_nm, size=m.nv - 6)
+    s = rng.uniform(*rc.mass_scale, size=m.nbody)
+    m.body_mass[:] = nom["body_mass"] * s
+    m.body_inertia[:] = nom["body_inertia"] * s[:, None]
+    m.dof_armature[6:] = nom["dof_armature"][6:] * rng.uniform(*rc.inertia_scale)
+    kp = rng.uniform(*rc.kp_scale, size=m.nu)
+    kd = rng.uniform(*rc.kd_scale, size=m.nu)
+    m.actuator_gainprm[:, 0] = nom["actuator_gainprm"][:, 0] * kp
+    m.actuator_biasprm[:, 1] = nom["actuator_biasprm"][:, 1] * kp
+    m.actuator_biasprm[:, 2] = nom["actuator_biasprm"][:, 2] * kd
+    m.actuator_forcerange[:] = nom["actuator_forcerange"] * rng.uniform(
+        *rc.motor_strength, size=(m.nu, 1))
+
+
+class Pushes:
+    """Random horizontal base-velocity kicks every `push_interval_s` (when enabled)."""
+
+    def __init__(self, rc: RandomizationConfig, dt_s: float, n: int):
+        self.rc, self.dt = rc, dt_s
+        self.next_step = np.full(n, np.inf)  # episode step of each environment's next push
+
+    def schedule(self, rng: np.random.Generator, ids: NDArray[np.intp]) -> None:
+        """At reset: the first push of environments `ids`."""
+        self.next_step[ids] = (rng.uniform(*self.rc.push_interval_s, size=len(ids)) / self.dt
+                               if self.rc.pushes else np.inf)
+
+    def apply(self, rng: np.random.Generator, steps: NDArray[np.int_],
+              kick: Callable[[NDArray[np.intp], Array], None]) -> None:
+        """Kick the environments that are due (`kick(ids, dv_world_xy)`), schedule the next."""
+        due = steps >= self.next_step
+        if not due.any():
+            return
+        v = self.rc.push_velocity_m_s
+        dv = rng.uniform(-v, v, size=(due.sum(), 2))
+        kick(np.flatnonzero(due), dv)
+        self.next_step[due] = steps[due] + rng.uniform(*self.rc.push_interval_s,
+                                                       size=due.sum()) / self.dt

@@ -1,0 +1,61 @@
+"""Shared by the stages (not a stage): the one config resolver.
+
+Every stage's typed config is resolved the same way, later layers winning:
+
+    defaults < preset < --config FILE < explicit flags < --set key=value
+
+(`base`, for a resumed run: its stored config, sits right above the defaults). Nested mappings
+merge key by key; flags that were not given (None) do not count; validation errors name the
+field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from hmimic.errors import ConfigError
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def merge(dst: dict[str, Any], src: dict[str, Any]) -> dict[str, Any]:
+    """Merge `src` into `dst` in place (nested mappings key by key); returns dst."""
+    for k, v in src.items():
+        if isinstance(v, dict) and isinstance(dst.get(k), dict):
+            merge(dst[k], v)
+        else:
+            dst[k] = v
+    return dst
+
+
+def read_config_file(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise ConfigError(f"{path}: config not found")
+    try:
+        raw = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: invalid YAML ({e})") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: expected a mapping of config fields")
+    return raw
+
+
+def resolve(model: type[M], *, preset: dict[str, Any] | None = None,
+            config_file: Path | None = None, flags: dict[str, Any] | None = None,
+            sets: dict[str, Any] | None = None, base: dict[str, Any] | None = None,
+            source: str = "config") -> M:
+    """The resolved config (see the module docstring)."""
+    data: dict[str, Any] = model().model_dump()
+    for layer in (base, preset, read_config_file(config_file) if config_file else None,
+                  {k: v for k, v in (flags or {}).items() if v is not None}, sets):
+        merge(data, layer or {})
+    try:
+        return model.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"])
+        where = config_file or source
+        raise ConfigError(f"{where}: field {loc!r}: {err['msg']}") from None

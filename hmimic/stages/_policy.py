@@ -1,0 +1,146 @@
+"""Shared by the stages (not a stage): a trained policy read from its checkpoint, and the
+deployment files written from it (TorchScript, ONNX, policy.json).
+
+The checkpoint is read once (`TrainedPolicy`); the robot comes from the run's record (runs from
+before the robot spec: JAXON); gains and effort limits in policy.json are read from the compiled
+MuJoCo model the policy was trained in, so they cannot disagree with the simulation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import torch
+
+from hmimic.errors import HmimicError
+from hmimic.io.artifacts import (
+    atomic_path,
+    git_commit,
+    make_meta,
+    portable_path,
+    sha256_file,
+    write_json,
+)
+from hmimic.rl.config import TrainConfig, train_config_from_dict
+from hmimic.rl.export import DeployedPolicy, layout
+from hmimic.rl.networks import ActorCritic, Normalizer
+from hmimic.robot.model import RobotModel
+from hmimic.robot.spec import ResolvedRobot
+from hmimic.sim.model import stand_qpos
+from hmimic.sim.spaces import policy_spec
+from hmimic.stages._checkpoint import checkpoint_of, read_checkpoint, run_config, run_robot
+from hmimic.stages._robot import robot_record
+from hmimic.stages._sim import load_sim
+
+
+@dataclass
+class TrainedPolicy:
+    policy: DeployedPolicy
+    cfg: TrainConfig
+    robot: RobotModel
+    resolved: ResolvedRobot
+    model: mujoco.MjModel  # the training physics (flat terrain)
+    xml: str
+    checkpoint: Path
+    state: dict[str, Any]  # the checkpoint's contents
+    saved: dict[str, Any]  # the run's config.json ({} without one)
+
+
+def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> TrainedPolicy:
+    """The deterministic policy of a run (checkpoint read once) and its robot and physics."""
+    ckpt = checkpoint_of(run)
+    s = read_checkpoint(ckpt)
+    cfg = train_config_from_dict(s["config"])
+    _, saved = run_config(run)
+    resolved = run_robot(run, robot, s)
+    rm, model, xml = load_sim(resolved, cfg.env.sim)
+    obs_dim = policy_spec(rm.num_actuated).size
+    extra = s["ac"]["critic.0.weight"].shape[1] - obs_dim  # privileged value inputs
+    ac = ActorCritic(obs_dim, rm.num_actuated, cfg.actor_hidden, cfg.critic_hidden,
+                     cfg.init_std, extra)
+    ac.load_state_dict(s["ac"])
+    norm = Normalizer(obs_dim)
+    norm.load_state_dict(s["obs_norm"])
+    pol = DeployedPolicy(ac, norm, torch.tensor(rm.stand_q()), cfg.action_scale,
+                         torch.tensor(rm.q_lower), torch.tensor(rm.q_upper)).eval()
+    return TrainedPolicy(pol, cfg, rm, resolved, model, xml, ckpt, s, saved)
+
+
+def deployment_block(tp: TrainedPolicy) -> dict[str, Any]:
+    """What a runner needs besides the network: start pose, physics and PD model, lineage."""
+    model, sim, saved = tp.model, tp.cfg.env.sim, tp.saved
+    qpos0 = stand_qpos(model, tp.robot.stand_q())
+    return {
+        "initial_state": {"stand_q_rad": tp.robot.stand_q().tolist(),
+                          "base_pos_m": qpos0[:3].tolist(), "base_quat_wxyz": qpos0[3:7].tolist(),
+                          "base_height_note": "soles 2 mm above z = 0 in the stand pose"},
+        "physics": {"engine": "mujoco", "timestep_s": sim.timestep_s, "substeps": sim.substeps,
+                    "integrator": sim.integrator, "solver": "Newton",
+                    "solver_iterations": sim.solver_iterations, "cone": sim.cone,
+                    "impratio": sim.impratio, "contact_solref": list(sim.contact_solref),
+                    "floor_friction": sim.floor_friction, "actuator": "position",
+                    "armature_kgm2": model.dof_armature[6:].tolist(),
+                    "joint_damping": model.dof_damping[6:].tolist(),
+                    "robot_model": f"hmimic robot export --robot {tp.robot.config.name} "
+                                   "(hmimic.sim.model)"},
+        "termination": {"min_base_height_m": tp.cfg.env.min_base_height_m
+                        if tp.cfg.env.min_base_height_m is not None
+                        else tp.robot.config.termination_height_m},
+        "robot": robot_record(tp.robot),
+        "lineage": {"iteration": int(tp.state.get("iteration", -1)),
+                    "samples": int(tp.state.get("samples", -1)),
+                    "trained_at_commit": saved.get("meta", {}).get("git_commit"),
+                    "exported_at_commit": git_commit(),
+                    "training_inputs": {k: {"path": portable_path(v["path"]),
+                                            "sha256": v["sha256"]}
+                                        for k, v in saved.get("meta", {}).get("inputs",
+                                                                              {}).items()},
+                    "checkpoint": {"path": portable_path(tp.checkpoint),
+                                   "sha256": sha256_file(tp.checkpoint)}},
+    }
+
+
+def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[str, Any]:
+    """OUT.ts (TorchScript), OUT.json (layout, complete for deployment), OUT.onnx."""
+    obs_dim = policy_spec(tp.robot.num_actuated).size
+    example = torch.zeros(1, obs_dim)
+    ts_path = out.with_suffix(".ts")
+    with atomic_path(ts_path) as tmp, torch.no_grad():
+        torch.jit.trace(tp.policy, example).save(str(tmp))
+    m = tp.model
+    meta = layout(list(tp.robot.actuated_joints), m.actuator_gainprm[:, 0].tolist(),
+                  (-m.actuator_biasprm[:, 2]).tolist(), m.actuator_forcerange[:, 1].tolist(),
+                  1.0 / (tp.cfg.env.sim.timestep_s * tp.cfg.env.sim.substeps),
+                  deployment_block(tp))
+    meta["meta"] = make_meta(tp.cfg.model_dump(mode="json"),
+                             {"checkpoint": tp.checkpoint,
+                              "robot_model": Path(tp.resolved.model_path)})
+    write_json(out.with_suffix(".json"), meta)
+    res: dict[str, Any] = {"torchscript": str(ts_path), "layout": str(out.with_suffix(".json"))}
+    if onnx:
+        res |= _onnx(tp.policy, out.with_suffix(".onnx"), obs_dim)
+    return res
+
+
+def _onnx(pol: DeployedPolicy, path: Path, obs_dim: int) -> dict[str, Any]:
+    try:
+        import onnxruntime as ort
+    except ImportError:
+        raise HmimicError("ONNX export needs onnx and onnxruntime: pip install 'hmimic[export]'"
+                          ) from None
+    example = torch.zeros(1, obs_dim)
+    with atomic_path(path, keep_suffix=True) as tmp, torch.no_grad():
+        torch.onnx.export(pol, (example,), str(tmp), input_names=["obs"],
+                          output_names=["target_q"], dynamic_axes={"obs": {0: "batch"}},
+                          dynamo=False)
+        sess = ort.InferenceSession(str(tmp), providers=["CPUExecutionProvider"])
+        x = np.random.default_rng(0).normal(size=(64, obs_dim)).astype(np.float32)
+        ref = pol(torch.from_numpy(x)).numpy()
+        got = sess.run(None, {"obs": x})[0]
+    err = float(np.abs(ref - got).max())
+    if err > 1e-4:
+        raise HmimicError(f"ONNX and torch outputs differ by {err:.2e}")
+    return {"onnx": str(path), "onnx_max_abs_diff": err}

@@ -1,0 +1,135 @@
+"""Shared by the stages (not a stage): the simulated robot and reference motions read from
+files: the compiled MuJoCo model of a robot, retargeted clips as arrays, a dataset index."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hmimic.errors import HmimicError, InputFileError
+from hmimic.io.artifacts import atomic_path
+from hmimic.io.clip_artifact import read_clip
+from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geometry
+from hmimic.rl.config import TrainConfig
+from hmimic.rl.runner import Runner
+from hmimic.robot.model import RobotModel
+from hmimic.robot.spec import ResolvedRobot
+from hmimic.sim.config import SimConfig
+from hmimic.sim.env import VecEnv
+from hmimic.sim.env_config import EnvConfig
+from hmimic.sim.model import build_model, build_spec, to_mjcf
+from hmimic.sim.reference import ClipArrays, ReferenceMotions, clip_arrays_from_frame
+from hmimic.sim.terrain import add_rough, add_stairs
+from hmimic.stages._robot import as_robot, load_model, recorded_spec, robot_from_record
+
+
+def robot_sibling(model_file: str | Path, relative_in_data: str | None) -> Path | None:
+    """A file of the robot spec (VRML, hulls) next to the given model file, if it exists."""
+    if relative_in_data is None:
+        return None
+    candidate = Path(model_file).parent / Path(relative_in_data).name
+    return candidate if candidate.exists() else None
+
+
+def load_sim(robot: ResolvedRobot | str | Path | None, sim: SimConfig, terrain: str = "flat",
+             stair_height_m: float = 0.05, seed: int = 0
+             ) -> tuple[RobotModel, mujoco.MjModel, str]:
+    """Robot description, compiled MuJoCo model and its MJCF text."""
+    r = as_robot(robot)
+    model_robot = load_model(r)
+    spec_cfg, path = r.spec, r.model_path
+    if spec_cfg.model_format != "urdf":
+        raise HmimicError(f"robot {spec_cfg.name}: the simulator builds models from URDF only so "
+                          "far (MJCF robots load, bind and retarget; simulating them comes next)")
+    vrml_path = robot_sibling(path, spec_cfg.vrml)
+    vrml = read_vrml_model(vrml_path) if vrml_path else None
+    hulls = read_hulls(robot_sibling(path, spec_cfg.hull_dir),
+                       [f.name for f in model_robot.full.frames])
+    urdf_xml = urdf_without_geometry(path)
+    if terrain == "flat":
+        model, xml = build_model(urdf_xml, spec_cfg, sim, vrml, hulls)
+        return model_robot, model, xml
+    spec = build_spec(urdf_xml, spec_cfg, sim, vrml, hulls)
+    if terrain == "stairs":
+        add_stairs(spec, step_height_m=stair_height_m)
+    else:
+        add_rough(spec, np.random.default_rng(seed))
+    xml = to_mjcf(spec, spec_cfg)
+    return model_robot, mujoco.MjModel.from_xml_string(xml), xml
+
+
+def clip_arrays(path: Path, label: str = "unlabelled",
+                soles: tuple[str, str] = ("L_SOLE", "R_SOLE")) -> ClipArrays:
+    df, info = read_clip(path)
+    return clip_arrays_from_frame(df, float(info["fps"]), path.stem, label, str(path), soles)
+
+
+def read_index(index_path: Path) -> dict[str, Any]:
+    if not index_path.is_file():
+        raise InputFileError(index_path, "dataset index not found; run 'hmimic retarget'")
+    try:
+        return json.loads(index_path.read_text())
+    except json.JSONDecodeError as e:
+        raise InputFileError(index_path, f"not valid JSON ({e.msg})", e.lineno) from None
+
+
+def index_robot(index_path: Path) -> ResolvedRobot | None:
+    """The robot a dataset index was retargeted to (None: an index from before the spec)."""
+    return robot_from_record(read_index(index_path).get("robot"), str(index_path))
+
+
+def load_reference(index_path: Path) -> ReferenceMotions:
+    """All clips of a dataset index (retarget output) as reference motions."""
+    index = read_index(index_path)
+    spec = recorded_spec(index.get("robot"), str(index_path))
+    feet = spec.feet if spec is not None else None
+    soles = (feet.left.sole, feet.right.sole) if feet is not None else ("L_SOLE", "R_SOLE")
+    clips = [clip_arrays(index_path.parent / c["clip"], c["label"], soles)
+             for c in index["clips"]]
+    if not clips:
+        raise HmimicError(f"{index_path}: the dataset index lists no clips")
+    return ReferenceMotions(clips, index["label_probabilities"])
+
+
+def write_video(path: Path, frames: list, fps: int) -> None:
+    try:
+        import imageio.v2 as imageio
+    except ImportError:
+        raise HmimicError("writing MP4 needs imageio[ffmpeg]: pip install 'hmimic[video]'") \
+            from None
+    with atomic_path(path, keep_suffix=True) as tmp:
+        with imageio.get_writer(tmp, format="FFMPEG", fps=fps, codec="libx264",
+                                macro_block_size=8) as w:
+            for f in frames:
+                w.append_data(f)  # type: ignore[attr-defined]
+
+
+def make_env(cfg: EnvConfig, robot: RobotModel, model: mujoco.MjModel,
+             reference: ReferenceMotions | None, seed: int) -> VecEnv:
+    """The vectorised env of a robot (termination height from its spec)."""
+    return VecEnv(model, cfg, robot.stand_q(), reference, seed,
+                  termination_height_m=robot.config.termination_height_m)
+
+
+def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
+                 index: Path) -> Runner:
+    """The simulated robot, the reference motions of `index`, the envs and the trainer."""
+    rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
+                            stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
+    reference = load_reference(index)
+    check_rates(reference, cfg.env, index)
+    env = make_env(cfg.env, rm, model, reference, cfg.seed)
+    return Runner(env, reference, cfg, rm.stand_q())
+
+
+def check_rates(reference: ReferenceMotions, env: EnvConfig, index: Path) -> None:
+    """The clips must be at the policy rate (their frames are consecutive policy steps)."""
+    hz = 1.0 / (env.sim.timestep_s * env.sim.substeps)
+    for c in reference.clips:
+        if abs(c.fps - hz) > 1e-6 * hz:
+            raise HmimicError(f"{index}: clip {c.name} is at {c.fps:g} Hz but the policy runs at "
+                              f"{hz:g} Hz (timestep x substeps); retarget with --fps {hz:g}")
