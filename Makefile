@@ -62,7 +62,7 @@ BINDINGS     = $(patsubst $(DATA)/mocap/%.bvh,data/processed/bindings/%.binding.
 data/processed/bindings/%.binding.json: $(DATA)/mocap/%.bvh | $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind $< -o $@
 
-data/processed/retarget/index.json: $(CLIPS) pipelines/clips.yaml | $(STAMP)
+data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml | $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(CLIPS) --keep-flagged --summary data/processed/retarget/summary.json
 
 $(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json

@@ -7,8 +7,9 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.errors import ConfigError
+from hmimic.stages._config import resolve
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.bind import BindConfig, BindResult, run_bind
 
@@ -23,15 +24,21 @@ def bind(
     binding: Path = typer.Option(None, "--binding", help="Key-joint map YAML (replace/extend)"),
     summary: Path = typer.Option(None, "--summary", help="Write a JSON summary for scripts"),
     unit: str = typer.Option(None, "--unit", help="BVH unit: m, cm, inch or cmu (default: detect)"),
-    up: str = typer.Option("y", "--up", help="Up axis of the BVH file: y or z"),
+    up: str = typer.Option(None, "--up", help="Up axis of the BVH file: y or z [default: y]"),
     robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
-    plot: bool = typer.Option(True, "--plot/--no-plot", help="Write a PNG beside the artifact"),
+    plot: bool = typer.Option(None, "--plot/--no-plot", help="Write a PNG beside the artifact "
+                              "[default: plot]"),
+    config: Path = typer.Option(None, "--config", help="Bind config YAML (unit, up, plot, "
+                                "binding_map)"),
+    set_: list[str] = typer.Option(None, "--set", help="Override a config field: key=value"),
     data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
 ) -> None:
-    """Bind a BVH skeleton to the robot: key joints, bone-length ratios, end effectors."""
-    cfg = BindConfig.model_validate({
-        "unit": unit, "up": up, "plot": plot,
-        "binding_map": str(binding) if binding else None})
+    """Bind a BVH skeleton to the robot: key joints, bone-length ratios, end effectors.
+
+    Config precedence: defaults < --config < explicit flags < --set."""
+    cfg = resolve(BindConfig, config_file=config, sets=parse_overrides(set_),
+                  flags={"unit": unit, "up": up, "plot": plot,
+                         "binding_map": str(binding) if binding else None}, source="bind config")
     if robot_arg and robot and robot_arg != robot:
         raise ConfigError(f"bind: ROBOT {robot_arg!r} and --robot {robot!r} differ")
     out = output or Path("data/processed/bindings") / f"{skeleton.stem}.binding.json"

@@ -7,28 +7,32 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, err_console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
 from hmimic.errors import ConfigError
+from hmimic.eval.config import PROTOCOLS, EvaluateConfig
 from hmimic.io.artifacts import write_json
+from hmimic.stages._config import resolve
 from hmimic.stages._report import compare_runs
 from hmimic.stages._robot import resolve_robot
-from hmimic.stages.evaluate import PROTOCOLS, run_evaluate
+from hmimic.stages.evaluate import run_evaluate
 
 
 @user_errors
 def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its checkpoint.pt); "
                                               "several with --compare"),
-             protocol: str = typer.Option("all", "--protocol",
-                                          help=f"{'|'.join(PROTOCOLS)}|all, or a comma list"),
+             protocol: str = typer.Option(None, "--protocol",
+                                          help=f"{'|'.join(PROTOCOLS)}|all, or a comma list "
+                                               "[default: all]"),
              output: Path = typer.Option(None, "-o", "--output",
                                          help="Report folder (default reports/RUN_NAME)"),
-             seed: int = typer.Option(12345, "--seed", help="Evaluation seed"),
-             envs: int = typer.Option(8, "--envs", min=1, help="Environments per batch"),
-             push_reps: int = typer.Option(2, "--push-reps", min=1,
-                                           help="Episodes per push-matrix cell"),
+             seed: int = typer.Option(None, "--seed", help="Evaluation seed [default: 12345]"),
+             envs: int = typer.Option(None, "--envs", min=1,
+                                      help="Environments per batch [default: 8]"),
+             push_reps: int = typer.Option(None, "--push-reps", min=1,
+                                           help="Episodes per push-matrix cell [default: 2]"),
              v_max: float = typer.Option(None, "--max", help="Sweep top speed [m/s] (default: "
                                          "the run's commanded upper bound)"),
-             video: bool = typer.Option(False, "--video/--no-video",
+             video: bool = typer.Option(None, "--video/--no-video",
                                         help="MP4 of the sweep and a push sequence "
                                              "(needs MUJOCO_GL=egl without a display)"),
              compare: bool = typer.Option(False, "--compare",
@@ -37,6 +41,8 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                         help="Dataset index (reference clips for `gait`)"),
              robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
+             config: Path = typer.Option(None, "--config", help="Evaluate config YAML"),
+             set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Velocity sweep, gait vs reference (with W-1), push matrix, stairs, sim-to-sim."""
     if compare:
@@ -51,10 +57,12 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
     r = run[0]
     name = (r if r.is_dir() else r.parent).name
     out = output or Path("reports") / name
-    protos = list(PROTOCOLS) if protocol == "all" else [p.strip() for p in protocol.split(",")]
-    res = run_evaluate(r, resolve_robot(robot, data_dir) if robot else None, index, out,
-                       protos, seed, envs,
-                       v_max, video, push_reps,
+    protos = (None if protocol is None else list(PROTOCOLS) if protocol == "all"
+              else [p.strip() for p in protocol.split(",")])
+    cfg = resolve(EvaluateConfig, config_file=config, sets=parse_overrides(set_), flags={
+        "protocols": protos, "seed": seed, "envs": envs, "push_reps": push_reps,
+        "v_max": v_max, "video": video}, source="--protocol/evaluate config")
+    res = run_evaluate(r, resolve_robot(robot, data_dir) if robot else None, index, out, cfg,
                        progress=lambda p: err_console.print(f"[dim]evaluate: {p} ...[/]"))
     _print(res)
     console.print(f"report: {out / 'report.md'}")

@@ -5,13 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-import yaml
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 from rich.table import Table
 
 from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.retarget.config import RetargetConfig
+from hmimic.stages._config import resolve
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.retarget import run_retarget
 
@@ -35,7 +35,8 @@ def retarget(
     manifest: Path = typer.Option(None, "--manifest", help="Clip manifest YAML: labels and "
                                   "label probabilities (default: the bundled clips.yaml)"),
     output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output"),
-    fps: float = typer.Option(50.0, "--fps", help="Output rate [Hz]"),
+    fps: float = typer.Option(None, "--fps", help="Output rate [Hz]; must be the policy rate "
+                              "[default: 50]"),
     stand_seconds: float = typer.Option(5.1, "--stand-seconds",
                                         help="Length of the synthesised stand clip (0: none)"),
     jobs: int = typer.Option(1, "--jobs", help="Parallel processes"),
@@ -46,10 +47,12 @@ def retarget(
     summary: Path = typer.Option(None, "--summary", help="Write the per-clip report as JSON"),
     data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP),
 ) -> None:
-    """Retarget clips: key-joint and end-effector targets, IK under hard limits, post-processing."""
-    raw = yaml.safe_load(config.read_text()) if config else {}
-    cfg = RetargetConfig.model_validate({**(raw or {}), "fps": fps, **parse_overrides(set_)})
-    robot_ref = resolve_robot(robot, data_dir) if robot else None
+    """Retarget clips: key-joint and end-effector targets, IK under hard limits, post-processing.
+
+    Config precedence: defaults < --config < explicit flags < --set."""
+    cfg = resolve(RetargetConfig, config_file=config, flags={"fps": fps},
+                  sets=parse_overrides(set_), source="retarget config")
+    robot_ref = resolve_robot(robot, data_dir) if robot or not binding else None
     with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=True) as bar:
         task = bar.add_task("retargeting", total=len(clips))

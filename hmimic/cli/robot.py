@@ -42,6 +42,8 @@ def info(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HEL
     console.print(t)
     console.print(f"observation {res.observation_dim}-d, style feature {res.style_dim}-d; "
                   f"armature from the {res.rotor_source}")
+    for line in res.feet:
+        console.print(f"foot: {line}")
     if res.rotor_mass_kg is not None:
         console.print(f"VRML main model mass {res.rotor_mass_kg:.1f} kg "
                       f"(model file {r.total_mass_kg:.1f} kg, used)")

@@ -92,3 +92,36 @@ def read_hulls(hull_dir: Path | None, links: list[str]) -> dict[str, NDArray[np.
         if f is not None:
             out[link] = read_hull(f)
     return out
+
+
+def mjcf_geom_points(path: str | Path, body: str, pattern: str) -> NDArray[np.float64]:
+    """Extreme points (N, 3) [m], in `body`'s frame, of the MJCF's collision geoms on that body
+    whose names match `pattern` (capsule and box ends widened by their radius / half sizes in x
+    and y): the outline of a foot made of primitives."""
+    import mujoco
+
+    p = _existing(path)
+    try:
+        m = mujoco.MjModel.from_xml_path(str(p))
+    except ValueError as e:
+        raise InputFileError(p, f"MuJoCo cannot load the model ({e})") from None
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)
+    if bid < 0:
+        raise InputFileError(p, f"no body {body!r} (robot spec feet.*.link)")
+    pts = []
+    for g in range(m.ngeom):
+        name = m.geom(g).name
+        if m.geom_bodyid[g] != bid or not re.fullmatch(pattern, name):
+            continue
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+        axis, size = rot.reshape(3, 3)[:, 2], m.geom_size[g]
+        half = size[1] if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0
+        r = size[0]
+        for end in (-half, half):
+            c = m.geom_pos[g] + end * axis
+            pts += [c + np.array([dx, dy, -r]) for dx in (-r, r) for dy in (-r, r)]
+    if not pts:
+        raise InputFileError(p, f"no geom on body {body!r} matches {pattern!r} (robot spec "
+                             "feet.*.geoms)")
+    return np.asarray(pts)

@@ -68,6 +68,7 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
       with mu_vel in two configs: now env.rewards.velocity = mu_vel mu_vel_env, style =
       mu_style, each regulariser weight times mu_vel;
     - env.style_history duplicated the trainer's (which the critic used): dropped;
+    - env.sim.collision had one possible value ("primitives"), read nowhere: dropped;
     - runs from before the privileged critic had none."""
     d = copy.deepcopy(data)
     rewards = d.setdefault("env", {}).setdefault("rewards", {})
@@ -80,6 +81,7 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
             rewards[k] = mv * float(rewards.get(k, default))
         rewards["velocity"], rewards["style"] = mv * env_mu, ms
     d["env"].pop("style_history", None)
+    d["env"].get("sim", {}).pop("collision", None)  # had one value, "primitives"
     d.setdefault("privileged_critic", False)
     return d
 

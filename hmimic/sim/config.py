@@ -35,7 +35,6 @@ class SimConfig(BaseModel):
     armature: Literal["vrml", "none"] = Field("vrml", description=(
         "vrml: rotor inertia from the robot's rotor model (the spec's armature_kgm2, else "
         "JAXON's VRML gear_ratio^2 x rotor inertia); none: no armature"))
-    collision: Literal["primitives"] = "primitives"
     gains: tuple[PdGain, ...] | None = Field(None, description=(
         "override of the robot spec's actuator gains by joint-name prefix; None: the spec's"))
 

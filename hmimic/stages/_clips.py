@@ -14,13 +14,13 @@ from hmimic.errors import ConfigError
 from hmimic.io.binding_artifact import load_binding
 from hmimic.io.bvh import BvhClip, read_bvh
 from hmimic.io.package_data import package_yaml
-from hmimic.io.robot_files import hull_file, read_hull
+from hmimic.io.robot_files import hull_file, mjcf_geom_points, read_hull
 from hmimic.retarget.config import RetargetConfig
 from hmimic.retarget.ik import IkProblem, build_ik
 from hmimic.retarget.pipeline import RobotLimits, is_tpose_frame
 from hmimic.robot.kinematics import tree_from_robot
 from hmimic.robot.model import RobotModel
-from hmimic.robot.spec import ResolvedRobot
+from hmimic.robot.spec import Foot, ResolvedRobot
 from hmimic.skeleton.binding import Binding
 from hmimic.skeleton.families import families_from_mapping
 from hmimic.skeleton.sides import bind_skeleton
@@ -66,19 +66,30 @@ def _binding_for(job: ClipJob, robot: RobotModel, skel) -> Binding:
                          str(job.bvh))[1]
 
 
+def foot_points(robot: RobotModel, foot: Foot) -> np.ndarray | None:
+    """Points of a foot's collision geometry in its link frame: the spec's geoms in the MJCF,
+    else the link's convex hull (JAXON), else None."""
+    if foot.geoms is not None:
+        return mjcf_geom_points(robot.urdf_path, foot.link, foot.geoms)
+    f = hull_file(robot_sibling(robot.urdf_path, robot.config.hull_dir), foot.link)
+    return read_hull(f) if f is not None else None
+
+
 def sole_corners(robot: RobotModel) -> np.ndarray:
-    """(2, 4, 3) sole outline corners [m] in the sole frames: the foot link's hull box."""
+    """(2, 4, 3) sole outline corners [m] in the sole frames: the bounding box of the foot's
+    collision geometry (a 23 x 12 cm default where the robot has none)."""
     feet = robot.config.feet
     if feet is None:
         robot.config.require("feet", "retargeting (sole outlines)")
     assert feet is not None
-    hull_dir = robot_sibling(robot.urdf_path, robot.config.hull_dir)
     corners = []
     for foot in (feet.left, feet.right):
-        f = hull_file(hull_dir, foot.link)
-        if f is not None:
-            v = read_hull(f)
-            lo, hi = v.min(axis=0), v.max(axis=0)
+        v = foot_points(robot, foot)
+        if v is not None:
+            frame = robot.config.extra_frames.get(foot.sole)
+            offset = np.array(frame.xyz) if frame is not None and frame.parent == foot.link \
+                else np.zeros(3)
+            lo, hi = v.min(axis=0) - offset, v.max(axis=0) - offset
         else:
             lo, hi = np.array([-0.1, -0.06, 0]), np.array([0.13, 0.06, 0])
         corners.append([[x, y, 0.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])

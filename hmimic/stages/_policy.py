@@ -84,7 +84,7 @@ def deployment_block(tp: TrainedPolicy) -> dict[str, Any]:
                     "floor_friction": sim.floor_friction, "actuator": "position",
                     "armature_kgm2": model.dof_armature[6:].tolist(),
                     "joint_damping": model.dof_damping[6:].tolist(),
-                    "robot_model": f"hmimic robot export --robot {tp.robot.config.name} "
+                    "robot_model": f"hmimic robot export, robot {tp.robot.config.name} "
                                    "(hmimic.sim.model)"},
         "termination": {"min_base_height_m": tp.cfg.env.min_base_height_m
                         if tp.cfg.env.min_base_height_m is not None

@@ -1,5 +1,5 @@
-"""Shared by the stages (not a stage): report.md of an evaluation folder, the loss comparison
-(`hmimic evaluate --compare`), and the figure / table writers they use."""
+"""Shared by the stages (not a stage): report.md of an evaluation folder and the loss comparison
+(`hmimic evaluate --compare`)."""
 
 from __future__ import annotations
 
@@ -11,21 +11,7 @@ import numpy as np
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
-
-
-def save_fig(fig: Any, path: Path) -> str:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path, keep_suffix=True) as tmp:
-        fig.savefig(tmp, dpi=80)
-    plt.close(fig)
-    return path.name
-
-
-def save_table(df: pd.DataFrame, path: Path) -> str:
-    with atomic_path(path) as tmp:
-        df.to_parquet(tmp, index=False)
-    return path.name
+from hmimic.stages._files import save_fig
 
 
 def md_table(df: pd.DataFrame, cols: list[str] | None = None, digits: int = 3) -> str:

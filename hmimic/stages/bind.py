@@ -24,8 +24,9 @@ from hmimic.skeleton.binding_map import parse_user_map
 from hmimic.skeleton.families import Family, families_from_mapping
 from hmimic.skeleton.sides import bind_skeleton
 from hmimic.skeleton.tree import Skeleton, UnitInfo, skeleton_from_bvh
+from hmimic.stages._files import save_fig
 from hmimic.stages._robot import as_robot, load_model, robot_record
-from hmimic.viz.skeletons import binding_figure, save_figure
+from hmimic.viz.skeletons import binding_figure
 
 
 class BindConfig(BaseModel):
@@ -144,7 +145,4 @@ def _plot(b: Binding, skel: Skeleton, robot: RobotModel, src: TreeSide, rob: Tre
     key_rob = [int(np.argmin(np.linalg.norm(rob_pos - p, axis=1))) for p in prim_rob]
     fig = binding_figure(rest, skel.parents, key_src, rob_pos, rob_par, key_rob, prim_src,
                          prim_rob, [k.parent for k in b.key_joints], title)
-    from hmimic.io.artifacts import atomic_path
-
-    with atomic_path(png) as tmp:
-        save_figure(fig, tmp)
+    save_fig(fig, png, dpi=90)

@@ -21,19 +21,19 @@ import torch
 
 from hmimic.errors import ConfigError, HmimicError
 from hmimic.eval import protocols as P
+from hmimic.eval.config import EvaluateConfig
 from hmimic.eval.gait import ContactRule
 from hmimic.eval.wasserstein import distance_table
 from hmimic.io.artifacts import make_meta, write_json
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
+from hmimic.stages._files import save_fig as _save_fig
+from hmimic.stages._files import save_table as _save_table
 from hmimic.stages._policy import load_policy, write_policy_files
-from hmimic.stages._report import save_fig as _save_fig
-from hmimic.stages._report import save_table as _save_table
 from hmimic.stages._report import write_report
 from hmimic.stages._sim import load_reference, load_sim, make_env, write_video
 
-PROTOCOLS = ("sweep", "gait", "push", "stairs", "sim2sim")
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
 STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
 
@@ -178,13 +178,10 @@ def _push_video(ctx: Context, out: Path) -> str:
 
 
 def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Path | None,
-                 out: Path, protocols: list[str],
-                 seed: int = 12345, envs: int = 8, v_max: float | None = None,
-                 video: bool = False, push_reps: int = 2,
+                 out: Path, cfg: EvaluateConfig,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    bad = [p for p in protocols if p not in PROTOCOLS]
-    if bad:
-        raise ConfigError(f"--protocol: unknown {bad[0]!r}; valid: {', '.join(PROTOCOLS)}, all")
+    protocols, seed, envs, v_max = list(cfg.protocols), cfg.seed, cfg.envs, cfg.v_max
+    video, push_reps = cfg.video, cfg.push_reps
     if "gait" in protocols and (index is None or not index.is_file()):
         raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
     ctx = Context(run, robot, seed)
@@ -207,8 +204,8 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
                                      "robot_model": Path(ctx.tp.resolved.model_path)}
     if index is not None and "gait" in protocols:
         inputs["index"] = index
-    config = {"protocols": protocols, "seed": seed, "envs": envs, "v_max": v_max,
-              "push_reps": push_reps, "contact_rule": ContactRule().as_dict(),
+    config = cfg.model_dump(mode="json") | {
+              "contact_rule": ContactRule().as_dict(),
               "push_magnitudes_m_s": PUSH_MAGNITUDES.tolist(),
               "stair_heights_m": list(STAIR_HEIGHTS_M)}
     summary = summarize(results) | {"timing_s": timing,

@@ -13,7 +13,7 @@ import numpy as np
 import yaml
 
 from hmimic.errors import ConfigError, HmimicError
-from hmimic.io.artifacts import atomic_path, make_meta, sha256_file, write_json
+from hmimic.io.artifacts import make_meta, sha256_file, write_json
 from hmimic.io.binding_artifact import binding_to_dict, load_binding
 from hmimic.io.clip_artifact import clip_frame, read_clip_meta, write_clip
 from hmimic.io.package_data import package_yaml
@@ -25,6 +25,7 @@ from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
 from hmimic.stages._clips import ClipJob, prepare_clip, sole_corners
+from hmimic.stages._files import save_fig
 from hmimic.stages._robot import (
     as_robot,
     load_model,
@@ -33,7 +34,6 @@ from hmimic.stages._robot import (
     robot_record,
 )
 from hmimic.viz.filmstrip import filmstrip_figure
-from hmimic.viz.skeletons import save_figure
 
 MANIFEST = "clips.yaml"  # the bundled clip manifest (hmimic/data/clips.yaml); --manifest: own
 
@@ -103,8 +103,7 @@ def _filmstrip(out, src_parents, src_mask, robot: RobotModel, png: Path, title: 
     heading = fwd / max(float(np.linalg.norm(fwd)), 1e-9)
     fig = filmstrip_figure(out.targets.src_pos_world_m, src_parents, rob, parents, out.t_s,
                            frames, title, heading, src_mask=src_mask)
-    with atomic_path(png) as tmp:
-        save_figure(fig, tmp)
+    save_fig(fig, png, dpi=90)
 
 
 def retarget_stand(robot_ref: ResolvedRobot | str | Path | None, out: Path, cfg: RetargetConfig,

@@ -57,8 +57,3 @@ def binding_figure(src_pos: Array, src_parents, src_keys: list[int], rob_pos: Ar
         axes[row, 2].legend(fontsize=7, loc="lower right")
     fig.suptitle(title, fontsize=11)
     return fig
-
-
-def save_figure(fig: Figure, path) -> None:
-    fig.savefig(path, dpi=90, format="png")
-    plt.close(fig)

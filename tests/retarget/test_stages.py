@@ -55,3 +55,20 @@ def test_stand_clip_is_still_and_on_the_floor(urdf, robot, tmp_path):
     _, pos = fk_frames(tree, q[:1], None, df[["root_pos_x_m", "root_pos_y_m",
                                              "root_pos_z_m"]].to_numpy()[:1])
     assert pos[0, :, 2].min() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_binding_s_unit_and_up_axis_are_used_by_retarget(data_dir, tmp_path):
+    """bind --unit / --up decide how retarget reads the clip: a clip bound as metres (it is in
+    CMU units of 0.0564 m) is retargeted at that scale, i.e. as a giant."""
+    from hmimic.stages._clips import ClipJob, _bvh_units
+    from hmimic.stages._robot import resolve_robot
+    from hmimic.stages.bind import BindConfig, run_bind
+
+    clip = data_dir / "mocap/cmu_02_01_walk.bvh"
+    b = run_bind(clip, None, tmp_path / "m.binding.json", BindConfig(unit="m", up="y",
+                                                                     plot=False))
+    job = ClipJob(clip, resolve_robot(None), tmp_path / "x.parquet", b.output,
+                  RetargetConfig(), True)
+    assert _bvh_units(job) == ("m", "y")
+    auto = run_bind(clip, None, tmp_path / "a.binding.json", BindConfig(plot=False))
+    assert auto.unit.unit == "cmu" and b.binding.leg_ratio < 0.2 * auto.binding.leg_ratio

@@ -231,3 +231,44 @@ def test_a_plain_critic_checkpoint_widens_into_a_privileged_critic(sim_model, re
     m = priv.train_iteration()  # Adam's padded moments fit the wider weight
     assert np.isfinite(m["ppo/value_loss"])
     assert float(priv.alg.ac.state_dict()["critic.0.weight"][:, 102:].abs().max()) > 0.0
+
+
+def test_config_precedence_is_the_same_everywhere(tmp_path):
+    """defaults < preset < --config < explicit flags < --set (one resolver)."""
+    from hmimic.retarget.config import RetargetConfig
+    from hmimic.stages._config import resolve
+    from hmimic.stages.train import resolve_config
+
+    f = tmp_path / "c.yaml"
+    f.write_text("loss: bce\nseed: 7\nlearning_rate: 1.0e-3\nenv: {num_envs: 8}\n")
+    cfg = resolve_config("paper", f, {"loss": "wgan", "seed": None},
+                         {"learning_rate": 2e-4})
+    assert cfg.loss == "wgan"  # the explicit flag beats the file
+    assert cfg.seed == 7  # a flag not given does not count
+    assert cfg.learning_rate == 2e-4  # --set beats everything
+    assert cfg.actor_hidden == (1024, 512, 256) and cfg.env.num_envs == 8  # preset, file
+    f.write_text("fps: 30\n")
+    assert resolve(RetargetConfig, config_file=f, flags={"fps": None}).fps == 30
+    assert resolve(RetargetConfig, config_file=f, flags={"fps": 50.0}).fps == 50
+    f.write_text("no_such_field: 1\n")
+    with pytest.raises(Exception, match="c.yaml: field 'no_such_field'"):
+        resolve(RetargetConfig, config_file=f)
+
+
+def test_train_refuses_an_index_of_another_robot(retargeted, tmp_path):
+    res = CliRunner().invoke(app, ["train", "--index", str(retargeted), "--robot", "g1",
+                                   "--iterations", "1", "-o", str(tmp_path / "r")])
+    assert res.exit_code == 2
+    assert "made for robot 'JAXON_JVRC' (31 joints), but --robot is 'unitree_g1'" in res.output
+    assert not (tmp_path / "r").exists()
+
+
+def test_clips_must_be_at_the_policy_rate(sim_model, retargeted):
+    from hmimic.errors import HmimicError
+    from hmimic.sim.config import SimConfig
+    from hmimic.stages._sim import check_rates
+
+    ref = load_reference(retargeted)
+    env = EnvConfig(sim=SimConfig(substeps=2))  # 100 Hz policy, 50 Hz clips
+    with pytest.raises(HmimicError, match="at 50 Hz but the policy runs at 100 Hz"):
+        check_rates(ref, env, retargeted)

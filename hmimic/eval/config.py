@@ -1,0 +1,26 @@
+"""Typed configuration of the evaluate stage (stored resolved in summary.json)."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+PROTOCOLS = ("sweep", "gait", "push", "stairs", "sim2sim")
+
+
+class EvaluateConfig(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    protocols: tuple[str, ...] = PROTOCOLS
+    seed: int = 12345
+    envs: int = Field(8, ge=1, description="environments per batch")
+    push_reps: int = Field(2, ge=1, description="episodes per push-matrix cell")
+    v_max: float | None = Field(None, gt=0, description=(
+        "sweep top speed [m/s]; None: the run's commanded upper bound"))
+    video: bool = False
+
+    @field_validator("protocols")
+    @classmethod
+    def _known(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        bad = [p for p in v if p not in PROTOCOLS]
+        if bad:
+            raise ValueError(f"unknown protocol {bad[0]!r}; valid: {', '.join(PROTOCOLS)}, all")
+        return v

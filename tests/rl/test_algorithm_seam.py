@@ -1,0 +1,72 @@
+"""The algorithm object works with any vectorised env that gives observations, rewards and
+dones: here a toy task with no MuJoCo and no motion critic, written against AmpPpo alone."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hmimic.rl.algorithm import AmpPpo
+from hmimic.rl.config import TrainConfig
+
+
+class PointToOrigin:
+    """N points on a line; the action moves them; reward -|x|; episodes of 20 steps."""
+
+    def __init__(self, n: int, seed: int):
+        self.rng, self.n = np.random.default_rng(seed), n
+        self.x, self.t = self.rng.uniform(-2, 2, n), np.zeros(n, dtype=int)
+
+    def obs(self) -> np.ndarray:
+        return self.x[:, None].copy()
+
+    def step(self, a: np.ndarray):
+        self.x = np.clip(self.x + 0.2 * np.clip(a[:, 0], -1, 1), -3, 3)
+        self.t += 1
+        r = -np.abs(self.x)
+        done = self.t >= 20
+        self.x[done] = self.rng.uniform(-2, 2, done.sum())
+        self.t[done] = 0
+        return self.obs(), r, done, done.copy()
+
+
+def _train(iterations: int, seed: int = 0) -> float:
+    cfg = TrainConfig(seed=seed, steps_per_env=20, actor_hidden=(32,), critic_hidden=(32,),
+                      epochs=4, minibatches=2, learning_rate=3e-3, init_std=0.5)
+    env = PointToOrigin(16, seed)
+    alg = AmpPpo(cfg, obs_dim=1, act_dim=1, num_envs=env.n)
+    obs, returns = env.obs(), []
+    for _ in range(iterations):
+        total = 0.0
+        for _ in range(cfg.steps_per_env):
+            obs2, r, done, timeout = env.step(alg.act(obs))
+            alg.process_step(r, done, timeout & False)
+            obs, total = obs2, total + float(r.mean())
+        alg.finish_rollout(obs)
+        m = alg.update()
+        assert "ppo/value_loss" in m and not any(k.startswith("critic/") for k in m)
+        returns.append(total)
+    return float(np.mean(returns[-5:])) - float(np.mean(returns[:5]))
+
+
+def test_ppo_learns_a_toy_task_through_the_algorithm_object():
+    assert _train(25) > 3.0  # the mean episode return improves (it starts near -20)
+
+
+def test_snapshot_and_restore_give_the_same_next_update():
+    cfg = TrainConfig(steps_per_env=8, actor_hidden=(16,), critic_hidden=(16,), epochs=1,
+                      minibatches=1)
+    alg = AmpPpo(cfg, obs_dim=1, act_dim=1, num_envs=4)
+
+    def one_iteration() -> dict:
+        env = PointToOrigin(4, 1)
+        obs = env.obs()
+        for _ in range(cfg.steps_per_env):
+            obs, r, done, timeout = env.step(alg.act(obs))
+            alg.process_step(r, done, timeout)
+        alg.finish_rollout(obs)
+        return alg.update()
+
+    snap = alg.snapshot()
+    first = one_iteration()
+    alg.restore(snap)
+    assert one_iteration() == first

@@ -1,0 +1,56 @@
+"""Every field of every typed config is read somewhere (no dead settings): a static check that
+each field name appears as an attribute access (`cfg.field`) in the package outside the class
+that declares it, or is on the short list of fields read through a mapping, with the reader."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from pydantic import BaseModel
+
+from hmimic.eval.config import EvaluateConfig
+from hmimic.retarget.config import RetargetConfig
+from hmimic.rl.config import TrainConfig
+from hmimic.robot.spec import RobotSpec
+from hmimic.stages.bind import BindConfig
+
+ROOT = Path(__file__).resolve().parents[1] / "hmimic"
+#: fields read by key from a dumped mapping, and where (checked to contain the key)
+READ_BY_KEY = {("RobotSpec", "actuated_joints"): "robot/model.py"}
+
+
+def _models(cls: type[BaseModel], seen: dict[str, type[BaseModel]]) -> None:
+    seen[cls.__name__] = cls
+    for f in cls.model_fields.values():
+        for t in (f.annotation, *getattr(f.annotation, "__args__", ())):
+            for u in (t, *getattr(t, "__args__", ())):
+                if isinstance(u, type) and issubclass(u, BaseModel) and u.__name__ not in seen:
+                    _models(u, seen)
+
+
+def _attribute_reads() -> set[str]:
+    names: set[str] = set()
+    for p in ROOT.rglob("*.py"):
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Load):
+                names.add(node.attr)
+    return names
+
+
+def test_every_config_field_is_read():
+    models: dict[str, type[BaseModel]] = {}
+    for cls in (TrainConfig, RetargetConfig, BindConfig, RobotSpec, EvaluateConfig):
+        _models(cls, models)
+    reads = _attribute_reads()
+    dead = []
+    for name, cls in models.items():
+        for field in cls.model_fields:
+            where = READ_BY_KEY.get((name, field))
+            if where:
+                assert field in (ROOT / where).read_text()
+            elif field not in reads:
+                dead.append(f"{name}.{field}")
+    assert not dead, f"config fields read nowhere: {dead}"
+    assert {"TrainConfig", "EnvConfig", "SimConfig", "RewardConfig", "RobotSpec",
+            "ActuatorGroup"} <= set(models)
