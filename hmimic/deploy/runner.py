@@ -123,10 +123,13 @@ def reset(m: mujoco.MjModel, layout: dict[str, Any]) -> mujoco.MjData:
 
 
 def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: Setup,
-                 commands: Array, seconds: float, seed: int = 0, min_height_m: float = 0.5
+                 commands: Array, seconds: float, seed: int = 0,
+                 min_height_m: float | None = None
                  ) -> dict[str, Any]:
     """One episode per command row (batched through the policy): survival and tracking."""
     m, substeps = build_model(mjcf_xml, layout, setup)
+    if min_height_m is None:  # policy.json v3 carries the robot's fall height
+        min_height_m = float(layout.get("termination", {}).get("min_base_height_m", 0.5))
     datas = [reset(m, layout) for _ in commands]
     rng = np.random.default_rng(seed)
     fields = layout["observation"]["fields"]
