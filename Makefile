@@ -27,9 +27,12 @@ bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
 	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize --pool 16
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train --preset paper
+	$(BIN)/hmimic bench ppo -o reports/bench_ppo   # about 80 min on 2 cores; reuses finished runs
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)

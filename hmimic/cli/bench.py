@@ -66,14 +66,20 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
 def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
         seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
+        randomize: bool = typer.Option(False, "--randomize/--nominal", help="Randomised "
+                                       "physics per episode and pushes in the env"),
+        pool: int = typer.Option(0, "--pool", min=0, help="With --randomize: K shared model "
+                                 "variants (0: one copy per environment)"),
         robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
         data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
-    """Env policy steps/s against raw batched MuJoCo stepping of the same model."""
+    """Env policy steps/s against raw batched MuJoCo stepping of the nominal model."""
     from hmimic.stages.bench import bench_sim
 
-    res = bench_sim(resolve_robot(robot, data_dir), envs, seconds, threads)
-    t = Table(title=f"sim: {envs} envs, {threads} threads, {res['substeps']} x "
+    res = bench_sim(resolve_robot(robot, data_dir), envs, seconds, threads, randomize, pool)
+    what = (f"randomised per episode + pushes, {'pool of ' + str(pool) if pool else 'a copy'}"
+            f"{' per env' if not pool else ''}" if randomize else "nominal")
+    t = Table(title=f"sim ({what}): {envs} envs, {threads} threads, {res['substeps']} x "
               f"{res['timestep_s'] * 1000:.0f} ms per policy step")
     for col in ("env steps/s", "raw rollout policy steps/s", "ratio"):
         t.add_column(col, justify="right")
@@ -110,5 +116,65 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
               f"{res['ratio']:.2f}", f"{res['collect_s_per_iteration']:.3f}",
               f"{res['update_s_per_iteration']:.3f}", f"{res['update_us_per_sample']:.1f}")
     console.print(t)
+    if summary:
+        write_json(summary, res)
+
+
+#: the PPO defaults measured against SB3 (issue 11): no value clip in raw return units, rewards
+#: scaled by the running return std, time-outs bootstrapped from the final observation,
+#: orthogonal initialisation
+PPO_FIXES = {"value_clip": None, "normalize_returns": True, "timeout_bootstrap": "final",
+             "init": "orthogonal"}
+
+
+def _variants(specs: list[str] | None) -> dict[str, dict]:
+    """NAME=k:v,k:v (values as YAML); default: `fixed` (PPO_FIXES)."""
+    import yaml
+
+    if not specs:
+        return {"fixed": PPO_FIXES}
+    out: dict[str, dict] = {}
+    for s in specs:
+        name, _, body = s.partition("=")
+        kv = [p.split(":", 1) for p in body.split(",") if p]
+        out[name] = {k: yaml.safe_load(v) for k, v in kv}
+    return out
+
+
+@app.command("ppo")
+@user_errors
+def ppo(tasks: list[str] = typer.Option(["Hopper-v5", "Walker2d-v5"], "--task"),
+        algos: list[str] = typer.Option(["hmimic", "sb3"], "--algo", help="hmimic and/or sb3"),
+        seeds: int = typer.Option(5, "--seeds", min=1),
+        steps: int = typer.Option(300_000, "--steps", min=1),
+        every: int = typer.Option(50_000, "--every", min=1, help="Evaluate every N samples"),
+        episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes"),
+        variant: list[str] = typer.Option(None, "--variant", help="hmimic config variant: "
+                                          "NAME=key:value,key:value (default: fixed)"),
+        jobs: int = typer.Option(2, "--jobs", min=1, help="Runs in parallel (one core each)"),
+        output: Path = typer.Option(Path("reports/bench_ppo"), "-o", "--output"),
+        summary: Path = typer.Option(None, "--summary", help="Write the results as JSON")
+        ) -> None:
+    """hmimic's PPO (the trainer's algorithm object) against stable-baselines3 on gymnasium
+    MuJoCo tasks, same rollout settings; finished runs in -o are reused."""
+    from hmimic.stages.bench_ppo import run_bench_ppo
+
+    def show(job: dict, last: dict) -> None:
+        console.print(f"{job['task']} {job['variant']} seed {job['seed']}: return "
+                      f"{last['return']:.0f} at {last['samples']:,} samples, "
+                      f"{last['wall_s']:.0f} s")
+
+    res = run_bench_ppo(output, tasks, algos, seeds, steps, every, episodes,
+                        _variants(variant), jobs, show)
+    t = Table(title=f"PPO on gymnasium tasks: median deterministic return over {seeds} seeds")
+    for col in ("task", "algo", "variant", "samples", "median", "min", "max",
+                "ratio to sb3", "wall s", "cpu s"):
+        t.add_column(col, justify="left" if col in ("task", "algo", "variant") else "right")
+    for r in res["table"]:
+        t.add_row(r["task"], r["algo"], r["variant"], f"{r['samples']:,}", f"{r['median']:.0f}",
+                  f"{r['min']:.0f}", f"{r['max']:.0f}", f"{r['ratio_to_sb3']:.2f}",
+                  f"{r['wall_s_median']:.0f}", f"{r['cpu_s_median']:.0f}")
+    console.print(t)
+    console.print(f"results: {output / 'results.parquet'}, curves: {output / 'curves.png'}")
     if summary:
         write_json(summary, res)

@@ -45,6 +45,32 @@ class TransitionSource(Protocol):
         ...
 
 
+class ReturnScaler:
+    """Rewards divided by the running std of each environment's discounted return (SB3's
+    VecNormalize reward scaling): value targets of order one whatever the reward's scale."""
+
+    def __init__(self, n: int, gamma: float, clip: float = 10.0, eps: float = 1e-8):
+        self.gamma, self.clip, self.eps = gamma, clip, eps
+        self.ret = np.zeros(n)
+        self.mean, self.var, self.count = 0.0, 1.0, 1e-4
+
+    def scale(self, r: np.ndarray, done: np.ndarray) -> np.ndarray:
+        self.ret = self.ret * self.gamma + r
+        b_mean, b_var, b = float(self.ret.mean()), float(self.ret.var()), len(self.ret)
+        delta, total = b_mean - self.mean, self.count + b
+        self.var = (self.var * self.count + b_var * b + delta**2 * self.count * b / total) / total
+        self.mean, self.count = self.mean + delta * b / total, total
+        self.ret[np.asarray(done, dtype=bool)] = 0.0
+        return np.clip(r / np.sqrt(self.var + self.eps), -self.clip, self.clip)
+
+    def state(self) -> dict[str, Any]:
+        return {"ret": self.ret.copy(), "mean": self.mean, "var": self.var, "count": self.count}
+
+    def load(self, s: dict[str, Any]) -> None:
+        self.ret, self.mean, self.var, self.count = s["ret"].copy(), s["mean"], s["var"], \
+            s["count"]
+
+
 class AmpPpo:
     def __init__(self, cfg: TrainConfig, obs_dim: int, act_dim: int, num_envs: int,
                  priv_dim: int = 0, style_dim: int = 0,
@@ -57,7 +83,7 @@ class AmpPpo:
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
             torch.manual_seed(cfg.seed)
             self.ac = ActorCritic(obs_dim, act_dim, cfg.actor_hidden, cfg.critic_hidden,
-                                  cfg.init_std, priv_dim).to(self.device)
+                                  cfg.init_std, priv_dim, cfg.init).to(self.device)
             self.obs_norm = Normalizer(obs_dim).to(self.device)
             self.priv_norm = Normalizer(priv_dim or style_dim or 1).to(self.device)
             self.critic = MotionCritic(max(self.dim_x, 1), cfg.motion_critic_hidden
@@ -74,7 +100,8 @@ class AmpPpo:
         self.np_rng = np.random.default_rng(cfg.seed)
         self.ppo = PpoParams(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
                              minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
-                             lr_min=cfg.lr_min)
+                             lr_min=cfg.lr_min, value_clip=cfg.value_clip, kl_per=cfg.kl_per)
+        self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if cfg.compile else ppo_loss
         self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
                                max_logit=cfg.style_max_logit)
@@ -118,12 +145,24 @@ class AmpPpo:
         return r
 
     def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
-                     timeout: np.ndarray) -> None:
-        """Store the step of the last `act`; time-outs bootstrap with gamma V(s_t)."""
+                     timeout: np.ndarray, final_obs: np.ndarray | None = None,
+                     final_priv: np.ndarray | None = None) -> None:
+        """Store the step of the last `act`. A time-out (done by the clock, not by the task)
+        bootstraps: r + gamma V(s), with s the final observation before the reset
+        (`timeout_bootstrap: final`, when given) or the current one."""
         assert self._pending is not None, "process_step without act"
         o, a, logp, value, c = self._pending
-        r = reward if isinstance(reward, torch.Tensor) else self.t(reward)
-        r = r + self.cfg.gamma * value * self.t(timeout.astype(np.float64))
+        r_np = reward.cpu().numpy() if isinstance(reward, torch.Tensor) else np.asarray(reward)
+        if self.returns is not None:
+            r_np = self.returns.scale(r_np.astype(np.float64), done)
+        r = self.t(r_np) if self.returns is not None or not isinstance(reward, torch.Tensor) \
+            else reward
+        v_end = value
+        if self.cfg.timeout_bootstrap == "final" and final_obs is not None and timeout.any():
+            with torch.no_grad():
+                c_end = self._critic_input(self.obs_norm(self.t(final_obs)), final_priv, False)
+                v_end = self.ac.value(c_end)
+        r = r + self.cfg.gamma * v_end * self.t(timeout.astype(np.float64))
         self.storage.add(o, a, logp, value, r, self.t(done.astype(np.float64)), c)
         self._pending = None
 
@@ -165,10 +204,13 @@ class AmpPpo:
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:
-        return {"ac": self.ac.state_dict(), "obs_norm": self.obs_norm.state_dict(),
-                "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
-                "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-                "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state}
+        out = {"ac": self.ac.state_dict(), "obs_norm": self.obs_norm.state_dict(),
+               "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
+               "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+               "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state}
+        if self.returns is not None:
+            out["return_scaler"] = self.returns.state()
+        return out
 
     def load_state_dict(self, s: dict[str, Any]) -> None:
         self.ac.load_state_dict(s["ac"])
@@ -180,6 +222,14 @@ class AmpPpo:
         self.critic_opt.load_state_dict(s["critic_opt"])
         self.gen.set_state(s["gen"])
         self.np_rng.bit_generator.state = s["np_rng"]
+        if self.returns is not None and "return_scaler" in s:
+            self.returns.load(s["return_scaler"])
+
+    def policy(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic actions (the Gaussian's mean) for raw observations; no statistics
+        are updated (evaluation)."""
+        with torch.no_grad():
+            return self.ac.actor(self.obs_norm(self.t(obs))).cpu().numpy().astype(np.float64)
 
     def buffer_state(self) -> tuple[torch.Tensor, int]:
         return self.buffer.data[:self.buffer.size].clone(), self.buffer.pos

@@ -39,6 +39,16 @@ class TrainConfig(BaseModel):
     entropy_coef: float = 0.0
     desired_kl: float | None = 0.01
     lr_min: float = Field(1e-5, gt=0, description="floor of the KL-adaptive learning rate")
+    kl_per: Literal["minibatch", "epoch"] = Field("minibatch", description=(
+        "the KL-adaptive rate steps on each minibatch's KL (rsl_rl) or on each epoch's mean"))
+    value_clip: float | None = Field(0.2, description=(
+        "max change of a value prediction per update, in return units; None: unclipped"))
+    normalize_returns: bool = Field(False, description=(
+        "scale rewards by the running std of the discounted return (as SB3's VecNormalize)"))
+    timeout_bootstrap: Literal["current", "final"] = Field("current", description=(
+        "a time-out bootstraps with gamma V of the current observation or of the final one"))
+    init: Literal["default", "orthogonal"] = Field("default", description=(
+        "network initialisation: torch's default or orthogonal (gain sqrt 2, outputs 0.01/1)"))
     eta: float = 0.3
     gp_weight: float = 10.0
     style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")
@@ -83,6 +93,7 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
     d["env"].pop("style_history", None)
     d["env"].get("sim", {}).pop("collision", None)  # had one value, "primitives"
     d.setdefault("privileged_critic", False)
+    d.setdefault("value_clip", d.get("clip", 0.2))  # the value loss was clipped with `clip`
     return d
 
 

@@ -62,13 +62,17 @@ class ActorCritic(nn.Module):
     """Gaussian policy with a state-independent log-std, and a value function."""
 
     def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...],
-                 critic_hidden: tuple[int, ...], init_std: float, critic_extra_dim: int = 0):
+                 critic_hidden: tuple[int, ...], init_std: float, critic_extra_dim: int = 0,
+                 init: str = "default"):
         super().__init__()
         self.actor = mlp(obs_dim, actor_hidden, act_dim)
         # critic_extra_dim > 0: an asymmetric critic that also sees privileged features
         self.critic = mlp(obs_dim + critic_extra_dim, critic_hidden, 1)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(torch.log(torch.tensor(
             init_std)))))
+        if init == "orthogonal":
+            orthogonal_init(self.actor, 0.01)
+            orthogonal_init(self.critic, 1.0)
 
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         return torch.distributions.Normal(self.actor(obs), self.log_std.exp().expand(
@@ -84,6 +88,15 @@ class ActorCritic(nn.Module):
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         return self.critic(obs).squeeze(-1)
+
+
+def orthogonal_init(net: nn.Sequential, out_gain: float) -> None:
+    """Orthogonal weights (gain sqrt 2 for hidden layers, `out_gain` for the last), zero biases:
+    the initialisation of the PPO implementations in common use (OpenAI baselines, SB3)."""
+    linears = [m for m in net if isinstance(m, nn.Linear)]
+    for i, m in enumerate(linears):
+        nn.init.orthogonal_(m.weight, out_gain if i == len(linears) - 1 else math.sqrt(2.0))
+        nn.init.zeros_(m.bias)
 
 
 def widen_first_layer(state: dict[str, torch.Tensor], key: str, in_dim: int) -> bool:

@@ -22,18 +22,26 @@ class PpoParams:
     desired_kl: float | None = 0.01  # None: fixed learning rate
     lr_min: float = 1e-5
     lr_max: float = 1e-2
+    value_clip: float | None = 0.2  # None: unclipped value loss
+    kl_per: str = "minibatch"  # where KL drives the adaptive rate: "minibatch" or "epoch"
 
 
-def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float
+def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float,
+             value_clip: float | None = None
              ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-    """Loss of one minibatch, and its surrogate, value loss, entropy and KL(old || new)."""
+    """Loss of one minibatch, and its surrogate, value loss, entropy and KL(old || new).
+    `value_clip`: the value prediction may move at most this far from the rollout's (in return
+    units), None: an unclipped squared error."""
     adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
     log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
     ratio = torch.exp(log_prob - b.log_probs)
     surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - clip, 1 + clip) * adv).mean()
     value = ac.value(b.obs if b.critic_obs is None else b.critic_obs)
-    v_clip = b.values + (value - b.values).clamp(-clip, clip)
-    value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
+    if value_clip is None:
+        value_loss = ((value - b.returns) ** 2).mean()
+    else:
+        v_clip = b.values + (value - b.values).clamp(-value_clip, value_clip)
+        value_loss = torch.max((value - b.returns) ** 2, (v_clip - b.returns) ** 2).mean()
     entropy = ac.entropy()
     loss = surrogate + value_coef * value_loss - entropy_coef * entropy
     with torch.no_grad():  # the unbiased non-negative "k3" estimate
@@ -52,17 +60,13 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
     stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
     n = 0
     for _ in range(p.epochs):
+        kls = []
         for b in storage.minibatches(p.minibatches, generator):
             loss, surrogate, value_loss, entropy, kl = loss_fn(ac, b, p.clip, p.value_coef,
-                                                               p.entropy_coef)
-            if p.desired_kl is not None:
-                lr = opt.param_groups[0]["lr"]
-                if kl > 2.0 * p.desired_kl:
-                    lr = max(p.lr_min, lr / 1.5)
-                elif 0 < kl < p.desired_kl / 2.0:
-                    lr = min(p.lr_max, lr * 1.5)
-                for g in opt.param_groups:
-                    g["lr"] = lr
+                                                               p.entropy_coef, p.value_clip)
+            if p.desired_kl is not None and p.kl_per == "minibatch":
+                _adapt_lr(opt, float(kl), p)
+            kls.append(float(kl))
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(ac.parameters(), p.max_grad_norm)
@@ -71,4 +75,18 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
                          ("entropy", entropy), ("kl", kl)):
                 stats[k] += float(v.detach())
             n += 1
+        if p.desired_kl is not None and p.kl_per == "epoch" and kls:
+            _adapt_lr(opt, sum(kls) / len(kls), p)  # one step per epoch, on its mean KL
     return {k: v / max(n, 1) for k, v in stats.items()} | {"lr": opt.param_groups[0]["lr"]}
+
+
+def _adapt_lr(opt: torch.optim.Optimizer, kl: float, p: PpoParams) -> None:
+    """rsl_rl's rule: divide the rate by 1.5 above 2 x the target KL, multiply below half."""
+    assert p.desired_kl is not None
+    lr = opt.param_groups[0]["lr"]
+    if kl > 2.0 * p.desired_kl:
+        lr = max(p.lr_min, lr / 1.5)
+    elif 0 < kl < p.desired_kl / 2.0:
+        lr = min(p.lr_max, lr * 1.5)
+    for g in opt.param_groups:
+        g["lr"] = lr

@@ -50,7 +50,8 @@ class Runner:
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
         r_style = alg.style_reward(self.hist.reshape(env.n, -1))
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
-        alg.process_step(compose(terms, self.weights), res.done, res.timeout)
+        alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,
+                         res.style if cfg.privileged_critic else None)
         for k, v in res.terms.items():
             acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
         self.ep_len += 1

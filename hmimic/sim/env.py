@@ -23,7 +23,7 @@ from hmimic.sim.backend import STATE_SPEC, make_backend
 from hmimic.sim.commands import CommandSampler
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS, stand_qpos
-from hmimic.sim.randomization import Pushes, nominal_params, randomize_model
+from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
 from hmimic.sim.reference import ReferenceMotions, initial_states
 from hmimic.sim.spaces import (
     policy_observation,
@@ -77,9 +77,11 @@ class VecEnv:
         self.obs_spec, self.style_spec = policy_spec(self.nu), style_spec(self.nu)
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
-        self.models = ([copy.copy(model) for _ in range(self.n)]
-                       if cfg.randomization.enabled else [model] * self.n)
         self._nominal = nominal_params(model)
+        self.pool = VariantPool(model, self.n, cfg.randomization.pool_size) \
+            if cfg.randomization.enabled and cfg.randomization.pool_size else None
+        self.models = ([copy.copy(model) for _ in range(self.n)]
+                       if cfg.randomization.enabled and self.pool is None else [model] * self.n)
         self.backend = make_backend(cfg.backend, model, self.n, cfg.sim.substeps, cfg.nthread)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
@@ -91,7 +93,10 @@ class VecEnv:
         self.state = np.tile(self._stand_state, (self.n, 1))
         self.sensordata = np.zeros((self.n, model.nsensordata))
         self._alloc_buffers()
-        if cfg.randomization.enabled:
+        if self.pool is not None:
+            self.pool.start(self.rng, self._nominal, cfg.randomization)
+            self.models = self.pool.models()
+        elif cfg.randomization.enabled:
             self.randomize(np.arange(self.n))
 
     # ------------------------------------------------------------------ state helpers
@@ -202,8 +207,13 @@ class VecEnv:
                           final_obs)
 
     def _end_episodes(self, ids: Ids) -> None:
-        if self.cfg.randomization.enabled and self.cfg.randomization.per_episode:
-            self.randomize(ids)  # new physics for each episode
+        rc = self.cfg.randomization
+        if rc.enabled and rc.per_episode:  # new physics for each episode
+            if self.pool is not None:
+                self.pool.reassign(self.rng, ids, self._nominal, rc)
+                self.models = self.pool.models()
+            else:
+                self.randomize(ids)
         self.reset(ids)
 
     def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
@@ -240,7 +250,9 @@ class VecEnv:
         out = {k: copy.deepcopy(getattr(self, k)) for k in self._STATE_KEYS}
         out["next_push"] = self.pushes.next_step.copy()
         out["rng"] = self.rng.bit_generator.state
-        if self.cfg.randomization.enabled:
+        if self.pool is not None:
+            out["pool"] = self.pool.state()
+        elif self.cfg.randomization.enabled:
             out["physics"] = [{k: getattr(m, k).copy() for k in self._nominal}
                               for m in self.models]
         return out
@@ -253,3 +265,6 @@ class VecEnv:
         for m, phys in zip(self.models, s.get("physics") or [], strict=False):
             for k, v in phys.items():
                 getattr(m, k)[:] = v
+        if self.pool is not None and "pool" in s:
+            self.pool.load(s["pool"])
+            self.models = self.pool.models()

@@ -65,6 +65,10 @@ class RandomizationConfig(BaseModel):
     pushes: bool = False
     per_episode: bool = Field(False, description=(
         "draw new physics for every episode (else once per environment at construction)"))
+    pool_size: int = Field(0, ge=0, description=(
+        "0: one model copy per environment; K > 0: K randomised variants shared by the "
+        "environments, each taking a random one at its reset (per_episode) and a variant no "
+        "environment uses drawing new physics"))
 
 
 class EnvConfig(BaseModel):

@@ -6,6 +6,7 @@ strength) around the nominal values; `Pushes` kicks the base at random intervals
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 
 import mujoco
@@ -66,3 +67,42 @@ class Pushes:
         kick(np.flatnonzero(due), dv)
         self.next_step[due] = steps[due] + rng.uniform(*self.rc.push_interval_s,
                                                        size=due.sum()) / self.dt
+
+
+class VariantPool:
+    """K randomised model variants shared by N environments: the rollout touches K models
+    instead of N copies. An environment changes variant only at its reset; a variant that no
+    environment uses draws new physics before it is handed out again."""
+
+    def __init__(self, model: mujoco.MjModel, n: int, k: int):
+        self.variants = [copy.copy(model) for _ in range(k)]
+        self.of_env = np.zeros(n, dtype=int)
+
+    def start(self, rng: np.random.Generator, nom: dict[str, Array],
+              rc: RandomizationConfig) -> None:
+        for m in self.variants:
+            randomize_model(m, nom, rc, rng)
+        self.of_env[:] = rng.integers(len(self.variants), size=len(self.of_env))
+
+    def reassign(self, rng: np.random.Generator, ids: NDArray[np.intp], nom: dict[str, Array],
+                 rc: RandomizationConfig) -> None:
+        """Environments `ids` (at their reset) take random variants; unused ones are redrawn."""
+        self.of_env[ids] = -1
+        used = np.bincount(self.of_env[self.of_env >= 0], minlength=len(self.variants))
+        for k in np.flatnonzero(used == 0):
+            randomize_model(self.variants[k], nom, rc, rng)
+        self.of_env[ids] = rng.integers(len(self.variants), size=len(ids))
+
+    def models(self) -> list[mujoco.MjModel]:
+        return [self.variants[k] for k in self.of_env]
+
+    def state(self) -> dict[str, object]:
+        return {"of_env": self.of_env.copy(),
+                "physics": [{f: getattr(m, f).copy() for f in NOMINAL_FIELDS}
+                            for m in self.variants]}
+
+    def load(self, s: dict) -> None:
+        self.of_env[:] = s["of_env"]
+        for m, phys in zip(self.variants, s["physics"], strict=True):
+            for f, v in phys.items():
+                getattr(m, f)[:] = v

@@ -127,10 +127,16 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 10,
             "update_us_per_sample": 1e6 * float(np.mean([m["update_s"] for m in ms])) / n}
 
 
-def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2
-              ) -> dict[str, Any]:
-    """Env policy steps/s against raw rollout stepping of the same model and substeps."""
-    cfg = EnvConfig(num_envs=num_envs, nthread=nthread)
+def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2,
+              randomize: bool = False, pool_size: int = 0) -> dict[str, Any]:
+    """Env policy steps/s against raw rollout stepping of the nominal model (one shared model,
+    same substeps). `randomize`: the env draws new physics per episode (2 s episodes, so
+    resets are part of the cost) and pushes the base; `pool_size` K shares K variants."""
+    rc = {"enabled": True, "pushes": True, "per_episode": True, "pool_size": pool_size} \
+        if randomize else {}
+    cfg = EnvConfig.model_validate({"num_envs": num_envs, "nthread": nthread,
+                                    "randomization": rc,
+                                    "episode_length_s": 2.0 if randomize else 20.0})
     robot, model, _ = load_sim(robot_ref, cfg.sim)
     env = make_env(cfg, robot, model, None, seed=0)
     env.reset()
@@ -154,6 +160,7 @@ def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2
     return {"num_envs": num_envs, "nthread": nthread, "substeps": cfg.sim.substeps,
             "timestep_s": cfg.sim.timestep_s, "env_steps_per_s": env_rate,
             "raw_policy_steps_per_s": raw_rate, "ratio": env_rate / raw_rate,
+            "randomize": randomize, "pool_size": pool_size,
             "state_size": int(mujoco.mj_stateSize(model, STATE_SPEC))}
 
 

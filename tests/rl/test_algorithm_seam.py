@@ -70,3 +70,22 @@ def test_snapshot_and_restore_give_the_same_next_update():
     first = one_iteration()
     alg.restore(snap)
     assert one_iteration() == first
+
+
+def test_bench_ppo_runs_both_algorithms_on_a_gymnasium_task(tmp_path):
+    """`hmimic bench ppo` end to end at a tiny size: one rollout each, one evaluation."""
+    from typer.testing import CliRunner
+
+    from hmimic.cli.main import app
+
+    res = CliRunner().invoke(app, ["bench", "ppo", "--task", "Hopper-v5", "--seeds", "1",
+                                   "--steps", "2048", "--every", "2048", "--episodes", "1",
+                                   "--jobs", "1", "-o", str(tmp_path / "b"), "--summary",
+                                   str(tmp_path / "s.json")])
+    assert res.exit_code == 0, res.output
+    import json
+
+    rows = json.loads((tmp_path / "s.json").read_text())["table"]
+    assert {(r["algo"], r["variant"]) for r in rows} == {("hmimic", "fixed"), ("sb3", "sb3")}
+    assert all(r["samples"] == 2048 and np.isfinite(r["median"]) for r in rows)
+    assert (tmp_path / "b" / "curves.png").stat().st_size > 5000

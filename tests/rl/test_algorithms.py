@@ -160,3 +160,68 @@ def test_ppo_loss_hand_computed():
     # k3 estimate of KL(old || new): mean((r - 1) - log r), r = new / old = (1.5, 0.5)
     r = torch.tensor([1.5, 0.5])
     assert float(kl) == pytest.approx(float(((r - 1) - torch.log(r)).mean()), rel=1e-4)
+
+
+def test_value_clip_none_is_the_plain_squared_error_and_a_clip_limits_the_step():
+    from hmimic.rl.ppo import ppo_loss
+    from hmimic.rl.storage import Batch
+
+    torch.manual_seed(1)
+    ac = ActorCritic(3, 1, (8,), (8,), init_std=0.5)
+    obs, act = torch.randn(16, 3), torch.randn(16, 1)
+    with torch.no_grad():
+        v = ac.value(obs)
+        old = ac.log_prob(ac.actor(obs), act)
+    returns = v + 100.0  # far away, as raw returns are for an unnormalised reward
+    b = Batch(obs, act, old, v - 5.0, returns, torch.randn(16))
+    plain = ppo_loss(ac, b, 0.2, 1.0, 0.0, None)[2]
+    torch.testing.assert_close(plain, ((v - returns) ** 2).mean())
+    # clipped: max(unclipped, clipped) where the clipped prediction stays within 0.2 of the
+    # stored value (v - 5): its error is about 104.8 instead of 100
+    clipped = ppo_loss(ac, b, 0.2, 1.0, 0.0, 0.2)[2]
+    assert float(clipped) == pytest.approx(104.8**2, rel=1e-4)
+
+
+def test_return_scaler_divides_by_the_running_return_std():
+    from hmimic.rl.algorithm import ReturnScaler
+
+    s = ReturnScaler(n=2, gamma=0.5)
+    rng = np.random.default_rng(0)
+    rets, out = [], []
+    ret = np.zeros(2)
+    for _ in range(400):
+        r = rng.normal(3.0, 1.0, 2)
+        ret = ret * 0.5 + r
+        rets.append(ret.copy())
+        out.append(s.scale(r, np.zeros(2, dtype=bool)))
+    std = np.std(np.concatenate(rets))
+    assert np.sqrt(s.var) == pytest.approx(std, rel=0.01)
+    np.testing.assert_allclose(out[-1], r / np.sqrt(s.var), rtol=1e-6)
+    s.scale(np.ones(2), np.array([True, False]))
+    assert s.ret[0] == 0.0 and s.ret[1] != 0.0  # a done environment's return restarts
+
+
+def test_timeout_bootstraps_from_the_final_observation():
+    from hmimic.rl.algorithm import AmpPpo
+    from hmimic.rl.config import TrainConfig
+
+    cfg = TrainConfig(steps_per_env=1, actor_hidden=(8,), critic_hidden=(8,),
+                      timeout_bootstrap="final", gamma=0.9)
+    alg = AmpPpo(cfg, obs_dim=2, act_dim=1, num_envs=2)
+    obs, final = np.zeros((2, 2)), np.array([[1.0, 2.0], [3.0, 4.0]])
+    alg.act(obs)
+    with torch.no_grad():
+        v_final = alg.ac.value(alg.obs_norm(alg.t(final)))
+    alg.process_step(np.array([1.0, 1.0]), np.array([True, True]), np.array([True, False]),
+                     final)
+    stored = alg.storage.rewards[0]
+    assert float(stored[0]) == pytest.approx(1.0 + 0.9 * float(v_final[0]), rel=1e-6)
+    assert float(stored[1]) == pytest.approx(1.0)  # terminated, not timed out: no bootstrap
+
+
+def test_orthogonal_init():
+    ac = ActorCritic(8, 4, (16, 16), (16,), init_std=1.0, init="orthogonal")
+    w = ac.actor[0].weight.detach()  # (16, 8): orthonormal columns x sqrt(2)
+    torch.testing.assert_close(w.T @ w, 2.0 * torch.eye(8), atol=1e-5, rtol=0)
+    assert float(ac.actor[-1].weight.abs().max()) < 0.05  # the policy output starts near 0
+    assert all(float(m.bias.abs().max()) == 0.0 for m in ac.critic if hasattr(m, "bias"))

@@ -149,3 +149,30 @@ def test_stairs_are_in_the_model(urdf):
     assert len(steps) == 6
     top = m.geom("stair_up_5")
     assert 2 * top.size[2] == pytest.approx(0.30)
+
+
+@pytest.mark.parametrize("pool", [0, 3])
+def test_per_episode_physics_changes_at_a_reset_and_only_then(sim_model, pool):
+    robot, m = sim_model
+    rc = RandomizationConfig(enabled=True, per_episode=True, pool_size=pool)
+    cfg = EnvConfig(num_envs=6, nthread=0, episode_length_s=0.1, randomization=rc)
+    env = VecEnv(m, cfg, robot.stand_q(), None, seed=2)
+    env.reset()
+
+    def physics() -> np.ndarray:
+        return np.array([e.geom_friction[0, 0] for e in env.models])
+
+    seen, changes = [physics()], 0
+    for _ in range(12):  # 5-step episodes: every environment resets twice
+        res = env.step(np.tile(robot.stand_q(), (6, 1)))
+        now = physics()
+        moved = ~np.isclose(now, seen[-1])
+        assert not (moved & ~res.done).any()  # no environment changed physics mid-episode
+        changes += int(moved.sum())
+        seen.append(now)
+    assert changes > 0  # and new episodes do get new physics
+    lo, hi = rc.friction
+    fr = np.concatenate(seen) / m.geom_friction[0, 0]
+    assert fr.min() >= lo - 1e-9 and fr.max() <= hi + 1e-9
+    if pool:
+        assert len({id(e) for e in env.models}) <= pool  # K shared variants, not N copies
