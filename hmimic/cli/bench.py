@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import typer
@@ -178,3 +179,35 @@ def ppo(tasks: list[str] = typer.Option(["Hopper-v5", "Walker2d-v5"], "--task"),
     console.print(f"results: {output / 'results.parquet'}, curves: {output / 'curves.png'}")
     if summary:
         write_json(summary, res)
+
+
+@app.command("physics")
+@user_errors
+def physics(run: Path = typer.Option(Path("models/wgan-sb-stand"), "--run",
+                                     help="Trained run whose policy stands under pushes"),
+            index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
+                                       help="Dataset index (its walk clips are tracked)"),
+            envs: int = typer.Option(8, "--envs", min=1),
+            robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
+            summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
+            data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
+    """The longest physics step that keeps standing, tracking and heel-strike forces
+    unchanged (against 5 ms x 4)."""
+    from hmimic.stages.bench_physics import bench_physics
+
+    df = bench_physics(run, index, resolve_robot(robot, data_dir) if robot else None,
+                       envs=envs, progress=lambda r: console.print(
+                           f"[dim]{r['timestep_ms']:g} ms x {r['substeps']} done[/]"))
+    t = Table(title="physics step (policy at 50 Hz): behaviour against 5 ms x 4")
+    cols = [("timestep ms", "timestep_ms", "{:g}"), ("substeps", "substeps", "{}"),
+            ("stand 20 s pushes", "stand_push_survival", "{:.2f}"),
+            ("track err rad", "tracking_err_mean_rad", "{:.4f}"),
+            ("heel force N", "heel_strike_force_n", "{:.0f}"),
+            ("env steps/s", "env_steps_per_s", "{:,.0f}"), ("holds", "holds", "{}")]
+    for head, _, _ in cols:
+        t.add_column(head, justify="right")
+    for _, r in df.iterrows():
+        t.add_row(*[fmt.format(r[k]) for _, k, fmt in cols])
+    console.print(t)
+    if summary:
+        write_json(summary, json.loads(df.to_json(orient="records")))
