@@ -11,6 +11,10 @@ CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
+	  { echo "hmimic needs Python 3.11 ($(PYTHON) is $$($(PYTHON) -V 2>&1)); make setup PYTHON=python3.11"; exit 2; }
+	@# a .venv left by a failed setup with another Python is replaced, not reused
+	@[ ! -x $(VENV)/bin/python ] || $(VENV)/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'

@@ -19,8 +19,12 @@ class InputFileError(HmimicError):
     def __init__(self, path: str | Path, message: str, line: int | None = None) -> None:
         self.path = str(path)
         self.line = line
+        self.message = message
         where = f"{self.path}:{line}" if line is not None else self.path
         super().__init__(f"{where}: {message}")
+
+    def __reduce__(self):  # picklable: raised in a worker process, re-raised in the parent
+        return (type(self), (self.path, self.message, self.line))
 
 
 class UnknownNameError(HmimicError):
@@ -30,9 +34,13 @@ class UnknownNameError(HmimicError):
         self.kind = kind
         self.name = name
         self.valid = list(valid)
+        self.where = where
         shown = ", ".join(self.valid[:80]) + (" ..." if len(self.valid) > 80 else "")
         prefix = f"{where}: " if where else ""
         super().__init__(f"{prefix}unknown {kind} {name!r}; valid names: {shown}")
+
+    def __reduce__(self):
+        return (type(self), (self.kind, self.name, self.valid, self.where))
 
 
 class ConfigError(HmimicError):

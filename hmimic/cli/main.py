@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
-import typer
+import os
 
-from hmimic import __version__
+# Without a display, render offscreen (EGL) rather than fail in GLFW; MuJoCo reads the variable
+# when it is imported, so this comes before anything imports it. MUJOCO_GL set by the user wins.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and \
+        not os.environ.get("WAYLAND_DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+import typer  # noqa: E402
+
+from hmimic import __version__  # noqa: E402
 from hmimic.cli import bench, bind, data, deploy, evaluate, export, replay, retarget, robot, train
 
 app = typer.Typer(

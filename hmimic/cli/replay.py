@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.sim.config import SimConfig
 from hmimic.stages._robot import resolve_robot
@@ -32,8 +32,15 @@ def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
                       f"{rep['joint_err_mean_rad']:.4f} rad, max {rep['joint_err_max_rad']:.3f}"
                       f" rad; lowest base {rep['min_base_height_m']:.2f} m; finite "
                       f"{rep['finite']}")
+        if rep["fell"]:
+            err_console.print(f"[yellow]the robot fell: its base went down to "
+                              f"{rep['min_base_height_m']:.2f} m, below the robot's fall height "
+                              f"{rep['fall_height_m']:.2f} m (--hold-base keeps it up)[/]")
     else:
         console.print(f"{clip.name}: {rep['frames']} frames played kinematically")
+        if not video:
+            err_console.print("[dim]nothing to look at without --video out.mp4 (or --physics "
+                              "for the tracking error)[/]")
     if video:
         console.print(f"video: {rep['video']}")
     if summary:

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.retarget.config import RetargetConfig
 from hmimic.stages._config import resolve
@@ -39,7 +40,7 @@ def retarget(
                               "[default: 50]"),
     stand_seconds: float = typer.Option(5.1, "--stand-seconds",
                                         help="Length of the synthesised stand clip (0: none)"),
-    jobs: int = typer.Option(1, "--jobs", help="Parallel processes"),
+    jobs: int = typer.Option(1, "--jobs", min=1, help="Parallel processes"),
     force: bool = typer.Option(False, "--force", help="Redo clips whose inputs are unchanged"),
     keep_flagged: bool = typer.Option(False, "--keep-flagged"),
     config: Path = typer.Option(None, "--config", help="Retarget config YAML"),
@@ -71,6 +72,21 @@ def retarget(
         cells[-1] = "yes" if r["flagged"] else "no"
         table.add_row(*cells)
     console.print(table)
-    console.print(f"dataset index: {index}")
+    console.print("[dim]T: output frames; key: mean key-joint position error; rot: mean "
+                  "end-effector orientation error; skate: sole speed in detected contact; pen: "
+                  "deepest sole penetration; q/dq viol: frames outside position / velocity "
+                  "limits (hard limits: 0); fail: frames the solver did not converge; fr/s: IK "
+                  "frames per second; flag: quality below the thresholds (left out of the "
+                  "index unless --keep-flagged)[/]")
     if summary:
         write_json(summary, reports)
+    if index is None:
+        err_console.print("[yellow]warning:[/] no dataset index written: it would hold no "
+                          "motion clip (flagged clips are left out unless --keep-flagged)")
+        return
+    console.print(f"dataset index: {index}")
+    dropped = json.loads(index.read_text()).get("dropped_labels") or []
+    if dropped:
+        err_console.print(f"[yellow]warning:[/] no clip for label(s) {', '.join(dropped)} "
+                          "(flagged clips are left out unless --keep-flagged): the label "
+                          "probabilities are renormalised over the labels present")

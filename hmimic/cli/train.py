@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.train import resolve_config, run_train
@@ -20,9 +20,9 @@ def train(
     preset: str = typer.Option("demo", "--preset", help="demo (fast on CPU) or paper"),
     config: Path = typer.Option(None, "--config", help="Training config YAML"),
     set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),
-    iterations: int = typer.Option(None, "--iterations", help="Iterations to run now "
+    iterations: int = typer.Option(None, "--iterations", min=1, help="Iterations to run now "
                                    "[default: the config's `iterations`, 200]"),
-    num_envs: int = typer.Option(None, "--num-envs", help="Number of environments"),
+    num_envs: int = typer.Option(None, "--num-envs", min=1, help="Number of environments"),
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
     output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
     resume: bool = typer.Option(False, "--resume", help="Continue the run in --output"),
@@ -37,7 +37,7 @@ def train(
     Config precedence: defaults < --preset < --config < explicit flags < --set."""
     over = parse_overrides(set_)
     flags: dict = {"loss": loss, "seed": seed}
-    if num_envs:
+    if num_envs is not None:
         flags["env"] = {"num_envs": num_envs}
     cfg = resolve_config(preset, config, flags, over)
     iterations = iterations if iterations is not None else cfg.iterations
@@ -55,7 +55,11 @@ def train(
                 console.print(f"it {m['iteration']} | {info}")  # a log line when not on a tty
 
         res = run_train(output, cfg, resolve_robot(robot, data_dir) if robot else None, index,
-                        iterations, resume, show, over if resume else None)
+                        iterations, resume, show, over if resume else None,
+                        on_note=lambda n: err_console.print(f"[yellow]warning:[/] {n}"))
+    for n in res["notes"]:
+        if n.startswith("interrupted"):
+            err_console.print(f"[yellow]{n}[/]")
     console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
                   f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "
                   f"checkpoint {res['checkpoint']}")

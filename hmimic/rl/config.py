@@ -6,7 +6,7 @@ from __future__ import annotations
 import copy
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hmimic.sim.env_config import CommandConfig, EnvConfig, RandomizationConfig
 
@@ -61,6 +61,14 @@ class TrainConfig(BaseModel):
     env: EnvConfig = EnvConfig(
         num_envs=256, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
         randomization=RandomizationConfig(enabled=False, pushes=True))
+
+    @model_validator(mode="after")
+    def _minibatches_fit(self) -> TrainConfig:
+        samples = self.env.num_envs * self.steps_per_env
+        if samples < 2 * self.minibatches:
+            raise ValueError(f"minibatches {self.minibatches} need at least 2 samples each; a "
+                             f"rollout has {samples} (env.num_envs x steps_per_env)")
+        return self
 
 
 #: Named presets applied before --set overrides.

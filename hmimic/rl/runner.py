@@ -99,7 +99,7 @@ class Runner:
 
     def learn(self, iterations: int, on_iteration: Callable[[Metrics], None] | None = None,
               on_checkpoint: Callable[[Runner], None] | None = None,
-              max_rollbacks: int = 3) -> None:
+              max_rollbacks: int = 3, should_stop: Callable[[], bool] | None = None) -> None:
         """Train `iterations` more. Every `checkpoint_every` iterations (and at the end) the
         state is snapshotted in memory and `on_checkpoint` is called (the stage writes the
         file); a non-finite loss restores the last snapshot with new sampling streams, up to
@@ -120,11 +120,14 @@ class Runner:
                 continue
             if on_iteration:
                 on_iteration(m)
-            if self.iteration % self.cfg.checkpoint_every == 0 or self.iteration == end:
+            stop = should_stop is not None and should_stop()
+            if self.iteration % self.cfg.checkpoint_every == 0 or self.iteration == end or stop:
                 rollbacks = 0
                 snap = self.snapshot()
                 if on_checkpoint:
                     on_checkpoint(self)
+            if stop:  # asked to stop (Ctrl-C): after a whole iteration and its checkpoint
+                return
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:

@@ -64,17 +64,20 @@ def _adopt_narrower_critic(runner: Runner, s: dict[str, Any]) -> None:
             widen_first_layer(moments, m, in_dim)
 
 
-def load_checkpoint(runner: Runner, path: Path) -> None:
-    """Continue from a checkpoint (and its buffer when present)."""
+def load_checkpoint(runner: Runner, path: Path) -> bool:
+    """Continue from a checkpoint (and its buffer when present: returns whether it was; without
+    it the critic's buffer starts empty and the resume is not exact)."""
     s = read_checkpoint(path, runner.cfg.device)
     _adopt_narrower_critic(runner, s)
     if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
         runner.metrics = s["metrics"]
     runner.load_state_dict(s)
     bp = buffer_path(path)
-    if bp.is_file():
-        data, pos = torch.load(bp, map_location=runner.cfg.device)
-        runner.alg.load_buffer_state(data, pos)
+    if not bp.is_file():
+        return False
+    data, pos = torch.load(bp, map_location=runner.cfg.device)
+    runner.alg.load_buffer_state(data, pos)
+    return True
 
 
 def run_config(run: Path) -> tuple[TrainConfig, dict[str, Any]]:

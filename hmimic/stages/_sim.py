@@ -92,6 +92,9 @@ def load_reference(index_path: Path) -> ReferenceMotions:
              for c in index["clips"]]
     if not clips:
         raise HmimicError(f"{index_path}: the dataset index lists no clips")
+    if all(c.label == "stand" for c in clips):
+        raise HmimicError(f"{index_path}: the dataset index holds no motion clip (stand only); "
+                          "retarget walks or runs (--keep-flagged keeps flagged ones)")
     return ReferenceMotions(clips, index["label_probabilities"])
 
 

@@ -20,7 +20,7 @@ from hmimic.io.package_data import package_yaml
 from hmimic.retarget.config import RetargetConfig
 from hmimic.retarget.pipeline import retarget_motion
 from hmimic.retarget.stand import standstill
-from hmimic.robot.kinematics import fk_joints, tree_from_robot
+from hmimic.robot.kinematics import fk_frames, fk_joints, tree_from_robot
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
@@ -93,11 +93,25 @@ def retarget_clip(job: ClipJob) -> dict[str, Any]:
     return quality | {"output": str(job.out), "png": str(png) if png else None}
 
 
-def _filmstrip(out, src_parents, src_mask, robot: RobotModel, png: Path, title: str) -> None:
-    tree = tree_from_robot(robot, frames=[])
+def _robot_points(robot: RobotModel, out) -> tuple[np.ndarray, list[int]]:
+    """Drawn robot skeleton: base, every joint, and the feet (sole, then toe, under each
+    ankle) so the drawing stands on the ground instead of hovering at ankle height."""
+    feet = robot.config.feet
+    soles = [feet.left.sole, feet.right.sole] if feet else []
+    toes = [robot.config.roles.get(k) for k in ("l_toe", "r_toe")] if soles else []
+    extra = soles + [t for t in toes if t]
+    tree = tree_from_robot(robot, frames=extra)
     _, jp = fk_joints(tree, out.q, out.root_rot, out.root_pos_m)
-    rob = np.concatenate([out.root_pos_m[:, None], jp], axis=1)
+    _, fp = fk_frames(tree, out.q, out.root_rot, out.root_pos_m)
+    n = 1 + len(tree.joint_names)
     parents = [-1] + [int(p) + 1 for p in tree.parents]
+    parents += [int(j) + 1 for j in tree.frame_joint[:len(soles)]]  # soles hang on their joint
+    parents += [n + k for k, t in enumerate(toes) if t]  # toes on their sole
+    return np.concatenate([out.root_pos_m[:, None], jp, fp], axis=1), parents
+
+
+def _filmstrip(out, src_parents, src_mask, robot: RobotModel, png: Path, title: str) -> None:
+    rob, parents = _robot_points(robot, out)
     frames = [int(i) for i in np.linspace(0, len(out.q) - 1, 6)]
     fwd = out.root_rot[:, :2, 0].mean(axis=0)  # mean heading of the robot's root x axis
     heading = fwd / max(float(np.linalg.norm(fwd)), 1e-9)
@@ -147,6 +161,29 @@ def load_manifest(path: Path | None = None) -> dict[str, Any]:
     return man
 
 
+class NoMotionClipError(HmimicError):
+    """The clips kept for an index include no motion (only the stand clip, or none)."""
+
+
+def present_label_probabilities(manifest_p: dict[str, float], clips: list[dict[str, Any]]
+                                ) -> tuple[dict[str, float], list[str]]:
+    """The manifest's label probabilities renormalised over the labels that have clips, and the
+    labels dropped for having none; an index without a motion clip is an error."""
+    present = {c["label"] for c in clips}
+    if not present - {"stand"}:
+        kept = ", ".join(sorted(present)) or "none"
+        raise NoMotionClipError(f"no dataset index written: it would hold no motion clip "
+                                f"(labels kept: {kept}); flagged clips are left out unless "
+                                "--keep-flagged")
+    dropped = sorted(k for k, v in manifest_p.items() if v > 0 and k not in present)
+    p = {k: v for k, v in manifest_p.items() if k in present and v > 0}
+    total = sum(p.values())
+    if total <= 0:
+        raise HmimicError("retarget: no label of the clips kept has a probability in the "
+                          f"manifest (labels: {', '.join(sorted(present))})")
+    return {k: v / total for k, v in p.items()}, dropped
+
+
 def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool,
                 cfg: RetargetConfig | None = None, manifest: Path | None = None,
                 robot: RobotModel | None = None) -> Path:
@@ -160,13 +197,14 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
         clips.append({"clip": Path(r["output"]).name, "label": label,  # relative to the index
                       "speed_range_m_s": r.get("speed_range_m_s"), "frames": r["frames"],
                       "flagged": r.get("flagged", False)})
+    probs, dropped = present_label_probabilities(man["probabilities"], clips)
     inputs: dict[str, str | Path] = {"manifest": manifest} if manifest else {}
     inputs |= {Path(r["output"]).stem: Path(r["output"]) for r in reports}
     config = (cfg.model_dump() if cfg else {}) | {"keep_flagged": keep_flagged,
                                                   "manifest": man}
     index = {"schema": {"name": "hmimic.dataset_index", "version": 2},  # v2: robot
              "meta": make_meta(config, inputs), "clips": clips,
-             "label_probabilities": man["probabilities"]}
+             "label_probabilities": probs, "dropped_labels": dropped}
     if robot is not None:
         index["robot"] = robot_record(robot)
     path = out_dir / "index.json"
@@ -194,7 +232,7 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
                  force: bool = False, keep_flagged: bool = False,
                  progress: Callable[[dict[str, Any]], None] | None = None,
                  stand_seconds: float = 0.0, manifest: Path | None = None
-                 ) -> tuple[list[dict[str, Any]], Path]:
+                 ) -> tuple[list[dict[str, Any]], Path | None]:
     if bindings and len(bindings) not in (1, len(clips)):
         raise ConfigError(f"--binding: give one file or one per clip ({len(clips)}), "
                           f"got {len(bindings)}")
@@ -219,7 +257,12 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
                 progress(rep)
     if stand_seconds > 0:
         reports.append(retarget_stand(robot, out_dir / "stand.parquet", cfg, stand_seconds))
-    return reports, write_index(out_dir, reports, keep_flagged, cfg, manifest, load_model(robot))
+    try:
+        return reports, write_index(out_dir, reports, keep_flagged, cfg, manifest,
+                                    load_model(robot))
+    except NoMotionClipError:  # the clips are written; an index of them would mislead
+        (out_dir / "index.json").unlink(missing_ok=True)
+        return reports, None
 
 
 def dump_config(cfg: RetargetConfig) -> str:

@@ -44,6 +44,8 @@ def replay(clip: Path, robot_ref: Robot, sim: SimConfig, physics: bool, hold_bas
     grab = _video_grabber(model, frames, c.fps, fps_video) if video else None
     if physics:
         rep: dict[str, Any] = track(model, qpos, qvel, c.fps, hold_base, grab).as_dict()
+        rep["fall_height_m"] = robot.config.termination_height_m
+        rep["fell"] = bool(rep["min_base_height_m"] < robot.config.termination_height_m)
     else:
         play_kinematic(model, qpos, grab)
         rep = {"frames": len(qpos)}

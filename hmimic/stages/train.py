@@ -104,7 +104,8 @@ def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> Res
 def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
               index: Path, iterations: int, resume: bool,
               on_iteration: Callable[[dict[str, Any]], None] | None = None,
-              resume_overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+              resume_overrides: dict[str, Any] | None = None,
+              on_note: Callable[[str], None] | None = None) -> dict[str, Any]:
     ckpt = out / "checkpoint.pt"
     if resume:
         cfg = _resumed_config(out, resume_overrides)
@@ -113,12 +114,21 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
         robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
             train_robot(index, robot_ref)
     else:
+        if ckpt.is_file():
+            raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
+                              "it; give another -o for a new run")
         robot = train_robot(index, robot_ref)
     runner = build_runner(cfg, robot, index)
     record = robot_record(load_model(robot))
+    notes: list[str] = []
     if resume:
         runner.metrics = read_metrics(out)
-        load_checkpoint(runner, ckpt)
+        if not load_checkpoint(runner, ckpt):
+            notes.append(f"no {ckpt.stem}.buffer.pt beside the checkpoint: the critic's "
+                         "policy-transition buffer starts empty, so this resume is not exact")
+        if on_note:
+            for n in notes:
+                on_note(n)
     else:
         out.mkdir(parents=True, exist_ok=True)
         write_json(out / "config.json", {
@@ -138,17 +148,53 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
         write_metrics(r, out)
         tb.flush()
 
+    stop = _StopOnInterrupt()
     try:
-        runner.learn(iterations, each, checkpoint)
+        with stop:
+            runner.learn(iterations, each, checkpoint, should_stop=stop.requested)
     finally:
         tb.close()
+    if stop.requested():
+        notes.append(f"interrupted: stopped after iteration {runner.iteration}, which the "
+                     "checkpoint holds (--resume continues from it)")
     write_metrics(runner, out)
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
     return {"iterations": runner.iteration, "samples": runner.samples,
             "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
             "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
-            "robot": robot.spec.name}
+            "robot": robot.spec.name, "notes": notes, "interrupted": stop.requested()}
+
+
+class _StopOnInterrupt:
+    """The first Ctrl-C asks the loop to stop after the current iteration and its checkpoint;
+    a second one interrupts at once (the last checkpoint stays)."""
+
+    def __init__(self) -> None:
+        self._asked = False
+        self._old: Any = None
+
+    def requested(self) -> bool:
+        return self._asked
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        if self._asked:
+            raise KeyboardInterrupt
+        self._asked = True
+
+    def __enter__(self) -> _StopOnInterrupt:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import signal
+
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
 
 
 def _robot_line(saved: dict[str, Any]) -> str:

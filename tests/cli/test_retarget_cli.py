@@ -42,8 +42,16 @@ def test_retarget_crouch_walk_end_to_end(data_dir, urdf, robot, tmp_path):
     assert np.all(np.abs(np.diff(q, axis=0)) / dt[:, None] <= robot.v_max * (1 + 1e-9))
     quat = df[[f"root_quat_{a}" for a in "wxyz"]].to_numpy()
     np.testing.assert_allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-9)
+    # the crouch walk is flagged for JAXON (key-joint error): no index of a stand clip alone
+    assert rep["flagged"] and not (out / "index.json").exists()
+    assert "no dataset index written: it would hold no motion clip" in res.output
+    kept = runner.invoke(app, ["retarget", str(clip), "--robot", str(urdf), "-o", str(out),
+                               "--keep-flagged"])
+    assert kept.exit_code == 0, kept.output
     index = json.loads((out / "index.json").read_text())
-    assert index["label_probabilities"]["walk"] == 0.35
+    assert index["label_probabilities"] == {"stand": 0.15 / 0.35, "squat_walk": 0.2 / 0.35}
+    assert index["dropped_labels"] == ["run", "walk"]
+    assert "no clip for label(s) run, walk" in kept.output.replace("\n", " ")
     assert "stand" in [c["label"] for c in index["clips"]]
     assert (out / "cmu_136_10_crouch_walk.png").is_file()
     stand, _ = read_clip(out / "stand.parquet")
@@ -70,3 +78,26 @@ def test_retarget_bad_inputs(data_dir, urdf, tmp_path):
     res = runner.invoke(app, ["retarget", str(data_dir / "mocap/mass_run.bvh"), "--robot",
                               str(urdf), "-o", str(out), "--set", "solver=snopt"])
     assert res.exit_code == 2 and "solver" in res.output
+
+
+def test_a_bad_clip_in_a_parallel_retarget_is_named(data_dir, tmp_path):
+    """Errors raised in a worker process reach the parent intact (they pickle): one line
+    naming the bad file, exit 2, and no temporary files left."""
+    import pickle
+
+    from hmimic.errors import InputFileError, UnknownNameError
+
+    e = pickle.loads(pickle.dumps(InputFileError("x.bvh", "broken", 3)))
+    assert str(e) == "x.bvh:3: broken" and e.line == 3
+    u = pickle.loads(pickle.dumps(UnknownNameError("joint", "J", ["A", "B"], "w")))
+    assert str(u) == "w: unknown joint 'J'; valid names: A, B"
+    bad = tmp_path / "bad.bvh"
+    bad.write_text("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition\n")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["retarget", str(data_dir / "mocap/cmu_136_10_crouch_walk.bvh"),
+                                   str(bad), "--jobs", "2", "-o", str(out),
+                                   "--stand-seconds", "0", "--set", "filmstrip=false"])
+    assert res.exit_code == 2
+    assert "bad.bvh:5: CHANNELS declares 6 channels but lists 1" in res.output
+    assert "Traceback" not in res.output
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name]

@@ -41,13 +41,16 @@ def test_replay_kinematic_and_physics(urdf, retargeted, tmp_path):
 def test_replay_video(urdf, retargeted, tmp_path):
     clip = retargeted.parent / "cmu_136_10_crouch_walk.parquet"
     out = tmp_path / "crouch.mp4"
-    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    # no MUJOCO_GL and no display: hmimic picks offscreen EGL itself (no GLFW warnings)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")}
     proc = subprocess.run([sys.executable, "-m", "hmimic.cli.main", "replay", str(clip),
                            "--robot", str(urdf), "--video", str(out)], capture_output=True,
                           text=True, env=env, timeout=120)
     if proc.returncode == 2 and "rendering unavailable" in proc.stderr:
         pytest.skip("no offscreen GL on this machine: " + proc.stderr.strip())
     assert proc.returncode == 0, proc.stderr
+    assert "GLFW" not in proc.stderr
     assert out.stat().st_size > 10_000
 
 

@@ -97,7 +97,8 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
         "--set", "actor_hidden=[32,32]", "--set", "critic_hidden=[32,32]",
         "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16"])
     assert res.exit_code == 0, res.output
-    res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf)])
+    res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf), "-o",
+                                   str(out / "policy")])
     assert res.exit_code == 0, res.output
     assert "onnx_max_abs_diff" in res.output
     import torch
@@ -272,3 +273,75 @@ def test_clips_must_be_at_the_policy_rate(sim_model, retargeted):
     env = EnvConfig(sim=SimConfig(substeps=2))  # 100 Hz policy, 50 Hz clips
     with pytest.raises(HmimicError, match="at 50 Hz but the policy runs at 100 Hz"):
         check_rates(ref, env, retargeted)
+
+
+def test_train_refuses_to_overwrite_a_run_and_bad_counts(urdf, retargeted, tmp_path):
+    out = tmp_path / "run"
+    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
+            "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
+            "motion_critic_hidden=[8]", "--set", "critic_batch=8", "-o", str(out)]
+    assert CliRunner().invoke(app, args + ["--iterations", "1"]).exit_code == 0
+    before = (out / "checkpoint.pt").read_bytes()
+    again = CliRunner().invoke(app, args + ["--iterations", "1"])
+    assert again.exit_code == 2 and "already holds a run" in again.output
+    assert (out / "checkpoint.pt").read_bytes() == before  # untouched
+    for bad in (["--iterations", "0"], ["--iterations", "-1"], ["--num-envs", "0"]):
+        res = CliRunner().invoke(app, args + bad)
+        assert res.exit_code == 2, bad
+    tiny = CliRunner().invoke(app, args + ["--num-envs", "1", "--set", "minibatches=4",
+                                           "-o", str(tmp_path / "r2")])
+    assert tiny.exit_code == 2 and "need at least 2 samples each" in tiny.output
+
+
+def test_index_probabilities_cover_the_labels_present(tmp_path):
+    from hmimic.errors import HmimicError
+    from hmimic.stages.retarget import present_label_probabilities
+
+    man = {"stand": 0.15, "walk": 0.35, "squat_walk": 0.2, "run": 0.3}
+    p, dropped = present_label_probabilities(man, [{"label": "walk"}, {"label": "stand"}])
+    assert dropped == ["run", "squat_walk"]
+    assert p == pytest.approx({"stand": 0.3, "walk": 0.7})
+    with pytest.raises(HmimicError, match="no motion clip"):
+        present_label_probabilities(man, [{"label": "stand"}])
+
+
+def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import torch
+
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "hmimic.cli.main", "train", "--index", str(retargeted),
+           "--num-envs", "4", "--iterations", "500", "-o", str(out), "--set", "steps_per_env=4",
+           "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
+           "motion_critic_hidden=[8]", "--set", "critic_batch=8", "--set", "checkpoint_every=50"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 90
+    while not (out / "config.json").is_file() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(3.0)  # some iterations, no checkpoint yet (every 50)
+    p.send_signal(signal.SIGINT)
+    text, _ = p.communicate(timeout=60)
+    assert p.returncode == 0, text
+    assert "interrupted: stopped after iteration" in text
+    it = int(text.split("stopped after iteration ")[1].split(",")[0])
+    state = torch.load(out / "checkpoint.pt", weights_only=False)
+    assert state["iteration"] == it and 0 < it < 500
+    import pandas as pd
+
+    assert list(pd.read_parquet(out / "metrics.parquet")["iteration"]) == list(range(1, it + 1))
+
+
+def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp_path):
+    out = tmp_path / "run"
+    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--iterations", "1", "-o",
+            str(out), "--set", "steps_per_env=4", "--set", "actor_hidden=[8]", "--set",
+            "critic_hidden=[8]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8"]
+    assert CliRunner().invoke(app, args).exit_code == 0
+    (out / "checkpoint.buffer.pt").unlink()
+    res = CliRunner().invoke(app, args + ["--resume"])
+    assert res.exit_code == 0, res.output
+    assert "buffer starts empty, so this resume is not exact" in res.output
