@@ -36,7 +36,7 @@ bench: $(STAMP) data
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train --preset paper
-	$(BIN)/hmimic bench ppo -o reports/bench_ppo   # about 80 min on 2 cores; reuses finished runs
+	$(BIN)/hmimic bench ppo -o benchmarks/bench_ppo   # 20 runs, about 90 min on 2 cores; finished runs (committed) are reused
 
 # Fetch the default data set when no data directory exists (needs internet).
 data: $(STAMP)
