@@ -74,3 +74,10 @@ def _yaml_value(text: str) -> Any:
         except ValueError:
             return value
     return value
+
+
+def one_robot(positional: str | None, option: str | None) -> str | None:
+    """ROBOT given positionally and/or as --robot: they must agree."""
+    if positional and option and positional != option:
+        raise ConfigError(f"ROBOT {positional!r} and --robot {option!r} differ")
+    return positional or option

@@ -7,8 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, parse_overrides, user_errors
-from hmimic.errors import ConfigError
+from hmimic.cli._common import DATA_DIR_HELP, console, one_robot, parse_overrides, user_errors
 from hmimic.stages._config import resolve
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.bind import BindConfig, BindResult, run_bind
@@ -39,10 +38,9 @@ def bind(
     cfg = resolve(BindConfig, config_file=config, sets=parse_overrides(set_),
                   flags={"unit": unit, "up": up, "plot": plot,
                          "binding_map": str(binding) if binding else None}, source="bind config")
-    if robot_arg and robot and robot_arg != robot:
-        raise ConfigError(f"bind: ROBOT {robot_arg!r} and --robot {robot!r} differ")
     out = output or Path("data/processed/bindings") / f"{skeleton.stem}.binding.json"
-    res = run_bind(skeleton, resolve_robot(robot_arg or robot, data_dir), out, cfg, summary)
+    res = run_bind(skeleton, resolve_robot(one_robot(robot_arg, robot), data_dir), out, cfg,
+                   summary)
     print_binding(res, skeleton.name)
 
 

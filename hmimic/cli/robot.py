@@ -7,18 +7,11 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
-from hmimic.errors import ConfigError
+from hmimic.cli._common import DATA_DIR_HELP, console, one_robot, user_errors
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.robot import robot_info
 
 app = typer.Typer(help="Inspect robot descriptions.", no_args_is_help=True)
-
-
-def _robot(arg: str | None, opt: str | None) -> str | None:
-    if arg and opt and arg != opt:
-        raise ConfigError(f"robot: ROBOT {arg!r} and --robot {opt!r} differ")
-    return arg or opt
 
 
 @app.command("info")
@@ -27,7 +20,7 @@ def info(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HEL
          robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
          data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Actuated joints with limits and gains, rotor armature, masses, observation sizes."""
-    res = robot_info(resolve_robot(_robot(robot_arg, robot), data_dir))
+    res = robot_info(resolve_robot(one_robot(robot_arg, robot), data_dir))
     r = res.robot
     t = Table(title=f"{r.config.name}: {r.num_actuated} actuated joints, "
               f"{r.total_mass_kg:.1f} kg ({Path(r.urdf_path).name})")
@@ -59,5 +52,6 @@ def export(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_H
     from hmimic.sim.config import SimConfig
     from hmimic.stages.sim import export_mjcf
 
-    out = export_mjcf(resolve_robot(_robot(robot_arg, robot), data_dir), output, SimConfig())
+    out = export_mjcf(resolve_robot(one_robot(robot_arg, robot), data_dir), output,
+                      SimConfig())
     console.print(f"wrote {out} (open it with: python -m mujoco.viewer --mjcf {out})")

@@ -146,9 +146,11 @@ class Runner:
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
 
     def snapshot(self) -> dict[str, Any]:
-        return {"alg": self.alg.snapshot(), "runner": copy.deepcopy({
-            k: v for k, v in self.state_dict().items() if k in (
-                "priv", "iteration", "samples", "env", "obs", "hist", "ep_len")})}
+        return {"alg": self.alg.snapshot(), "runner": {
+            "iteration": self.iteration, "samples": self.samples,
+            "env": self.env.get_state(),  # already a copy
+            **copy.deepcopy({"priv": self.priv, "obs": self.obs, "hist": self.hist,
+                             "ep_len": self.ep_len})}}
 
     def restore(self, snap: dict[str, Any]) -> None:
         self.alg.restore(snap["alg"])

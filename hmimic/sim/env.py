@@ -201,10 +201,11 @@ class VecEnv:
         info = {"unstable": int(bad.sum()), "fell": int(fell.sum())}
         self.unstable_resets += int(bad.sum())
         final_obs = self.observe()
-        if done.any():
+        obs = final_obs
+        if done.any():  # only then does the observation after the reset differ
             self._end_episodes(np.flatnonzero(done))
-        return StepResult(self.observe(), style, reward, terms, done, timeout & ~fell, info,
-                          final_obs)
+            obs = self.observe()
+        return StepResult(obs, style, reward, terms, done, timeout & ~fell, info, final_obs)
 
     def _end_episodes(self, ids: Ids) -> None:
         rc = self.cfg.randomization

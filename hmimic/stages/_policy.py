@@ -29,11 +29,12 @@ from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
+from hmimic.sim.env import VecEnv
 from hmimic.sim.model import stand_qpos
 from hmimic.sim.spaces import policy_spec
 from hmimic.stages._checkpoint import checkpoint_of, read_checkpoint, run_config, run_robot
 from hmimic.stages._robot import robot_record
-from hmimic.stages._sim import load_sim
+from hmimic.stages._sim import load_sim, make_env
 
 
 @dataclass
@@ -47,6 +48,28 @@ class TrainedPolicy:
     checkpoint: Path
     state: dict[str, Any]  # the checkpoint's contents
     saved: dict[str, Any]  # the run's config.json ({} without one)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic target joint positions for raw observations (N, obs)."""
+        with torch.no_grad():
+            return self.policy(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
+
+
+def evaluation_env(tp: TrainedPolicy, n: int, seed: int, model: mujoco.MjModel | None = None,
+                   sim: Any = None, randomization: dict[str, Any] | None = None) -> VecEnv:
+    """Envs for measuring a policy: the stand pose at reset, commands held (set by the
+    protocol), episodes that only a fall ends; environment 0 has the nominal physics, the others
+    draw theirs from the training ranges; pushes off unless `randomization` turns them on."""
+    e = tp.cfg.env
+    rc = e.randomization.model_copy(update={"enabled": n > 1, "pushes": False,
+                                            **(randomization or {})})
+    cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0})
+    cfg = e.model_copy(update={"num_envs": n, "reference_init_prob": 0.0,
+                               "episode_length_s": 1e4, "randomization": rc, "commands": cmd,
+                               **({"sim": sim} if sim is not None else {})})
+    env = make_env(cfg, tp.robot, model or tp.model, None, seed)
+    env.models[0] = env.model  # environment 0: nominal physics
+    return env
 
 
 def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> TrainedPolicy:

@@ -17,7 +17,7 @@ from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geom
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.runner import Runner
 from hmimic.robot.model import RobotModel
-from hmimic.robot.spec import ResolvedRobot
+from hmimic.robot.spec import ResolvedRobot, RobotSpec
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig
@@ -62,6 +62,13 @@ def load_sim(robot: ResolvedRobot | str | Path | None, sim: SimConfig, terrain: 
     return model_robot, mujoco.MjModel.from_xml_string(xml), xml
 
 
+def sole_names(spec: RobotSpec | None) -> tuple[str, str]:
+    """The spec's sole frames (left, right): the clip columns of the feet; without a spec (a
+    clip from before the robot spec) JAXON's."""
+    feet = spec.feet if spec is not None else None
+    return (feet.left.sole, feet.right.sole) if feet is not None else ("L_SOLE", "R_SOLE")
+
+
 def clip_arrays(path: Path, label: str = "unlabelled",
                 soles: tuple[str, str] = ("L_SOLE", "R_SOLE")) -> ClipArrays:
     df, info = read_clip(path)
@@ -85,9 +92,7 @@ def index_robot(index_path: Path) -> ResolvedRobot | None:
 def load_reference(index_path: Path) -> ReferenceMotions:
     """All clips of a dataset index (retarget output) as reference motions."""
     index = read_index(index_path)
-    spec = recorded_spec(index.get("robot"), str(index_path))
-    feet = spec.feet if spec is not None else None
-    soles = (feet.left.sole, feet.right.sole) if feet is not None else ("L_SOLE", "R_SOLE")
+    soles = sole_names(recorded_spec(index.get("robot"), str(index_path)))
     clips = [clip_arrays(index_path.parent / c["clip"], c["label"], soles)
              for c in index["clips"]]
     if not clips:

@@ -25,32 +25,18 @@ from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.config import SimConfig
 from hmimic.sim.reference import clip_mujoco_state
 from hmimic.sim.replay import track
-from hmimic.stages._policy import load_policy
+from hmimic.stages._policy import TrainedPolicy, evaluation_env, load_policy
 from hmimic.stages._sim import load_reference, load_sim, make_env
 
 CANDIDATES = ((0.005, 4), (0.01, 2), (0.02, 1), (0.0025, 8))
 FORCE_ONSET_N = 20.0
 
 
-def _stand_survival(run: Path, robot: ResolvedRobot | None, sim: SimConfig, envs: int,
+def _stand_survival(tp: TrainedPolicy, model: mujoco.MjModel, sim: SimConfig, envs: int,
                     seed: int) -> float:
-    tp = load_policy(run, robot)
-    rm, model, _ = load_sim(tp.resolved, sim)
-    e = tp.cfg.env
-    rc = e.randomization.model_copy(update={"enabled": envs > 1, "pushes": True,
-                                            "push_interval_s": (4.0, 8.0),
-                                            "push_velocity_m_s": 0.5})
-    cfg = e.model_copy(update={"num_envs": envs, "sim": sim, "reference_init_prob": 0.0,
-                               "episode_length_s": 1e4, "randomization": rc})
-    env = make_env(cfg, rm, model, None, seed)
-    env.models[0] = env.model
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        import torch
-
-        with torch.no_grad():
-            return tp.policy(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
-    rec = record(env, act, constant((0.0, 0.0, 0.0), envs), int(round(20.0 / env.dt)))
+    env = evaluation_env(tp, envs, seed, model, sim, {
+        "pushes": True, "push_interval_s": (4.0, 8.0), "push_velocity_m_s": 0.5})
+    rec = record(env, tp.act, constant((0.0, 0.0, 0.0), envs), int(round(20.0 / env.dt)))
     return float((rec.fell_at < 0).mean())
 
 
@@ -109,7 +95,7 @@ def bench_physics(run: Path, index: Path, robot: ResolvedRobot | None = None,
         sim = tp.cfg.env.sim.model_copy(update={"timestep_s": dt, "substeps": sub})
         _, model, _ = load_sim(tp.resolved, sim)
         row: dict[str, Any] = {"timestep_ms": dt * 1000, "substeps": sub}
-        row["stand_push_survival"] = _stand_survival(run, tp.resolved, sim, envs, seed)
+        row["stand_push_survival"] = _stand_survival(tp, model, sim, envs, seed)
         row |= _tracking(model, walks, walks[0].fps if walks else 50.0)
         row["env_steps_per_s"] = _env_rate(tp.resolved, sim)
         rows.append(row)

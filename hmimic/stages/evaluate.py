@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import torch
 
 from hmimic.errors import ConfigError, HmimicError
 from hmimic.eval import protocols as P
@@ -30,9 +29,9 @@ from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
-from hmimic.stages._policy import load_policy, write_policy_files
+from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
 from hmimic.stages._report import write_report
-from hmimic.stages._sim import load_reference, load_sim, make_env, write_video
+from hmimic.stages._sim import load_reference, load_sim, write_video
 
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
 STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
@@ -49,19 +48,10 @@ class Context:
         self.names = list(self.robot.actuated_joints)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        with torch.no_grad():
-            return self.pol(torch.as_tensor(obs, dtype=torch.float32)).numpy().astype(float)
+        return self.tp.act(obs)
 
     def env(self, n: int, model: Any = None) -> VecEnv:
-        e = self.cfg.env
-        rc = e.randomization.model_copy(update={"enabled": n > 1, "pushes": False})
-        cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0})
-        cfg = e.model_copy(update={"num_envs": n, "reference_init_prob": 0.0,
-                                   "episode_length_s": 1e4, "randomization": rc,
-                                   "commands": cmd})
-        env = make_env(cfg, self.robot, model or self.model, None, self.seed)
-        env.models[0] = env.model  # environment 0: nominal physics
-        return env
+        return evaluation_env(self.tp, n, self.seed, model)
 
 
 def run_sweep(ctx: Context, out: Path, envs: int, v_max: float | None, video: bool

@@ -16,7 +16,7 @@ from hmimic.sim.config import SimConfig
 from hmimic.sim.reference import clip_mujoco_state
 from hmimic.sim.replay import play_kinematic, track
 from hmimic.stages._robot import robot_for_input, robot_from_record
-from hmimic.stages._sim import clip_arrays, load_sim, write_video
+from hmimic.stages._sim import clip_arrays, load_sim, sole_names, write_video
 
 Robot = ResolvedRobot | str | Path | None
 
@@ -34,9 +34,7 @@ def replay(clip: Path, robot_ref: Robot, sim: SimConfig, physics: bool, hold_bas
     chosen = robot_for_input(robot_ref, robot_from_record(info.get("robot"), str(clip)),
                              str(clip))
     robot, model, _ = load_sim(chosen, sim)
-    feet = chosen.spec.feet
-    c = clip_arrays(clip, soles=(feet.left.sole, feet.right.sole) if feet else ("L_SOLE",
-                                                                                 "R_SOLE"))
+    c = clip_arrays(clip, soles=sole_names(chosen.spec))
     if list(joint_columns(df)) != list(robot.actuated_joints):
         raise InputFileError(clip, "the clip's joints are not this robot's actuated joints")
     qpos, qvel = clip_mujoco_state(c)
