@@ -44,6 +44,26 @@ ORIGINS: dict[str, tuple[str, str, str, str]] = {
 DERIVED = {"mocap/cmu_136_10_crouch_walk.bvh": {
     "kind": "bvh_excerpt", "first_row_prefix": "15.6347 ", "step": 4, "count": 42,
     "frame_time": ".0333333"}}
+# Running and sneak excerpts of takes in the same CMU mirror (SOURCES.md rows): source path,
+# then the derive recipe: first row prefix, step, count, Frame Time as the excerpt file has it.
+# The mirror uses CRLF on most lines and the excerpts LF; derive_excerpt normalises first.
+CMU_MIRROR = ("una-dinosauria/cmu-mocap", "5d98bb6b62b4735d89ff5f53e96899de2b92d8b4")
+CMU_EXCERPTS = {
+    "cmu_09_03_run": ("009/09_03", "0.5552 17.1131 -23.0715 1.2002", 2, 64, ".0166666"),
+    "cmu_09_07_run": ("009/09_07", "1.9282 18.4484 -23.8615 -4.5341", 2, 69, ".0166666"),
+    "cmu_16_35_run": ("016/16_35", "0.9489 18.0131 -32.5725 -4.0537", 2, 81, ".0166666"),
+    "cmu_16_46_run": ("016/16_46", "0.9914 16.7391 -36.7625 6.5318", 2, 68, ".0166666"),
+    "cmu_35_18_run": ("035/35_18", "-0.2832 16.7024 -30.2583 -5.0205", 2, 88, ".0166666"),
+    "cmu_35_24_run": ("035/35_24", "-1.6954 17.1022 -30.0874 -3.8874", 2, 75, ".0166666"),
+    "cmu_35_26_run": ("035/35_26", "-0.6473 17.2478 -27.8020 2.1573", 2, 69, ".0166666"),
+    "cmu_127_05_run": ("127/127_05", "0.1041 16.5517 -36.2110 8.8206", 2, 23, ".0166666"),
+    "cmu_143_41_crouch_walk": ("143/143_41", "-22.3059 14.5681 2.3514 -178.2030", 4, 93,
+                               ".0333333"),
+}
+for _name, (_src, _prefix, _step, _count, _time) in CMU_EXCERPTS.items():
+    ORIGINS[f"mocap/{_name}.bvh"] = (*CMU_MIRROR, f"data/{_src}.bvh", CMU)
+    DERIVED[f"mocap/{_name}.bvh"] = {"kind": "bvh_excerpt", "first_row_prefix": _prefix,
+                                     "step": _step, "count": _count, "frame_time": _time}
 
 
 def main(root: Path) -> None:

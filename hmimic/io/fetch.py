@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import urllib.error
 import urllib.request
 from collections.abc import Callable
@@ -43,10 +44,18 @@ def _download(url: str, timeout_s: float) -> bytes:
         raise HmimicError(f"download failed: {url} ({reason})") from None
 
 
+def _lf_lines(source: bytes) -> list[str]:
+    """The source's lines with CRLF and lone CR turned into LF; only LF ends a line (not the
+    other breaks str.splitlines knows, such as \\x85 or \\x0c in latin-1 text)."""
+    text = source.decode("latin-1").replace("\r\n", "\n").replace("\r", "\n")
+    return re.findall(r"[^\n]*\n|[^\n]+$", text)
+
+
 def derive_excerpt(source: bytes, spec: dict[str, Any]) -> bytes:
     """A BVH excerpt: the source's header, then every `step`-th row from the first row that
-    starts with `first_row_prefix`, `count` rows, with new Frames and Frame Time lines."""
-    lines = source.decode("latin-1").splitlines(keepends=True)
+    starts with `first_row_prefix`, `count` rows, with new Frames and Frame Time lines. Line
+    endings are normalised to LF first (mirrors of the CMU files use CRLF on most lines)."""
+    lines = _lf_lines(source)
     i_frames = next(i for i, ln in enumerate(lines) if ln.startswith("Frames:"))
     i_time = i_frames + 1
     rows = lines[i_time + 1:]
@@ -54,9 +63,7 @@ def derive_excerpt(source: bytes, spec: dict[str, Any]) -> bytes:
     if start is None:
         raise IntegrityError(f"excerpt: no row starts with {spec['first_row_prefix']!r}")
     kept = rows[start::spec["step"]][: spec["count"]]
-    eol = "\r\n" if lines[i_frames].endswith("\r\n") else "\n"
-    header = lines[:i_frames] + [f"Frames: {len(kept)}{eol}",
-                                 f"Frame Time: {spec['frame_time']}{eol}"]
+    header = lines[:i_frames] + [f"Frames: {len(kept)}\n", f"Frame Time: {spec['frame_time']}\n"]
     return "".join(header + kept).encode("latin-1")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import http.server
 import shutil
 import threading
@@ -13,7 +14,7 @@ from typer.testing import CliRunner
 
 from hmimic.cli.main import app
 from hmimic.io.artifacts import sha256_file
-from hmimic.io.fetch import load_manifest
+from hmimic.io.fetch import derive_excerpt, load_manifest
 
 
 @pytest.fixture()
@@ -77,3 +78,49 @@ def test_unreachable_origin_is_a_clear_error(tmp_path):
     res = CliRunner().invoke(app, ["data", "fetch", "--dest", str(tmp_path),
                                    "--mirror", "http://127.0.0.1:9"])
     assert res.exit_code == 2 and "download failed" in res.output
+
+
+DERIVED = [e for e in load_manifest() if "derive" in e]
+
+
+def _fake_row(real: str) -> str:
+    """A row of the same width as `real` that no excerpt's first_row_prefix matches."""
+    return " ".join(["123.4567"] + ["0.0000"] * (len(real.split()) - 1))
+
+
+def _mirror_source(excerpt: bytes, step: int) -> bytes:
+    """A source the excerpt could have been cut from, as the CMU mirror writes it: the same
+    header, the excerpt's rows `step` apart among fake ones (from the second row on, like the
+    takes whose row 1 is a T-pose), the original 120 fps Frame Time, CRLF on most lines, LF on
+    every 7th and a lone CR on one."""
+    lines = excerpt.decode("latin-1").split("\n")[:-1]
+    i_frames = next(i for i, ln in enumerate(lines) if ln.startswith("Frames:"))
+    real = lines[i_frames + 2:]
+    fake = _fake_row(real[0])
+    rows = [fake]
+    for r in real:
+        rows += [r] + [fake] * (step - 1)
+    rows += [fake] * (step + 1)
+    out = lines[:i_frames] + [f"Frames: {len(rows)}", "Frame Time: .0083333"] + rows
+    ends = ["\n" if i % 7 == 6 else "\r\n" for i in range(len(out))]
+    ends[len(out) // 2] = "\r"
+    return "".join(ln + end for ln, end in zip(out, ends, strict=True)).encode("latin-1")
+
+
+@pytest.mark.parametrize("entry", DERIVED, ids=[e["dest"] for e in DERIVED])
+def test_derive_excerpt_reproduces_the_excerpt_from_a_crlf_source(data_dir, entry):
+    excerpt = (data_dir / entry["dest"]).read_bytes()
+    source = _mirror_source(excerpt, entry["derive"]["step"])
+    assert b"\r\n" in source and excerpt.count(b"\n") < source.count(b"\n")
+    derived = derive_excerpt(source, entry["derive"])
+    assert derived == excerpt
+    assert hashlib.sha256(derived).hexdigest() == entry["sha256"]
+
+
+def test_derive_excerpt_normalises_crlf_and_lone_cr():
+    source = (b"HIERARCHY\r\nROOT Hips\r{\r\n}\nMOTION\r\nFrames: 5\r\nFrame Time: .01\r\n"
+              b"0 1 2\r\n1 1 2\r\n2 1 2\r3 1 2\n4 1 2\r\n")
+    spec = {"kind": "bvh_excerpt", "first_row_prefix": "1 ", "step": 2, "count": 2,
+            "frame_time": ".02"}
+    assert derive_excerpt(source, spec) == (b"HIERARCHY\nROOT Hips\n{\n}\nMOTION\nFrames: 2\n"
+                                            b"Frame Time: .02\n1 1 2\n3 1 2\n")
