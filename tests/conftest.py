@@ -11,6 +11,10 @@ import pytest
 from hmimic.io.datadir import resolve_data_dir
 
 REQUIRE = os.environ.get("HMIMIC_REQUIRE_DATA") == "1"
+# The demo preset compiles the PPO loss (about 30 s once per process): torch's own switch turns
+# torch.compile into a no-op for the short test runs (subprocesses inherit it); tests of the
+# compiled path unset it.
+os.environ.setdefault("TORCHDYNAMO_DISABLE", "1")
 
 
 def _data_dir() -> Path | None:

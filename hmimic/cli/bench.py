@@ -65,7 +65,7 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
 @app.command("sim")
 @user_errors
 def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
-        seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side"),
+        seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side (all rounds)"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
         randomize: bool = typer.Option(False, "--randomize/--nominal", help="Randomised "
                                        "physics per episode and pushes in the env"),
@@ -82,11 +82,19 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
             f"{' per env' if not pool else ''}" if randomize else "nominal")
     t = Table(title=f"sim ({what}): {envs} envs, {threads} threads, {res['substeps']} x "
               f"{res['timestep_s'] * 1000:.0f} ms per policy step")
-    for col in ("env steps/s", "raw rollout policy steps/s", "ratio"):
+    cols = ["env steps/s", "raw nominal steps/s", "ratio"]
+    row = [f"{res['env_steps_per_s']:,.0f}", f"{res['raw_policy_steps_per_s']:,.0f}",
+           f"{res['ratio']:.2f}"]
+    if randomize:
+        cols += ["raw same-physics steps/s", "ratio"]
+        row += [f"{res['raw_same_physics_steps_per_s']:,.0f}", f"{res['ratio_same_physics']:.2f}"]
+    for col in cols:
         t.add_column(col, justify="right")
-    t.add_row(f"{res['env_steps_per_s']:,.0f}", f"{res['raw_policy_steps_per_s']:,.0f}",
-              f"{res['ratio']:.2f}")
+    t.add_row(*row)
     console.print(t)
+    console.print(f"medians of {res['rounds']} interleaved rounds; raw nominal: bare rollout of "
+                  "the nominal model, the limit; raw same-physics: bare rollout of the env's "
+                  "own randomised models (its physics cost without the env)")
     if summary:
         write_json(summary, res)
 

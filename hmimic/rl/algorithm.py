@@ -19,6 +19,8 @@ the critic. `snapshot` / `restore` keep a copy of the whole learning state in me
 from __future__ import annotations
 
 import copy
+import os
+import warnings
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -71,6 +73,18 @@ class ReturnScaler:
             s["count"]
 
 
+def _can_compile() -> bool:
+    """torch.compile on CPU builds C++ (inductor): without a compiler, warn and run eager."""
+    import shutil
+
+    cxx = os.environ.get("CXX", "c++")
+    if shutil.which(cxx) or shutil.which("g++") or shutil.which("clang++"):
+        return True
+    warnings.warn("compile=true but no C++ compiler was found: the PPO loss runs uncompiled "
+                  "(same results, about 20 % slower updates)", stacklevel=3)
+    return False
+
+
 class AmpPpo:
     def __init__(self, cfg: TrainConfig, obs_dim: int, act_dim: int, num_envs: int,
                  priv_dim: int = 0, style_dim: int = 0,
@@ -102,7 +116,9 @@ class AmpPpo:
                              minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
                              lr_min=cfg.lr_min, value_clip=cfg.value_clip, kl_per=cfg.kl_per)
         self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
-        self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if cfg.compile else ppo_loss
+        self.compiled = cfg.compile and _can_compile()
+        self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
+            else ppo_loss
         self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
                                max_logit=cfg.style_max_logit)
         self._pending: tuple[torch.Tensor, ...] | None = None

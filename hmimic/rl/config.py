@@ -17,7 +17,9 @@ class TrainConfig(BaseModel):
     seed: int = 0
     device: str = "cpu"
     torch_threads: int = Field(2, ge=1, description="intra-op threads of the updates")
-    compile: bool = Field(False, description="torch.compile the PPO loss (needs a C++ compiler)")
+    compile: bool = Field(False, description=(
+        "torch.compile the PPO loss (a C++ compiler; about 30 s once, then the update is about "
+        "20 % faster; without a compiler it runs uncompiled and says so)"))
     inference_threads: int = Field(
         1, ge=1, description="torch threads while MuJoCo steps (it has its own pool)")
     iterations: int = Field(200, ge=1, description="`hmimic train` without --iterations")
@@ -41,13 +43,13 @@ class TrainConfig(BaseModel):
     lr_min: float = Field(1e-5, gt=0, description="floor of the KL-adaptive learning rate")
     kl_per: Literal["minibatch", "epoch"] = Field("minibatch", description=(
         "the KL-adaptive rate steps on each minibatch's KL (rsl_rl) or on each epoch's mean"))
-    value_clip: float | None = Field(0.2, description=(
+    value_clip: float | None = Field(None, description=(
         "max change of a value prediction per update, in return units; None: unclipped"))
-    normalize_returns: bool = Field(False, description=(
+    normalize_returns: bool = Field(True, description=(
         "scale rewards by the running std of the discounted return (as SB3's VecNormalize)"))
-    timeout_bootstrap: Literal["current", "final"] = Field("current", description=(
+    timeout_bootstrap: Literal["current", "final"] = Field("final", description=(
         "a time-out bootstraps with gamma V of the current observation or of the final one"))
-    init: Literal["default", "orthogonal"] = Field("default", description=(
+    init: Literal["default", "orthogonal"] = Field("orthogonal", description=(
         "network initialisation: torch's default or orthogonal (gain sqrt 2, outputs 0.01/1)"))
     eta: float = 0.3
     gp_weight: float = 10.0
@@ -73,11 +75,16 @@ class TrainConfig(BaseModel):
 
 #: Named presets applied before --set overrides.
 PRESETS: dict[str, dict] = {
-    "demo": {},
+    "demo": {"compile": True},
     "paper": {"actor_hidden": (1024, 512, 256), "critic_hidden": (1024, 512, 256),
               "motion_critic_hidden": (1024, 512, 256), "learning_rate": 3e-5,
               "desired_kl": None, "epochs": 5},  # rsl_rl's 5 epochs (the paper names none)
 }
+
+
+#: What a stored config without these fields ran with (the defaults before issue 11).
+LEGACY_PPO: dict[str, Any] = {"normalize_returns": False, "timeout_bootstrap": "current",
+                              "init": "default", "kl_per": "minibatch", "compile": False}
 
 
 def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
@@ -87,7 +94,10 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
       mu_style, each regulariser weight times mu_vel;
     - env.style_history duplicated the trainer's (which the critic used): dropped;
     - env.sim.collision had one possible value ("primitives"), read nowhere: dropped;
-    - runs from before the privileged critic had none."""
+    - runs from before the privileged critic had none;
+    - runs from before bench ppo (issue 11) clipped the value loss with `clip`, used raw
+      rewards, bootstrapped time-outs from the current observation, torch's default init and
+      an uncompiled loss: those settings, where the stored config does not name them."""
     d = copy.deepcopy(data)
     rewards = d.setdefault("env", {}).setdefault("rewards", {})
     if "mu_vel" in d or "mu_style" in d or "mu_vel" in rewards:
@@ -102,6 +112,8 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
     d["env"].get("sim", {}).pop("collision", None)  # had one value, "primitives"
     d.setdefault("privileged_critic", False)
     d.setdefault("value_clip", d.get("clip", 0.2))  # the value loss was clipped with `clip`
+    for k, before in LEGACY_PPO.items():
+        d.setdefault(k, before)
     return d
 
 

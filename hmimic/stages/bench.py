@@ -128,10 +128,13 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 10,
 
 
 def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2,
-              randomize: bool = False, pool_size: int = 0) -> dict[str, Any]:
-    """Env policy steps/s against raw rollout stepping of the nominal model (one shared model,
-    same substeps). `randomize`: the env draws new physics per episode (2 s episodes, so
-    resets are part of the cost) and pushes the base; `pool_size` K shares K variants."""
+              randomize: bool = False, pool_size: int = 0, rounds: int = 5) -> dict[str, Any]:
+    """Env policy steps/s against two limits, measured in interleaved rounds (median; this
+    machine's speed drifts): raw `rollout` stepping of the nominal model (one shared model,
+    same substeps) and, with `randomize`, raw stepping of the env's own randomised models
+    from its states (the same physics without the env around it). `randomize`: new physics
+    per episode (2 s episodes, so resets are part of the cost) and base pushes; `pool_size`
+    K shares K variants."""
     rc = {"enabled": True, "pushes": True, "per_episode": True, "pool_size": pool_size} \
         if randomize else {}
     cfg = EnvConfig.model_validate({"num_envs": num_envs, "nthread": nthread,
@@ -141,31 +144,52 @@ def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2,
     env = make_env(cfg, robot, model, None, seed=0)
     env.reset()
     action = np.tile(robot.stand_q(), (num_envs, 1))
-    env_rate = _rate(lambda: env.step(action), seconds) * num_envs
+    sides = {"env": lambda: env.step(action),
+             "raw_nominal": _raw_stepper(model, [model] * num_envs, env.state, action,
+                                         cfg.sim.substeps, nthread)}
+    if randomize:
+        sides["raw_same_physics"] = _raw_stepper(model, env.models, env.state, action,
+                                                 cfg.sim.substeps, nthread)
+    per_round = seconds / rounds
+    rates: dict[str, list[float]] = {k: [] for k in sides}
+    for _ in range(rounds):
+        for k, fn in sides.items():
+            rates[k].append(_rate(fn, per_round) * num_envs)
+    med = {k: float(np.median(v)) for k, v in rates.items()}
+    out = {"num_envs": num_envs, "nthread": nthread, "substeps": cfg.sim.substeps,
+           "timestep_s": cfg.sim.timestep_s, "rounds": rounds,
+           "env_steps_per_s": med["env"], "raw_policy_steps_per_s": med["raw_nominal"],
+           "ratio": med["env"] / med["raw_nominal"], "randomize": randomize,
+           "pool_size": pool_size, "rates_per_round": rates,
+           "state_size": int(mujoco.mj_stateSize(model, STATE_SPEC))}
+    if randomize:
+        out["raw_same_physics_steps_per_s"] = med["raw_same_physics"]
+        out["ratio_same_physics"] = med["env"] / med["raw_same_physics"]
+    return out
+
+
+def _raw_stepper(model: mujoco.MjModel, models: list, state0: np.ndarray, action: np.ndarray,
+                 substeps: int, nthread: int) -> Callable[[], None]:
+    """One bare `rollout` call per policy step of `models` from (a copy of) `state0`."""
     from mujoco import rollout
 
     datas = [mujoco.MjData(model) for _ in range(max(nthread, 1))]
-    state = env.state.copy()
-    ctrl = np.tile(action[:, None, :], (1, cfg.sim.substeps, 1))
-    out = np.zeros((num_envs, cfg.sim.substeps, state.shape[1]))
-    sens = np.zeros((num_envs, cfg.sim.substeps, model.nsensordata))
+    state = state0.copy()
+    ctrl = np.tile(action[:, None, :], (1, substeps, 1))
+    out = np.zeros((len(models), substeps, state.shape[1]))
+    sens = np.zeros((len(models), substeps, model.nsensordata))
     runner = rollout.Rollout(nthread=nthread)
-    models = [model] * num_envs
+    models = list(models)
 
-    def raw() -> None:
-        runner.rollout(models, datas, state, ctrl, nstep=cfg.sim.substeps, state=out,
-                       sensordata=sens, skip_checks=True)
+    def step() -> None:
+        runner.rollout(models, datas, state, ctrl, nstep=substeps, state=out, sensordata=sens,
+                       skip_checks=True)
         state[:] = out[:, -1]
-    raw_rate = _rate(raw, seconds) * num_envs
-    return {"num_envs": num_envs, "nthread": nthread, "substeps": cfg.sim.substeps,
-            "timestep_s": cfg.sim.timestep_s, "env_steps_per_s": env_rate,
-            "raw_policy_steps_per_s": raw_rate, "ratio": env_rate / raw_rate,
-            "randomize": randomize, "pool_size": pool_size,
-            "state_size": int(mujoco.mj_stateSize(model, STATE_SPEC))}
+    return step
 
 
-def _rate(fn, seconds: float) -> float:
-    for _ in range(5):
+def _rate(fn, seconds: float, warmup: int = 5) -> float:
+    for _ in range(warmup):
         fn()
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:

@@ -206,7 +206,7 @@ def test_timeout_bootstraps_from_the_final_observation():
     from hmimic.rl.config import TrainConfig
 
     cfg = TrainConfig(steps_per_env=1, actor_hidden=(8,), critic_hidden=(8,),
-                      timeout_bootstrap="final", gamma=0.9)
+                      timeout_bootstrap="final", gamma=0.9, normalize_returns=False)
     alg = AmpPpo(cfg, obs_dim=2, act_dim=1, num_envs=2)
     obs, final = np.zeros((2, 2)), np.array([[1.0, 2.0], [3.0, 4.0]])
     alg.act(obs)

@@ -9,6 +9,7 @@ from hmimic.sim.spaces import (
     policy_observation,
     policy_spec,
     projected_gravity,
+    quat_rotate,
     quat_rotate_inverse,
     stack_transitions,
     style_features,
@@ -78,3 +79,18 @@ def test_regularisers_and_pd_torque():
     assert R.torque(tau)[0] == pytest.approx(100 + 100 + 2500)
     fell = fallen(np.array([0.9, 0.3, 0.9]), 0.5, np.array([0, 0, 2]))
     np.testing.assert_array_equal(fell, [False, True, True])
+
+
+def test_fast_rotations_match_the_general_formulas():
+    """projected_gravity is written out for speed; quat_rotate(_inverse) use a hand-written
+    cross product: both against rotation matrices of random unit quaternions."""
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(50, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    v = rng.normal(size=(50, 3))
+    R = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()  # scipy is xyzw
+    np.testing.assert_allclose(projected_gravity(q), R.transpose(0, 2, 1) @ [0, 0, -1.0],
+                               atol=1e-12)
+    np.testing.assert_allclose(quat_rotate(q, v), np.einsum("nij,nj->ni", R, v), atol=1e-12)
+    np.testing.assert_allclose(quat_rotate_inverse(q, v), np.einsum("nji,nj->ni", R, v),
+                               atol=1e-12)
