@@ -33,6 +33,7 @@ from hmimic.rl.critic import (
     MotionCritic,
     TransitionBuffer,
     critic_loss,
+    group_separation,
     style_reward,
 )
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -88,11 +89,14 @@ def _can_compile() -> bool:
 class AmpPpo:
     def __init__(self, cfg: TrainConfig, obs_dim: int, act_dim: int, num_envs: int,
                  priv_dim: int = 0, style_dim: int = 0,
-                 reference: TransitionSource | None = None):
+                 reference: TransitionSource | None = None,
+                 style_groups: dict[str, slice] | None = None):
         self.cfg, self.device = cfg, torch.device(cfg.device)
         self.priv_dim = priv_dim
         self.amp = style_dim > 0 and reference is not None
         self.reference = reference
+        self.style_groups = style_groups or {}  # feature group -> slice of one frame
+        self.d_ref_mean = 0.0  # running mean of D on reference samples (centred r^S)
         self.dim_x = style_dim * (cfg.style_history + 1)
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
             torch.manual_seed(cfg.seed)
@@ -120,7 +124,8 @@ class AmpPpo:
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
             else ppo_loss
         self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
-                               max_logit=cfg.style_max_logit)
+                               max_logit=cfg.style_max_logit, gp_space=cfg.gp_space,
+                               centered_reward=cfg.centered_style_reward)
         self._pending: tuple[torch.Tensor, ...] | None = None
 
     # ------------------------------------------------------------------ acting
@@ -156,7 +161,8 @@ class AmpPpo:
         """r^S of policy style transitions (N, dim_x); stores them for the critic update."""
         xt = self.t(x)
         with torch.no_grad():
-            r = style_reward(self.critic(xt), self.cp)
+            offset = self.d_ref_mean if self.cp.centered_reward else 0.0
+            r = style_reward(self.critic(xt), self.cp, offset)
         self.buffer.add(xt)
         return r
 
@@ -211,6 +217,10 @@ class AmpPpo:
             self.critic_opt.zero_grad()
             loss.backward()
             self.critic_opt.step()
+        self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
+        if self.style_groups:  # what separates policy from reference, per feature group
+            stats |= {f"w1_{k}": v for k, v in group_separation(self.critic, ref, gen,
+                                                                 self.style_groups).items()}
         return {f"critic/{k}": v for k, v in stats.items()}
 
     def reseed(self, seed: int, iteration: int, attempt: int) -> None:
@@ -223,7 +233,8 @@ class AmpPpo:
         out = {"ac": self.ac.state_dict(), "obs_norm": self.obs_norm.state_dict(),
                "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
                "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-               "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state}
+               "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state,
+               "d_ref_mean": self.d_ref_mean}
         if self.returns is not None:
             out["return_scaler"] = self.returns.state()
         return out
@@ -238,6 +249,7 @@ class AmpPpo:
         self.critic_opt.load_state_dict(s["critic_opt"])
         self.gen.set_state(s["gen"])
         self.np_rng.bit_generator.state = s["np_rng"]
+        self.d_ref_mean = float(s.get("d_ref_mean", 0.0))
         if self.returns is not None and "return_scaler" in s:
             self.returns.load(s["return_scaler"])
 

@@ -54,6 +54,11 @@ class TrainConfig(BaseModel):
     eta: float = 0.3
     gp_weight: float = 10.0
     style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")
+    gp_space: Literal["raw", "normalized"] = Field("raw", description=(
+        "the gradient penalty acts on raw style features (the paper's x^) or on the "
+        "normalised ones the critic's network sees (AMP implementations)"))
+    centered_style_reward: bool = Field(False, description=(
+        "r^S = exp(D - running mean of D on reference samples) instead of exp(D)"))
     critic_lr: float = Field(1e-4, gt=0)
     critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)
@@ -108,6 +113,7 @@ def migrate_train_config(data: dict[str, Any]) -> dict[str, Any]:
         for k, default in regs.items():
             rewards[k] = mv * float(rewards.get(k, default))
         rewards["velocity"], rewards["style"] = mv * env_mu, ms
+    d["env"].setdefault("reference", {"sampling": "clip"})  # before frame-level labels
     d["env"].pop("style_history", None)
     d["env"].get("sim", {}).pop("collision", None)  # had one value, "primitives"
     d.setdefault("privileged_critic", False)

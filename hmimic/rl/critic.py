@@ -42,13 +42,28 @@ class CriticParams:
     gp_weight: float = 10.0  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
     max_logit: float = 10.0
     bce_reward_clip: float = 10.0
+    gp_space: Literal["raw", "normalized"] = "raw"  # gradient w.r.t. raw or normalised inputs
+    centered_reward: bool = False  # r^S = exp(D - mean D(x_ref)) (a switch, off by default)
 
 
-def gradient_penalty(critic: nn.Module, x: torch.Tensor, one_sided: bool) -> tuple[
+def _penalised(critic: MotionCritic, x: torch.Tensor, space: str) -> tuple[
         torch.Tensor, torch.Tensor]:
-    """E (|grad D(x)| - 1)^2 (or its one-sided max(0, .) form) and the gradient norms."""
+    """(the input the gradient is taken at, D there). `x` is in `space`: raw features, or the
+    normalised ones the network sees (AMP implementations penalise there, so a feature's
+    spread does not decide how much D may vary along it)."""
     x = x.detach().requires_grad_(True)
-    out = critic(x)
+    return x, (critic.net(x).squeeze(-1) if space == "normalized" else critic(x))
+
+
+def _in_space(critic: MotionCritic, x: torch.Tensor, space: str) -> torch.Tensor:
+    return critic.norm(x) if space == "normalized" else x
+
+
+def gradient_penalty(critic: MotionCritic, x: torch.Tensor, one_sided: bool,
+                     space: str = "raw") -> tuple[torch.Tensor, torch.Tensor]:
+    """E (|grad D(x)| - 1)^2 (or its one-sided max(0, .) form) and the gradient norms; `x`
+    (and the gradient) in `space`: raw or normalized features."""
+    x, out = _penalised(critic, x, space)
     (grad,) = torch.autograd.grad(out.sum(), x, create_graph=True)
     norm = grad.norm(dim=-1)
     gap = norm - 1.0
@@ -57,7 +72,7 @@ def gradient_penalty(critic: nn.Module, x: torch.Tensor, one_sided: bool) -> tup
     return (gap**2).mean(), norm
 
 
-def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
+def critic_loss(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
                 generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
     d_r, d_g = critic(ref), critic(gen)
     stats: dict[str, float] = {}
@@ -67,16 +82,18 @@ def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: Crit
                     + F.binary_cross_entropy_with_logits(d_g, torch.zeros_like(d_g)))
         else:
             main = ((d_r - 1.0) ** 2).mean() + ((d_g + 1.0) ** 2).mean()
-        x = ref.detach().requires_grad_(True)
-        (grad,) = torch.autograd.grad(critic(x).sum(), x, create_graph=True)
+        x, d_x = _penalised(critic, _in_space(critic, ref, p.gp_space), p.gp_space)
+        (grad,) = torch.autograd.grad(d_x.sum(), x, create_graph=True)
         norm = grad.norm(dim=-1)
         gp = (norm**2).mean()
         loss = main + 0.5 * p.gp_weight * gp
         stats["accuracy"] = float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
     else:
         alpha = torch.rand(ref.shape[0], 1, generator=generator).to(ref.device)  # CPU stream
-        x_hat = alpha * ref + (1 - alpha) * gen
-        gp, norm = gradient_penalty(critic, x_hat, one_sided=p.loss == "wgan-sb")
+        # interpolate where the penalty acts
+        x_hat = (alpha * _in_space(critic, ref, p.gp_space)
+                 + (1 - alpha) * _in_space(critic, gen, p.gp_space))
+        gp, norm = gradient_penalty(critic, x_hat, p.loss == "wgan-sb", p.gp_space)
         if p.loss == "wgan":
             main = -d_r.mean() + d_g.mean()
         else:
@@ -97,8 +114,24 @@ def critic_loss(critic: nn.Module, ref: torch.Tensor, gen: torch.Tensor, p: Crit
     return loss, stats
 
 
-def style_reward(d: torch.Tensor, p: CriticParams) -> torch.Tensor:
-    """r^S from critic outputs (no gradient)."""
+def group_separation(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
+                     groups: dict[str, slice]) -> dict[str, float]:
+    """Per feature group, how far policy samples are from reference samples where the critic
+    looks: the 1-D Wasserstein-1 distance of each normalised feature of the newest frame
+    (equal-size samples: mean |sorted ref - sorted gen|), averaged over the group."""
+    with torch.no_grad():
+        n, dim = min(len(ref), len(gen)), ref.shape[1]
+        z_r, z_g = critic.norm(ref[:n]), critic.norm(gen[:n])
+        frame = max(s.stop for s in groups.values())  # one frame's width
+        w1 = (z_r[:, dim - frame:].sort(0).values - z_g[:, dim - frame:].sort(0).values
+              ).abs().mean(0)
+        return {name: float(w1[sl].mean()) for name, sl in groups.items()}
+
+
+def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0) -> torch.Tensor:
+    """r^S from critic outputs (no gradient); `offset` is subtracted from D first (a centred
+    D: its running mean on reference samples)."""
+    d = d - offset
     with torch.no_grad():
         if p.loss == "bce":
             prob = torch.sigmoid(d)

@@ -31,8 +31,9 @@ class Runner:
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
         style_dim = env.style_spec.size
+        groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
-                          style_dim if cfg.privileged_critic else 0, style_dim, reference)
+                          style_dim if cfg.privileged_critic else 0, style_dim, reference, groups)
         self.weights = cfg.env.rewards.weights(with_style=True)
         self.iteration, self.samples = 0, 0
         self.metrics: list[Metrics] = []

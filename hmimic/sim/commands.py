@@ -1,5 +1,10 @@
-"""Velocity commands: drawn per environment at reset and every `resample_s`, with a share of
-zero (stand) commands and the curriculum's upper bound on the forward speed."""
+"""Velocity commands: drawn per environment at reset and every `resample_s`.
+
+`mode: uniform` draws the forward speed uniformly in `lin_vel_x` (capped by the curriculum's
+`max_lin_vel_x`), with a share `stand_prob` of zero commands. `mode: reference` first draws a
+motion label by the reference mix's probabilities and then a speed in that label's measured
+range (stand: zero), so the commands ask for what the references show; the env then starts
+reference-initialised episodes in a frame of the same label."""
 
 from __future__ import annotations
 
@@ -12,20 +17,43 @@ Array = NDArray[np.float64]
 
 
 class CommandSampler:
-    def __init__(self, cfg: CommandConfig, dt_s: float):
+    def __init__(self, cfg: CommandConfig, dt_s: float, labels: list[str] | None = None,
+                 label_p: Array | None = None,
+                 speed_ranges: dict[str, tuple[float, float]] | None = None):
         self.cfg = cfg
         self.every = int(round(cfg.resample_s / dt_s))
+        if cfg.mode == "reference" and (labels is None or label_p is None or
+                                        speed_ranges is None):
+            raise ValueError("env.commands.mode: reference needs reference motions")
+        self.labels, self.label_p, self.speed_ranges = labels, label_p, speed_ranges
 
-    def sample(self, rng: np.random.Generator, command: Array, ids: NDArray[np.intp]) -> None:
-        """Write new (vx, vy, yaw rate) commands into `command[ids]`."""
+    def sample(self, rng: np.random.Generator, command: Array,
+               ids: NDArray[np.intp]) -> NDArray[np.intp] | None:
+        """Write new (vx, vy, yaw rate) commands into `command[ids]`; in reference mode return
+        the label index drawn for each (else None)."""
         c = self.cfg
         hi = min(c.lin_vel_x[1], c.max_lin_vel_x)
-        command[ids, 0] = rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
         command[ids, 1] = rng.uniform(*c.lin_vel_y, size=len(ids))
         command[ids, 2] = rng.uniform(*c.yaw_rate, size=len(ids))
+        if c.mode == "reference":
+            return self._sample_labels(rng, command, ids, hi)
+        command[ids, 0] = rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
         if c.stand_prob > 0:
             stand = ids[rng.random(len(ids)) < c.stand_prob]
             command[stand] = 0.0
+        return None
+
+    def _sample_labels(self, rng: np.random.Generator, command: Array, ids: NDArray[np.intp],
+                       hi: float) -> NDArray[np.intp]:
+        assert self.labels is not None and self.label_p is not None and self.speed_ranges
+        lab = rng.choice(len(self.labels), size=len(ids), p=self.label_p)
+        for li, name in enumerate(self.labels):
+            sel = ids[lab == li]
+            lo_v, hi_v = self.speed_ranges[name]
+            command[sel, 0] = np.minimum(rng.uniform(lo_v, hi_v, size=len(sel)), hi)
+            if name == "stand":
+                command[sel] = 0.0
+        return lab
 
     def resample_due(self, rng: np.random.Generator, command: Array,
                      steps: NDArray[np.int_]) -> None:

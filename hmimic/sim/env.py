@@ -54,6 +54,15 @@ class StepResult:
     final_obs: Array | None = None  # (N, obs) observation before the reset of done envs
 
 
+def _command_sampler(cfg: EnvConfig, dt_s: float,
+                     reference: ReferenceMotions | None) -> CommandSampler:
+    """Commands; in reference mode from the reference's labels and measured speeds."""
+    if cfg.commands.mode != "reference" or reference is None:
+        return CommandSampler(cfg.commands, dt_s)
+    ranges = {lbl: reference.label_speed_range(lbl) for lbl in reference.labels}
+    return CommandSampler(cfg.commands, dt_s, reference.labels, reference.label_p, ranges)
+
+
 def _sensor_slices() -> dict[str, slice]:
     out, i = {}, 0
     for name, width in SENSORS:
@@ -86,7 +95,7 @@ class VecEnv:
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
         self.terrain_boxes = terrain_boxes(model)
-        self.commands = CommandSampler(cfg.commands, self.dt)
+        self.commands = _command_sampler(cfg, self.dt, reference)
         self.pushes = Pushes(cfg.randomization, self.dt, self.n)
         self.weights = cfg.rewards.weights(with_style=False)
         self._stand_state = self._make_stand_state(stand_q)
@@ -157,13 +166,17 @@ class VecEnv:
         if len(ids) == 0:
             return self.observe()
         stand = self._stand_state[1:1 + self.model.nq]
+        labels = None
+        if self.cfg.commands.mode == "reference":  # the command's label picks the RSI frame
+            labels = self.commands.sample(self.rng, self.command, ids)
         qpos, qvel = initial_states(self.rng, len(ids), stand, self.model.nv, self.reference,
-                                    self.cfg.reference_init_prob)
+                                    self.cfg.reference_init_prob, labels)
         self.set_state(ids, qpos, qvel)
         self.action[ids] = self.last_action[ids] = self.last_last_action[ids] = qpos[:, 7:]
         self.last_dq[ids] = qvel[:, 6:]
         self.steps[ids] = 0
-        self.commands.sample(self.rng, self.command, ids)
+        if labels is None:
+            self.commands.sample(self.rng, self.command, ids)
         self.pushes.schedule(self.rng, ids)
         return self.observe()
 

@@ -17,6 +17,10 @@ class CommandConfig(BaseModel):
     resample_s: float = Field(10.0, gt=0, description="new command every ... seconds")
     max_lin_vel_x: float = Field(5.0, description="curriculum hook: upper bound in use")
     stand_prob: float = Field(0.0, ge=0, le=1, description="share of zero (stand) commands")
+    mode: Literal["uniform", "reference"] = Field("uniform", description=(
+        "uniform: vx uniform in lin_vel_x (stand_prob zeros); reference: a motion label by "
+        "the reference mix, then vx in its measured speed range (stand: 0), and reference-"
+        "initialised resets in a frame of that label"))
 
 
 class RewardConfig(BaseModel):
@@ -71,6 +75,19 @@ class RandomizationConfig(BaseModel):
         "environment uses drawing new physics"))
 
 
+class ReferenceConfig(BaseModel):
+    """How reference motions are sampled (resets, critic, commands in reference mode)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    sampling: Literal["clip", "frame"] = Field("frame", description=(
+        "clip: label, then a clip by count, then a frame; frame: label, then a frame of it "
+        "over all clips (by duration), frames slower than stand_speed_m_s labelled stand"))
+    stand_speed_m_s: float = Field(0.25, ge=0)
+    label_probabilities: dict[str, float] | None = Field(None, description=(
+        "the reference mix (label -> probability, renormalised; absent or 0: unused); None: "
+        "the dataset index's"))
+
+
 class EnvConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
     num_envs: int = Field(64, ge=1)
@@ -88,3 +105,4 @@ class EnvConfig(BaseModel):
     commands: CommandConfig = CommandConfig()
     rewards: RewardConfig = RewardConfig()
     randomization: RandomizationConfig = RandomizationConfig()
+    reference: ReferenceConfig = ReferenceConfig()

@@ -75,37 +75,93 @@ def clip_mujoco_state(c: ClipArrays) -> tuple[Array, Array]:
     return qpos, qvel
 
 
+def planar_speed(c: ClipArrays, window_s: float = 0.5) -> Array:
+    """(T,) horizontal root speed [m/s], a centred moving average over `window_s`."""
+    v = np.linalg.norm(c.root_lin_vel_world[:, :2], axis=1)
+    k = max(int(round(window_s * c.fps)), 1)
+    pad = np.pad(v, (k // 2, k - 1 - k // 2), mode="edge")
+    return np.convolve(pad, np.ones(k) / k, mode="valid")
+
+
 @dataclass
 class ReferenceMotions:
+    """Reference clips, sampled by label. `sampling`:
+    - "clip" (runs before issue 12): a label by its probability, a clip of it uniformly by
+      count, a frame of it uniformly;
+    - "frame": every frame has a label, its clip's, except that frames slower than
+      `stand_speed_m_s` are "stand" (the standing parts of a start-walk-stop take); a label by
+      its probability, then a frame of it uniformly over all its clips (so by duration)."""
+
     clips: list[ClipArrays]
     label_probabilities: dict[str, float]
+    sampling: str = "clip"
+    stand_speed_m_s: float = 0.25
 
     def __post_init__(self) -> None:
         self.features = [clip_style_features(c) for c in self.clips]
         self.states = [clip_mujoco_state(c) for c in self.clips]
-        labels = sorted({c.label for c in self.clips})
-        p = np.array([self.label_probabilities.get(lbl, 0.0) for lbl in labels])
+        self.speeds = [planar_speed(c) for c in self.clips]
+        self.frame_labels = [self._frame_labels(k) for k in range(len(self.clips))]
+        present = sorted({lbl for fl in self.frame_labels for lbl in fl})
+        p = np.array([self.label_probabilities.get(lbl, 0.0) for lbl in present])
         if p.sum() <= 0:
-            p = np.ones(len(labels))
-        self.labels = labels
-        self.label_p = p / p.sum()  # renormalised over the labels present
+            p = np.ones(len(present))
+        self.labels = [lbl for lbl, pi in zip(present, p, strict=True) if pi > 0]
+        self.label_p = p[p > 0] / p.sum()  # renormalised over the labels present and used
         self._by_label = [[k for k, c in enumerate(self.clips) if c.label == lbl]
-                          for lbl in labels]
+                          for lbl in self.labels]
+        self._frames: dict[tuple[int, int], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
 
-    def _pick(self, rng: np.random.Generator, n: int, margin: int) -> tuple[Array, Array]:
-        lab = rng.choice(len(self.labels), size=n, p=self.label_p)
-        clip_idx = np.empty(n, dtype=int)
-        frame = np.empty(n, dtype=int)
+    def _frame_labels(self, k: int) -> NDArray[np.str_]:
+        c = self.clips[k]
+        out = np.full(len(c.q), c.label, dtype=object)
+        if self.sampling == "frame":
+            out[self.speeds[k] < self.stand_speed_m_s] = "stand"
+        return out
+
+    def label_speed_range(self, label: str, lo_pct: float = 5.0, hi_pct: float = 95.0
+                          ) -> tuple[float, float]:
+        """Measured horizontal speeds of a label's frames (percentiles) [m/s]."""
+        v = np.concatenate([sp[fl == label] for sp, fl in zip(self.speeds, self.frame_labels,
+                                                              strict=True)])
+        if label == "stand" or len(v) == 0:
+            return 0.0, 0.0
+        return float(np.percentile(v, lo_pct)), float(np.percentile(v, hi_pct))
+
+    def _frames_of(self, li: int, margin: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """(clip ids, frames) of label `li` with at least `margin` frames to the clip end."""
+        key = (li, margin)
+        if key not in self._frames:
+            ks, fs = [], []
+            for k, fl in enumerate(self.frame_labels):
+                f = np.flatnonzero(fl[:max(len(fl) - margin + 1, 1)] == self.labels[li])
+                ks.append(np.full(len(f), k))
+                fs.append(f)
+            self._frames[key] = (np.concatenate(ks).astype(np.intp),
+                                 np.concatenate(fs).astype(np.intp))
+        return self._frames[key]
+
+    def _pick(self, rng: np.random.Generator, n: int, margin: int,
+              labels: NDArray[np.intp] | None = None) -> tuple[Array, Array]:
+        lab = rng.choice(len(self.labels), size=n, p=self.label_p) if labels is None else labels
+        clip_idx, frame = np.empty(n, dtype=int), np.empty(n, dtype=int)
         for i, li in enumerate(lab):
+            if self.sampling == "frame":
+                ks, fs = self._frames_of(int(li), margin)
+                j = rng.integers(len(ks))
+                clip_idx[i], frame[i] = ks[j], fs[j]
+                continue
             cands = self._by_label[li]
             k = cands[rng.integers(len(cands))]
             clip_idx[i] = k
             frame[i] = rng.integers(max(len(self.clips[k].q) - margin, 1))
         return clip_idx, frame
 
-    def sample_states(self, rng: np.random.Generator, n: int) -> tuple[Array, Array, Array]:
-        """qpos (n, nq), qvel (n, nv) of random frames (label-weighted), and their clip ids."""
-        ci, fr = self._pick(rng, n, 1)
+    def sample_states(self, rng: np.random.Generator, n: int,
+                      labels: NDArray[np.intp] | None = None) -> tuple[Array, Array, Array]:
+        """qpos (n, nq), qvel (n, nv) of random frames (label-weighted, or of the given label
+        indices into `labels`), and their clip ids."""
+        ci, fr = self._pick(rng, n, 1, labels)
         qpos = np.stack([self.states[k][0][f] for k, f in zip(ci, fr, strict=True)])
         qvel = np.stack([self.states[k][1][f] for k, f in zip(ci, fr, strict=True)])
         return qpos, qvel, ci
@@ -118,17 +174,18 @@ class ReferenceMotions:
 
 
 def initial_states(rng: np.random.Generator, n: int, stand_qpos: Array, nv: int,
-                   reference: ReferenceMotions | None, reference_prob: float
-                   ) -> tuple[Array, Array]:
+                   reference: ReferenceMotions | None, reference_prob: float,
+                   labels: NDArray[np.intp] | None = None) -> tuple[Array, Array]:
     """Reset states (qpos, qvel) for n environments: with probability `reference_prob` a
-    reference frame (reference state initialisation, moved to the origin), else the stand pose
-    at rest."""
+    reference frame (reference state initialisation, moved to the origin; of the given label
+    indices when the commands drew them), else the stand pose at rest."""
     use_ref = (rng.random(n) < reference_prob if reference is not None
                else np.zeros(n, dtype=np.bool_))
     qpos = np.tile(stand_qpos, (n, 1))
     qvel = np.zeros((n, nv))
     if use_ref.any() and reference is not None:
-        rq, rv, _ = reference.sample_states(rng, int(use_ref.sum()))
+        rq, rv, _ = reference.sample_states(rng, int(use_ref.sum()),
+                                            None if labels is None else labels[use_ref])
         rq[:, :2] = 0.0  # start every episode at the origin
         qpos[use_ref], qvel[use_ref] = rq, rv
     return qpos, qvel

@@ -63,3 +63,19 @@ def track(model: mujoco.MjModel, qpos: Array, qvel: Array, fps: float, hold_base
     e = np.array(err) if err else np.full((1, model.nu), np.nan)
     return TrackingReport(len(err), float(e.mean()), float(e.max()),
                           float(np.linalg.norm(d.qpos[:3] - qpos[len(err), :3])), zmin, finite)
+
+
+def replayed_style_features(env, qpos: Array, qvel: Array) -> Array:
+    """(T, style) the env's own style features of clip states put into the simulator one per
+    environment (kinematic: set, forward, read the sensors); `env` needs num_envs >= T."""
+    ids = np.arange(len(qpos))
+    env.set_state(ids, qpos, qvel)
+    return env.style()[: len(qpos)]
+
+
+def feature_mismatch(dataset: Array, replayed: Array,
+                     groups: dict[str, slice]) -> dict[str, dict[str, float]]:
+    """Per feature group: max and mean |dataset - replayed| over frames and features."""
+    diff = np.abs(dataset - replayed)
+    return {name: {"max": float(diff[:, sl].max()), "mean": float(diff[:, sl].mean())}
+            for name, sl in groups.items()}

@@ -20,7 +20,7 @@ from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot, RobotSpec
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
-from hmimic.sim.env_config import EnvConfig
+from hmimic.sim.env_config import EnvConfig, ReferenceConfig
 from hmimic.sim.model import build_model, build_spec, to_mjcf
 from hmimic.sim.reference import ClipArrays, ReferenceMotions, clip_arrays_from_frame
 from hmimic.sim.terrain import add_rough, add_stairs
@@ -89,8 +89,9 @@ def index_robot(index_path: Path) -> ResolvedRobot | None:
     return robot_from_record(read_index(index_path).get("robot"), str(index_path))
 
 
-def load_reference(index_path: Path) -> ReferenceMotions:
-    """All clips of a dataset index (retarget output) as reference motions."""
+def load_reference(index_path: Path, cfg: ReferenceConfig | None = None) -> ReferenceMotions:
+    """All clips of a dataset index (retarget output) as reference motions, sampled as `cfg`
+    says (None: by clip with the index's label mix, as runs before issue 12)."""
     index = read_index(index_path)
     soles = sole_names(recorded_spec(index.get("robot"), str(index_path)))
     clips = [clip_arrays(index_path.parent / c["clip"], c["label"], soles)
@@ -100,7 +101,14 @@ def load_reference(index_path: Path) -> ReferenceMotions:
     if all(c.label == "stand" for c in clips):
         raise HmimicError(f"{index_path}: the dataset index holds no motion clip (stand only); "
                           "retarget walks or runs (--keep-flagged keeps flagged ones)")
-    return ReferenceMotions(clips, index["label_probabilities"])
+    if cfg is None:
+        return ReferenceMotions(clips, index["label_probabilities"])
+    probs = cfg.label_probabilities or index["label_probabilities"]
+    unknown = sorted(set(probs) - {c.label for c in clips} - {"stand"})
+    if cfg.label_probabilities and unknown:
+        raise HmimicError(f"env.reference.label_probabilities: {index_path} has no clip "
+                          f"labelled {', '.join(unknown)}")
+    return ReferenceMotions(clips, probs, cfg.sampling, cfg.stand_speed_m_s)
 
 
 def write_video(path: Path, frames: list, fps: int) -> None:
@@ -128,7 +136,7 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
     """The simulated robot, the reference motions of `index`, the envs and the trainer."""
     rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
-    reference = load_reference(index)
+    reference = load_reference(index, cfg.env.reference)
     check_rates(reference, cfg.env, index)
     env = make_env(cfg.env, rm, model, reference, cfg.seed)
     return Runner(env, reference, cfg, rm.stand_q())

@@ -1,0 +1,43 @@
+"""The gradient penalty in raw or normalised feature space, and the per-group separation
+metric the trainer logs."""
+
+from __future__ import annotations
+
+import torch
+
+from hmimic.rl.critic import CriticParams, MotionCritic, critic_loss, group_separation
+
+
+def _linear_critic(dim: int, w: torch.Tensor, std: torch.Tensor) -> MotionCritic:
+    c = MotionCritic(dim, ())  # no hidden layer: D(x) = w . (x - mean) / std + b
+    with torch.no_grad():
+        c.net[-1].weight[:] = w
+        c.net[-1].bias.zero_()
+        c.norm.var[:] = std**2
+        c.norm.count.fill_(1.0)
+    c.norm._inv_std = None
+    return c
+
+
+def test_gradient_penalty_is_taken_in_the_space_asked_for():
+    """For a linear D the gradient is w / std in raw space and w in normalised space."""
+    w, std = torch.tensor([[0.5, 2.0, 1.0]]), torch.tensor([0.1, 1.0, 10.0])
+    c = _linear_critic(3, w, std)
+    ref, gen = torch.randn(256, 3) * 0.01, torch.randn(256, 3) * 0.01  # inside the clip
+    for space, grad in (("raw", w[0] / std), ("normalized", w[0])):
+        _, st = critic_loss(c, ref, gen, CriticParams(loss="wgan", gp_space=space),
+                            torch.Generator().manual_seed(0))
+        assert abs(st["grad_norm_mean"] - float(grad.norm())) < 1e-4, space
+        _, st = critic_loss(c, ref, gen, CriticParams(loss="lsgan", gp_space=space))
+        assert abs(st["grad_norm_mean"] - float(grad.norm())) < 1e-4, space
+
+
+def test_group_separation_finds_the_shifted_group():
+    torch.manual_seed(0)
+    c = MotionCritic(10, (8,))  # two frames of 5 features; groups index one frame
+    ref, gen = torch.randn(512, 10), torch.randn(512, 10)
+    gen[:, 5 + 3] += 2.0  # newest frame, feature 3 (group "b")
+    gen[:, 0] += 5.0  # the older frame: not measured
+    c.norm.update(torch.cat([ref, gen]))
+    sep = group_separation(c, ref, gen, {"a": slice(0, 3), "b": slice(3, 5)})
+    assert sep["b"] > 0.5 > 0.15 > sep["a"]
