@@ -65,7 +65,8 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
 @app.command("sim")
 @user_errors
 def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
-        seconds: float = typer.Option(5.0, "--seconds", help="Measuring time per side (all rounds)"),
+        seconds: float = typer.Option(5.0, "--seconds",
+                                      help="Measuring time per side (all rounds)"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
         randomize: bool = typer.Option(False, "--randomize/--nominal", help="Randomised "
                                        "physics per episode and pushes in the env"),

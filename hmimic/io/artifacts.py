@@ -8,6 +8,7 @@ target folder and renamed into place, so a failure never leaves a partial artifa
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import json
 import os
@@ -19,7 +20,21 @@ from pathlib import Path
 from typing import Any
 
 from hmimic import __version__
-from hmimic.errors import InputFileError
+from hmimic.errors import HmimicError, InputFileError
+
+#: OS errors of the disk or the folder (not bugs): a one-line error naming the file.
+DISK_ERRORS = {errno.EROFS, errno.ENOSPC, errno.EACCES, errno.EPERM, errno.EDQUOT}
+
+
+class OutputError(HmimicError):
+    """An output could not be written (read-only or full disk, no permission)."""
+
+    def __init__(self, path: str | Path, err: OSError) -> None:
+        self.path, self.err = str(path), err
+        super().__init__(f"{path}: cannot write ({err.strerror or err}); nothing was left there")
+
+    def __reduce__(self):
+        return (type(self), (self.path, self.err))
 
 #: Current version of each artifact schema written by this hmimic.
 SCHEMAS: dict[str, int] = {"hmimic.binding": 2}  # the version written
@@ -73,9 +88,14 @@ def atomic_path(path: str | Path, keep_suffix: bool = False) -> Iterator[Path]:
 
     keep_suffix: the temporary name ends like the target (for writers that go by extension)."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
     suffix = f".tmp{target.suffix}" if keep_suffix else ".tmp"
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent)
+    except OSError as e:
+        if e.errno not in DISK_ERRORS:
+            raise
+        raise OutputError(target, e) from None
     os.close(fd)
     tmp_path = Path(tmp)
     umask = os.umask(0)
@@ -84,6 +104,10 @@ def atomic_path(path: str | Path, keep_suffix: bool = False) -> Iterator[Path]:
     try:
         yield tmp_path
         os.replace(tmp_path, target)
+    except OSError as e:
+        if e.errno not in DISK_ERRORS:
+            raise
+        raise OutputError(target, e) from None
     finally:
         if tmp_path.exists():
             tmp_path.unlink()

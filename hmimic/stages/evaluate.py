@@ -27,6 +27,7 @@ from hmimic.io.artifacts import make_meta, write_json
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
+from hmimic.stages._files import locked_output
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
 from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
@@ -167,6 +168,7 @@ def _push_video(ctx: Context, out: Path) -> str:
     return _video(ctx, rec, out / "push_stand_0.5mps.mp4")
 
 
+@locked_output("out", "evaluate")
 def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Path | None,
                  out: Path, cfg: EvaluateConfig,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:

@@ -25,7 +25,7 @@ from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
 from hmimic.stages._clips import ClipJob, prepare_clip, sole_corners
-from hmimic.stages._files import save_fig
+from hmimic.stages._files import locked_output, save_fig
 from hmimic.stages._robot import (
     as_robot,
     load_model,
@@ -227,6 +227,7 @@ def _robot_of_bindings(bindings: list[Path] | None,
     return robot_for_input(robot_ref, recorded, str(bindings[0]) if bindings else "--robot")
 
 
+@locked_output("out_dir", "retarget")
 def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None, out_dir: Path,
                  cfg: RetargetConfig, bindings: list[Path] | None = None, jobs: int = 1,
                  force: bool = False, keep_flagged: bool = False,

@@ -18,6 +18,7 @@ from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
 from hmimic.stages._config import resolve
+from hmimic.stages._files import locked_output
 from hmimic.stages._robot import load_model, robot_for_input, robot_from_record, robot_record
 from hmimic.stages._sim import build_runner, index_robot
 
@@ -101,6 +102,7 @@ def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> Res
     return robot_for_input(explicit, index_robot(index), str(index))
 
 
+@locked_output("out", "train")
 def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
               index: Path, iterations: int, resume: bool,
               on_iteration: Callable[[dict[str, Any]], None] | None = None,
