@@ -41,8 +41,11 @@ def read_checkpoint(path: Path, device: str = "cpu") -> dict[str, Any]:
 
 
 def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | None) -> None:
+    """The replay buffer (tagged with its iteration), then the checkpoint: a kill between the
+    two leaves a buffer newer than the checkpoint, which the resume detects and says."""
+    data, pos = runner.alg.buffer_state()
     with atomic_path(buffer_path(path)) as tmp:
-        torch.save(runner.alg.buffer_state(), tmp)
+        torch.save({"iteration": runner.iteration, "data": data, "pos": pos}, tmp)
     state = runner.state_dict() | ({"robot": robot_record} if robot_record else {})
     with atomic_path(path) as tmp:
         torch.save(state, tmp)
@@ -65,8 +68,9 @@ def _adopt_narrower_critic(runner: Runner, s: dict[str, Any]) -> None:
 
 
 def load_checkpoint(runner: Runner, path: Path) -> bool:
-    """Continue from a checkpoint (and its buffer when present: returns whether it was; without
-    it the critic's buffer starts empty and the resume is not exact)."""
+    """Continue from a checkpoint (and its buffer when present and of the same iteration:
+    returns whether it was; without it the critic's buffer starts empty and the resume is not
+    exact)."""
     s = read_checkpoint(path, runner.cfg.device)
     _adopt_narrower_critic(runner, s)
     if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
@@ -75,8 +79,12 @@ def load_checkpoint(runner: Runner, path: Path) -> bool:
     bp = buffer_path(path)
     if not bp.is_file():
         return False
-    data, pos = torch.load(bp, map_location=runner.cfg.device)
-    runner.alg.load_buffer_state(data, pos)
+    saved = torch.load(bp, map_location=runner.cfg.device)
+    if isinstance(saved, dict):
+        if saved["iteration"] != runner.iteration:  # killed between buffer and checkpoint
+            return False
+        saved = (saved["data"], saved["pos"])
+    runner.alg.load_buffer_state(*saved)
     return True
 
 

@@ -124,10 +124,13 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     record = robot_record(load_model(robot))
     notes: list[str] = []
     if resume:
-        runner.metrics = read_metrics(out)
         if not load_checkpoint(runner, ckpt):
-            notes.append(f"no {ckpt.stem}.buffer.pt beside the checkpoint: the critic's "
-                         "policy-transition buffer starts empty, so this resume is not exact")
+            notes.append(f"no {ckpt.stem}.buffer.pt of iteration {runner.iteration} beside the "
+                         "checkpoint: the critic's policy-transition buffer starts empty, so "
+                         "this resume is not exact")
+        # rows after the checkpoint's iteration (a run killed after writing them) are redone
+        history = read_metrics(out) or runner.metrics  # (old checkpoints held it inside)
+        runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]
         if on_note:
             for n in notes:
                 on_note(n)
@@ -145,9 +148,9 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
         if on_iteration:
             on_iteration(m)
 
-    def checkpoint(r: Runner) -> None:
-        save_checkpoint(r, ckpt, record)
+    def checkpoint(r: Runner) -> None:  # metrics first: a kill leaves them ahead, never behind
         write_metrics(r, out)
+        save_checkpoint(r, ckpt, record)
         tb.flush()
 
     stop = _StopOnInterrupt()
