@@ -85,6 +85,7 @@ def output_lock(folder: Path, command: str | None = None) -> Iterator[list[Path]
     """Hold `folder` for one command; yields the stale temporary files it removed."""
     from hmimic.io.artifacts import DISK_ERRORS, OutputError
 
+    created = not folder.exists()
     try:
         folder.mkdir(parents=True, exist_ok=True)
         lock = folder / LOCK_NAME
@@ -99,3 +100,6 @@ def output_lock(folder: Path, command: str | None = None) -> Iterator[list[Path]
     finally:
         with contextlib.suppress(FileNotFoundError):
             lock.unlink()
+        if created:  # a command that failed before writing leaves no empty folder behind
+            with contextlib.suppress(OSError):
+                folder.rmdir()
