@@ -65,9 +65,9 @@ def retarget(
         table.add_column(head, justify="left" if head == "clip" else "right",
                          no_wrap=head == "clip")
     for r in reports:
-        r = {k: 0 for _, k, _ in COLUMNS} | r
+        r = {k: 0 for _, k, _ in COLUMNS if k != "solve_frames_per_s"} | r  # (up to date: -)
         r = r | {"violations": r["joint_limit_violations"] + r["joint_vel_limit_violations"]}
-        cells = [fmt.format(r[k] * SCALE.get(k, 1)) for _, k, fmt in COLUMNS]
+        cells = [fmt.format(r[k] * SCALE.get(k, 1)) if k in r else "-" for _, k, fmt in COLUMNS]
         cells[0] = Path(cells[0]).stem
         cells[-1] = "yes" if r["flagged"] else "no"
         table.add_row(*cells)

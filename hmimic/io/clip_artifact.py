@@ -48,8 +48,15 @@ def clip_frame(t_s, root_pos, root_quat_wxyz, lin_vel, ang_vel, joints, q, dq, f
     return pd.DataFrame(cols)
 
 
+#: Fields that change from run to run with the same inputs: kept out of the file, so the same
+#: inputs and seed give a byte-identical clip (the stage's summary and index record them).
+RUN_VARYING = {"meta": ("created",), "quality": ("solve_frames_per_s",)}
+
+
 def write_clip(path: str | Path, df: pd.DataFrame, meta: dict[str, Any]) -> None:
     table = pa.Table.from_pandas(df, preserve_index=False)
+    meta = {k: ({f: x for f, x in v.items() if f not in RUN_VARYING[k]}
+                if k in RUN_VARYING and isinstance(v, dict) else v) for k, v in meta.items()}
     info = {"schema": SCHEMA, **meta}
     table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                            b"hmimic": json.dumps(info).encode()})

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -33,6 +35,8 @@ def test_same_inputs_same_output(data_dir, urdf, tmp_path):
     da, _ = read_clip(a[0]["output"])
     db, _ = read_clip(b[0]["output"])
     assert da.equals(db)
+    # byte-identical files: the creation time and the solver's speed stay out of the clip
+    assert Path(a[0]["output"]).read_bytes() == Path(b[0]["output"]).read_bytes()
 
 
 def test_paper_weights_preset_is_available_and_worse(data_dir, urdf, tmp_path):
