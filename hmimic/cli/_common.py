@@ -47,6 +47,12 @@ def user_errors(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def flag(default: bool | None, *decls: str, **kw: Any) -> Any:
+    """An on/off option: shown as `--x/--no-x` in the help, without a `<bool>` value column."""
+    return typer.Option(default, *decls, metavar=" ", **kw)
+
+
+SUMMARY_HELP = "Write the results as JSON (for scripts)"
 DATA_DIR_HELP = "Data directory (default: $HMIMIC_DATA, ../shared/data if present, data/raw)"
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, flag, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.io.datadir import find_clips, resolve_data_dir
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
@@ -68,7 +68,7 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
         seconds: float = typer.Option(5.0, "--seconds",
                                       help="Measuring time per side (all rounds)"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
-        randomize: bool = typer.Option(False, "--randomize/--nominal", help="Randomised "
+        randomize: bool = flag(False, "--randomize/--nominal", help="Randomised "
                                        "physics per episode and pushes in the env"),
         pool: int = typer.Option(0, "--pool", min=0, help="With --randomize: K shared model "
                                  "variants (0: one copy per environment)"),
@@ -102,11 +102,13 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
 
 @app.command("train")
 @user_errors
-def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index"),
-          iterations: int = typer.Option(10, "--iterations"),
+def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
+                                     help="Dataset index of the retargeted clips"),
+          iterations: int = typer.Option(10, "--iterations", min=1,
+                                         help="Training iterations measured (after one warm-up)"),
           envs: int = typer.Option(None, "--envs", help="Environments (default: the preset's)"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
-          compile_loss: bool = typer.Option(False, "--compile",
+          compile_loss: bool = flag(False, "--compile",
                                             help="torch.compile the PPO loss"),
           robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
@@ -153,16 +155,19 @@ def _variants(specs: list[str] | None) -> dict[str, dict]:
 
 @app.command("ppo")
 @user_errors
-def ppo(tasks: list[str] = typer.Option(["Hopper-v5", "Walker2d-v5"], "--task"),
+def ppo(tasks: list[str] = typer.Option(["Hopper-v5", "Walker2d-v5"], "--task",
+                                        help="gymnasium task (repeat for several)"),
         algos: list[str] = typer.Option(["hmimic", "sb3"], "--algo", help="hmimic and/or sb3"),
-        seeds: int = typer.Option(5, "--seeds", min=1),
-        steps: int = typer.Option(300_000, "--steps", min=1),
+        seeds: int = typer.Option(5, "--seeds", min=1, help="Seeds per task and algorithm"),
+        steps: int = typer.Option(300_000, "--steps", min=1, help="Environment steps per run"),
         every: int = typer.Option(50_000, "--every", min=1, help="Evaluate every N samples"),
         episodes: int = typer.Option(10, "--episodes", min=1, help="Deterministic episodes"),
         variant: list[str] = typer.Option(None, "--variant", help="hmimic config variant: "
                                           "NAME=key:value,key:value (default: fixed)"),
         jobs: int = typer.Option(2, "--jobs", min=1, help="Runs in parallel (one core each)"),
-        output: Path = typer.Option(Path("reports/bench_ppo"), "-o", "--output"),
+        output: Path = typer.Option(Path("reports/bench_ppo"), "-o", "--output",
+                                    help="Folder of the runs (finished ones are reused) and "
+                                         "the table"),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON")
         ) -> None:
     """hmimic's PPO (the trainer's algorithm object) against stable-baselines3 on gymnasium
@@ -196,7 +201,7 @@ def physics(run: Path = typer.Option(Path("models/wgan-sb-stand"), "--run",
                                      help="Trained run whose policy stands under pushes"),
             index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                        help="Dataset index (its walk clips are tracked)"),
-            envs: int = typer.Option(8, "--envs", min=1),
+            envs: int = typer.Option(8, "--envs", min=1, help="Environments per candidate"),
             robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
             summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
             data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:

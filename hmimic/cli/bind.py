@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, one_robot, parse_overrides, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, flag, one_robot, parse_overrides, user_errors
 from hmimic.stages._config import resolve
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.bind import BindConfig, BindResult, run_bind
@@ -20,12 +20,13 @@ def bind(
     output: Path = typer.Option(
         None, "-o", "--output",
         help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),
-    binding: Path = typer.Option(None, "--binding", help="Key-joint map YAML (replace/extend)"),
+    binding: Path = typer.Option(None, "--map", "--binding", help="Key-joint map YAML: replaces "
+                                 "or extends the family's (--binding: its old name)"),
     summary: Path = typer.Option(None, "--summary", help="Write a JSON summary for scripts"),
     unit: str = typer.Option(None, "--unit", help="BVH unit: m, cm, inch or cmu (default: detect)"),
     up: str = typer.Option(None, "--up", help="Up axis of the BVH file: y or z [default: y]"),
     robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
-    plot: bool = typer.Option(None, "--plot/--no-plot", help="Write a PNG beside the artifact "
+    plot: bool = flag(None, "--plot/--no-plot", help="Write a PNG beside the artifact "
                               "[default: plot]"),
     config: Path = typer.Option(None, "--config", help="Bind config YAML (unit, up, plot, "
                                 "binding_map)"),

@@ -7,7 +7,14 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
+from hmimic.cli._common import (
+    DATA_DIR_HELP,
+    console,
+    err_console,
+    flag,
+    parse_overrides,
+    user_errors,
+)
 from hmimic.errors import ConfigError
 from hmimic.eval.config import PROTOCOLS, EvaluateConfig
 from hmimic.io.artifacts import write_json
@@ -32,10 +39,10 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                            help="Episodes per push-matrix cell [default: 2]"),
              v_max: float = typer.Option(None, "--max", help="Sweep top speed [m/s] (default: "
                                          "the run's commanded upper bound)"),
-             video: bool = typer.Option(None, "--video/--no-video",
+             video: bool = flag(None, "--video/--no-video",
                                         help="MP4 of the sweep and a push sequence "
                                              "(needs MUJOCO_GL=egl without a display)"),
-             compare: bool = typer.Option(False, "--compare",
+             compare: bool = flag(False, "--compare",
                                           help="Compare the training metrics of several runs"),
              index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                         help="Dataset index (reference clips for `gait`)"),

@@ -14,6 +14,7 @@ import typer  # noqa: E402
 
 from hmimic import __version__  # noqa: E402
 from hmimic.cli import bench, bind, data, deploy, evaluate, export, replay, retarget, robot, train
+from hmimic.cli._common import flag  # noqa: E402
 
 app = typer.Typer(
     name="hmimic",
@@ -41,7 +42,7 @@ def _version(value: bool) -> None:
 
 
 @app.callback()
-def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+def main(version: bool = flag(False, "--version", callback=_version, is_eager=True,
                                       help="Print the version and exit.")) -> None:
     """hmimic: bind -> retarget -> train -> evaluate."""
 

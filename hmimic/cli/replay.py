@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hmimic.cli._common import DATA_DIR_HELP, console, err_console, user_errors
+from hmimic.cli._common import DATA_DIR_HELP, console, err_console, flag, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.sim.config import SimConfig
 from hmimic.stages._robot import resolve_robot
@@ -16,8 +16,8 @@ from hmimic.stages.sim import replay as run_replay
 @user_errors
 def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
            robot: str = typer.Option(None, "--robot", help="Robot (default: the clip's)"),
-           physics: bool = typer.Option(False, "--physics", help="Track it with the PD control"),
-           hold_base: bool = typer.Option(False, "--hold-base",
+           physics: bool = flag(False, "--physics", help="Track it with the PD control"),
+           hold_base: bool = flag(False, "--hold-base",
                                           help="With --physics: the base follows the clip"),
            video: Path = typer.Option(None, "--video", help="Write an MP4 (MuJoCo rendering)"),
            summary: Path = typer.Option(None, "--summary", help="Write the report as JSON"),

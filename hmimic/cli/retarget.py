@@ -9,7 +9,14 @@ import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 from rich.table import Table
 
-from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
+from hmimic.cli._common import (
+    DATA_DIR_HELP,
+    console,
+    err_console,
+    flag,
+    parse_overrides,
+    user_errors,
+)
 from hmimic.io.artifacts import write_json
 from hmimic.retarget.config import RetargetConfig
 from hmimic.stages._config import resolve
@@ -35,14 +42,16 @@ def retarget(
     binding: list[Path] = typer.Option(None, "--binding", help="Binding artifact(s)"),
     manifest: Path = typer.Option(None, "--manifest", help="Clip manifest YAML: labels and "
                                   "label probabilities (default: the bundled clips.yaml)"),
-    output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output"),
+    output: Path = typer.Option(Path("data/processed/retarget"), "-o", "--output",
+                                help="Folder for the clips, their filmstrips and index.json"),
     fps: float = typer.Option(None, "--fps", help="Output rate [Hz]; must be the policy rate "
                               "[default: 50]"),
     stand_seconds: float = typer.Option(5.1, "--stand-seconds",
                                         help="Length of the synthesised stand clip (0: none)"),
     jobs: int = typer.Option(1, "--jobs", min=1, help="Parallel processes"),
-    force: bool = typer.Option(False, "--force", help="Redo clips whose inputs are unchanged"),
-    keep_flagged: bool = typer.Option(False, "--keep-flagged"),
+    force: bool = flag(False, "--force", help="Redo clips whose inputs are unchanged"),
+    keep_flagged: bool = flag(False, "--keep-flagged", help="Keep clips below the quality "
+                              "thresholds in the index (they are written either way)"),
     config: Path = typer.Option(None, "--config", help="Retarget config YAML"),
     set_: list[str] = typer.Option(None, "--set", help="Override a config field: key=value"),
     summary: Path = typer.Option(None, "--summary", help="Write the per-clip report as JSON"),

@@ -7,7 +7,14 @@ from pathlib import Path
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from hmimic.cli._common import DATA_DIR_HELP, console, err_console, parse_overrides, user_errors
+from hmimic.cli._common import (
+    DATA_DIR_HELP,
+    console,
+    err_console,
+    flag,
+    parse_overrides,
+    user_errors,
+)
 from hmimic.io.artifacts import write_json
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.train import resolve_config, run_train
@@ -22,10 +29,11 @@ def train(
     set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),
     iterations: int = typer.Option(None, "--iterations", min=1, help="Iterations to run now "
                                    "[default: the config's `iterations`, 200]"),
-    num_envs: int = typer.Option(None, "--num-envs", min=1, help="Number of environments"),
+    num_envs: int = typer.Option(None, "--envs", "--num-envs", min=1,
+                                 help="Number of environments [default: the preset's, 256]"),
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
     output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
-    resume: bool = typer.Option(False, "--resume", help="Continue the run in --output"),
+    resume: bool = flag(False, "--resume", help="Continue the run in --output"),
     index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                help="Dataset index of the retargeted clips"),
     robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "index")),

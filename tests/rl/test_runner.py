@@ -97,8 +97,7 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
         "--set", "actor_hidden=[32,32]", "--set", "critic_hidden=[32,32]",
         "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16"])
     assert res.exit_code == 0, res.output
-    res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf), "-o",
-                                   str(out / "policy")])
+    res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf), "-o", str(out)])
     assert res.exit_code == 0, res.output
     assert "onnx_max_abs_diff" in res.output
     import torch
