@@ -13,7 +13,19 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and \
 import typer  # noqa: E402
 
 from hmimic import __version__  # noqa: E402
-from hmimic.cli import bench, bind, data, deploy, evaluate, export, replay, retarget, robot, train
+from hmimic.cli import (  # noqa: E402
+    bench,
+    bind,
+    data,
+    deploy,
+    evaluate,
+    export,
+    play,
+    replay,
+    retarget,
+    robot,
+    train,
+)
 from hmimic.cli._common import flag  # noqa: E402
 
 app = typer.Typer(
@@ -33,6 +45,7 @@ app.command("train")(train.train)
 app.command("export")(export.export)
 app.command("evaluate")(evaluate.evaluate)
 app.command("deploy")(deploy.deploy)
+app.command("play")(play.play)
 
 
 def _version(value: bool) -> None:
