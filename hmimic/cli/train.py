@@ -49,6 +49,11 @@ def train(
         flags["env"] = {"num_envs": num_envs}
     cfg = resolve_config(preset, config, flags, over)
     iterations = iterations if iterations is not None else cfg.iterations
+    ref, cmd = cfg.env.reference, cfg.env.commands
+    mix = ", ".join(f"{k} {v:g}" for k, v in (ref.label_probabilities or {}).items()) or \
+        "the index's"
+    console.print(f"[dim]{cfg.loss}; reference mix: {mix} (by {ref.sampling}); commands: "
+                  f"{cmd.mode}; gradient penalty on {cfg.gp_space} features[/]")
     with Progress(TextColumn("[bold]train[/] it {task.completed}/{task.total}"), BarColumn(),
                   MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeRemainingColumn(), console=console) as bar:
@@ -57,7 +62,8 @@ def train(
         def show(m: dict) -> None:
             info = (f"{m['samples_per_s']:,.0f} samples/s | ep len {m['episode_length']:.0f} | "
                     f"r_vel {m.get('reward/vel_lin', 0):.2f} | r_style "
-                    f"{m.get('reward/style_reward', 0):.2f}")
+                    f"{m.get('reward/style_reward', 0):.2f} | critic acc "
+                    f"{m.get('critic/accuracy', float('nan')):.2f}")
             bar.update(task, advance=1, info=info)
             if not console.is_terminal and m["iteration"] % 50 == 0:
                 console.print(f"it {m['iteration']} | {info}")  # a log line when not on a tty

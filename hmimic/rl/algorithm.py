@@ -188,6 +188,10 @@ class AmpPpo:
         self.storage.add(o, a, logp, value, r, self.t(done.astype(np.float64)), c)
         self._pending = None
 
+    def discard_step(self) -> None:
+        """Forget the last `act` (a step taken only to fill the critic's buffer)."""
+        self._pending = None
+
     def finish_rollout(self, last_obs: np.ndarray, last_priv: np.ndarray | None = None) -> None:
         with torch.no_grad():
             c = self._critic_input(self.obs_norm(self.t(last_obs)), last_priv, False)

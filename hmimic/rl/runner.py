@@ -43,7 +43,10 @@ class Runner:
         self.ep_len = np.zeros(env.n)
 
     # ------------------------------------------------------------------ rollout
-    def _step(self, acc: dict[str, float], lens: list[float]) -> tuple[torch.Tensor, float]:
+    def _step(self, acc: dict[str, float], lens: list[float],
+              learn: bool = True) -> tuple[torch.Tensor, float]:
+        """One policy step of every environment; `learn=False` only fills the critic's buffer
+        (the PPO step is dropped)."""
         cfg, env, alg = self.cfg, self.env, self.alg
         a = alg.act(self.obs, self.priv if cfg.privileged_critic else None)
         cmd = env.command.copy()
@@ -51,8 +54,11 @@ class Runner:
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
         r_style = alg.style_reward(self.hist.reshape(env.n, -1))
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
-        alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,
-                         res.style if cfg.privileged_critic else None)
+        if learn:
+            alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,
+                             res.style if cfg.privileged_critic else None)
+        else:
+            alg.discard_step()
         for k, v in res.terms.items():
             acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
         self.ep_len += 1
@@ -65,6 +71,15 @@ class Runner:
             self.priv[res.done] = s
         self.obs = res.obs
         return r_style, float(np.abs(cmd[:, 0] - env.qvel[:, 0]).mean())
+
+    def refill_buffer(self) -> int:
+        """After a resume without the buffer file: run the current (stochastic) policy without
+        learning until the critic's replay buffer is full again; returns the steps taken."""
+        steps = 0
+        while self.alg.buffer.size < self.alg.buffer.capacity:
+            self._step({}, [], learn=False)
+            steps += 1
+        return steps
 
     def _collect(self) -> Metrics:
         acc: dict[str, float] = {}

@@ -16,7 +16,14 @@ from hmimic.io.artifacts import atomic_path, make_meta, write_json
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
-from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
+from hmimic.stages._checkpoint import (
+    check_fits_robot,
+    config_from,
+    load_checkpoint,
+    read_checkpoint,
+    read_run_json,
+    save_checkpoint,
+)
 from hmimic.stages._config import resolve
 from hmimic.stages._files import locked_output
 from hmimic.stages._robot import load_model, robot_for_input, robot_from_record, robot_record
@@ -87,7 +94,8 @@ def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> Train
     """The run's stored config (migrated), with a curriculum step's overrides on top."""
     if not (out / "checkpoint.pt").is_file():
         raise ConfigError(f"--resume: no checkpoint in {out}")
-    saved = json.loads((out / "config.json").read_text())
+    saved = read_run_json(out / "config.json")
+    config_from(saved["config"], out / "config.json")  # a malformed stored config names its field
     data = migrate_train_config(saved["config"])
     cfg = resolve(TrainConfig, base=data, sets=resume_overrides, source=str(out / "config.json"))
     if resume_overrides:
@@ -109,12 +117,15 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
               resume_overrides: dict[str, Any] | None = None,
               on_note: Callable[[str], None] | None = None) -> dict[str, Any]:
     ckpt = out / "checkpoint.pt"
+    state = None
     if resume:
         cfg = _resumed_config(out, resume_overrides)
-        saved_robot = json.loads((out / "config.json").read_text()).get("robot")
+        saved_robot = read_run_json(out / "config.json").get("robot")
         recorded = robot_from_record(saved_robot, str(out / "config.json"))
         robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
             train_robot(index, robot_ref)
+        state = read_checkpoint(ckpt, cfg.device)  # checked before the simulator is built
+        check_fits_robot(state, ckpt, robot)
     else:
         if ckpt.is_file():
             raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
@@ -124,10 +135,12 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     record = robot_record(load_model(robot))
     notes: list[str] = []
     if resume:
-        if not load_checkpoint(runner, ckpt):
+        if not load_checkpoint(runner, ckpt, state):
+            steps = runner.refill_buffer() if runner.alg.amp else 0
             notes.append(f"no {ckpt.stem}.buffer.pt of iteration {runner.iteration} beside the "
-                         "checkpoint: the critic's policy-transition buffer starts empty, so "
-                         "this resume is not exact")
+                         f"checkpoint: the critic's policy-transition buffer was refilled by "
+                         f"{steps} steps of the checkpoint's policy (no learning), so this "
+                         "resume is not exact")
         # rows after the checkpoint's iteration (a run killed after writing them) are redone
         history = read_metrics(out) or runner.metrics  # (old checkpoints held it inside)
         runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]

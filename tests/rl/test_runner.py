@@ -338,9 +338,13 @@ def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp
     out = tmp_path / "run"
     args = ["train", "--index", str(retargeted), "--num-envs", "4", "--iterations", "1", "-o",
             str(out), "--set", "steps_per_env=4", "--set", "actor_hidden=[8]", "--set",
-            "critic_hidden=[8]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8"]
+            "critic_hidden=[8]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8",
+            "--set", "buffer_size=1000"]
     assert CliRunner().invoke(app, args).exit_code == 0
     (out / "checkpoint.buffer.pt").unlink()
     res = CliRunner().invoke(app, args + ["--resume"])
     assert res.exit_code == 0, res.output
-    assert "buffer starts empty, so this resume is not exact" in res.output
+    text = " ".join(res.output.split())
+    assert "buffer was refilled by" in text and "so this resume is not exact" in text
+    steps = int(text.split("refilled by ")[1].split()[0])
+    assert steps == -(-1000 // 4)  # buffer_size 1000 (the minimum) over 4 environments
