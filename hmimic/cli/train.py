@@ -52,8 +52,9 @@ def train(
     ref, cmd = cfg.env.reference, cfg.env.commands
     mix = ", ".join(f"{k} {v:g}" for k, v in (ref.label_probabilities or {}).items()) or \
         "the index's"
-    console.print(f"[dim]{cfg.loss}; reference mix: {mix} (by {ref.sampling}); commands: "
-                  f"{cmd.mode}; gradient penalty on {cfg.gp_space} features[/]")
+    if not resume:  # (a resumed run uses its stored config)
+        console.print(f"[dim]{cfg.loss}; reference mix: {mix} (by {ref.sampling}); commands: "
+                      f"{cmd.mode}; gradient penalty on {cfg.gp_space} features[/]")
     with Progress(TextColumn("[bold]train[/] it {task.completed}/{task.total}"), BarColumn(),
                   MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeRemainingColumn(), console=console) as bar:

@@ -19,6 +19,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from hmimic import __version__
 from hmimic.errors import HmimicError, InputFileError
 
@@ -118,16 +120,63 @@ def write_json(path: str | Path, obj: Any) -> None:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
+def read_text_file(path: str | Path, what: str = "file") -> str:
+    """A UTF-8 text file (a byte-order mark is dropped); binary or missing files are an
+    InputFileError naming the file."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputFileError(p, f"is a directory, not a {what}")
+    if not p.is_file():
+        raise InputFileError(p, f"{what} not found")
+    try:
+        return p.read_bytes().decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputFileError(p, f"not a text file ({e.reason} at byte {e.start})") from None
+
+
+def read_json_file(path: str | Path, what: str = "JSON file") -> Any:
+    """Parsed JSON; a syntax error names the file and the line."""
+    text = read_text_file(path, what)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        hint = "; it looks like YAML" if _looks_like_yaml(text) else ""
+        raise InputFileError(path, f"not valid JSON ({e.msg}){hint}", e.lineno) from None
+
+
+def _looks_like_yaml(text: str) -> bool:
+    try:
+        return isinstance(yaml.safe_load(text), dict)
+    except yaml.YAMLError:
+        return False
+
+
+def yaml_problem(e: yaml.YAMLError) -> tuple[str, int | None]:
+    """A YAML error as one line of text and its 1-based line number (when known)."""
+    mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+    problem = getattr(e, "problem", None) or getattr(e, "context", None) or str(e)
+    return " ".join(str(problem).split()), (mark.line + 1 if mark is not None else None)
+
+
+def read_yaml_file(path: str | Path, what: str = "YAML file") -> Any:
+    """Parsed YAML; a syntax error names the file and the line, on one line."""
+    text = read_text_file(path, what)
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        problem, line = yaml_problem(e)
+        raise InputFileError(path, f"invalid YAML ({problem})", line) from None
+
+
 def read_json_artifact(path: str | Path, schema: str) -> dict[str, Any]:
     """Read a JSON artifact and check its schema name and version."""
     p = Path(path)
     if not p.is_file():
         raise InputFileError(p, "file not found")
-    try:
-        obj = json.loads(p.read_text())
-    except json.JSONDecodeError as e:
-        raise InputFileError(p, f"not valid JSON ({e.msg})", e.lineno) from None
+    obj = read_json_file(p, f"{schema} artifact")
     got = obj.get("schema", {}) if isinstance(obj, dict) else {}
+    if not isinstance(got, dict):
+        got = {"name": got}
     if got.get("name") != schema:
         raise InputFileError(p, f"expected a {schema} artifact, got schema {got.get('name')!r}")
     if got.get("version") not in READABLE[schema]:

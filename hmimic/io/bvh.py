@@ -173,8 +173,9 @@ def _rows_to_array(cur: _Lines, rows: list[tuple[int, str]], nframes: int, ncols
 
 
 def parse_bvh_text(text: str, path: str = "<string>") -> BvhClip:
-    """Parse BVH text; raises InputFileError naming `path` and the line."""
-    cur = _Lines(path, text.splitlines())
+    """Parse BVH text (a UTF-8 byte-order mark and CRLF line ends are fine); raises
+    InputFileError naming `path` and the line."""
+    cur = _Lines(path, text.removeprefix("\ufeff").splitlines())
     joints = _parse_hierarchy(cur)
     ncols = sum(len(j.channels) for j in joints)
     names = [j.name for j in joints]
@@ -190,7 +191,7 @@ def read_bvh(path: str | Path) -> BvhClip:
     """Read and parse a BVH file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8", errors="strict")
+        text = p.read_bytes().decode("utf-8-sig", errors="strict")
     except FileNotFoundError:
         raise InputFileError(p, "file not found") from None
     except UnicodeDecodeError as e:

@@ -13,6 +13,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from hmimic.errors import InputFileError
+from hmimic.io.model_check import check_model_file
 from hmimic.robot.vrml import VrmlModel, parse_vrml_model
 
 
@@ -43,11 +44,13 @@ def read_pinocchio_model(model_format: str, path: str | Path) -> pin.Model:
     """Every joint of a URDF or MJCF file on a free-flyer root (URDF: added; MJCF: its own
     free joint, which must exist)."""
     p = _existing(path)
+    check_model_file(p, model_format)
     if model_format == "mjcf":
         try:
             full = pin.buildModelFromMJCF(str(p))
         except (RuntimeError, ValueError) as e:
-            raise InputFileError(p, f"pinocchio cannot build the model ({e})") from None
+            raise InputFileError(p, f"pinocchio cannot build the model ({_one_line(e)})") \
+                from None
         if full.njoints < 2 or full.joints[1].shortname() != "JointModelFreeFlyer":
             raise InputFileError(p, "the MJCF's root body has no free joint")
         return full
@@ -55,7 +58,11 @@ def read_pinocchio_model(model_format: str, path: str | Path) -> pin.Model:
     try:
         return pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     except (RuntimeError, ValueError) as e:
-        raise InputFileError(p, f"pinocchio cannot build the model ({e})") from None
+        raise InputFileError(p, f"pinocchio cannot build the model ({_one_line(e)})") from None
+
+
+def _one_line(e: Exception) -> str:
+    return " ".join(str(e).split())
 
 
 def read_vrml_model(path: str | Path) -> VrmlModel:
@@ -104,7 +111,7 @@ def mjcf_geom_points(path: str | Path, body: str, pattern: str) -> NDArray[np.fl
     try:
         m = mujoco.MjModel.from_xml_path(str(p))
     except ValueError as e:
-        raise InputFileError(p, f"MuJoCo cannot load the model ({e})") from None
+        raise InputFileError(p, f"MuJoCo cannot load the model ({_one_line(e)})") from None
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)
     if bid < 0:
         raise InputFileError(p, f"no body {body!r} (robot spec feet.*.link)")

@@ -113,7 +113,7 @@ def load_robot(config: RobotSpec, full: pin.Model, urdf_path: str | Path) -> Rob
     """Reduce the model file's pinocchio model (every joint, free flyer; `urdf_path` names the
     file) to the actuated joints; the spec's effort and velocity figures replace the file's
     where given."""
-    where = f"robot spec {config.name}"
+    where = f"{urdf_path}: robot spec {config.name}"  # errors name the model file
     names = list(full.names)
     if not full.existFrame(config.base_link):
         raise UnknownNameError("base link", config.base_link, [f.name for f in full.frames], where)
@@ -155,8 +155,9 @@ def _finish(config: RobotSpec, urdf: str, full: pin.Model, model: pin.Model,
             raise UnknownNameError("robot frame", frame, [f.name for f in model.frames],
                                    f"{where}: roles/end_effectors.{role}")
     if config.actuated_joints is not None and tuple(config.actuated_joints) != joints:
-        raise InputFileError(urdf, f"{where}: the model's actuated joints ({len(joints)}) are not "
-                             f"the spec's ({len(config.actuated_joints)}) in the same order")
+        raise InputFileError(urdf, f"robot spec {config.name}: the model's actuated joints "
+                             f"({len(joints)}) are not the spec's ({len(config.actuated_joints)}) "
+                             "in the same order")
     v_max, effort = model.velocityLimit[iv].copy(), model.effortLimit[iv].copy()
     if config.actuators:
         for i, jn in enumerate(joints):

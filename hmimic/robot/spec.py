@@ -144,7 +144,10 @@ def spec_from_yaml(text: str, source: str) -> RobotSpec:
     try:
         raw = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise ConfigError(f"{source}: invalid YAML ({e})") from None
+        mark = getattr(e, "problem_mark", None)
+        where = f"{source}:{mark.line + 1}" if mark is not None else source
+        problem = " ".join(str(getattr(e, "problem", None) or e).split())
+        raise ConfigError(f"{where}: invalid YAML ({problem})") from None
     return spec_from_dict(raw, source)
 
 

@@ -22,6 +22,14 @@ from hmimic.skeleton.rotations import rotation_between
 Array = NDArray[np.float64]
 
 
+class BindingError(ConfigError):
+    """A binding that cannot be built; `joint` names the source joint at fault, if one is."""
+
+    def __init__(self, message: str, joint: str | None = None) -> None:
+        super().__init__(message)
+        self.joint = joint
+
+
 @dataclass(frozen=True)
 class TreeSide:
     """One side of the binding: rest-pose positions/rotations and ancestry of named nodes."""
@@ -175,8 +183,9 @@ def _bone(keys, i: int, src: TreeSide, rob: TreeSide, facing: Array) -> Bone:
     ls = float(np.linalg.norm(src.rest_pos_m[k.source] - src.rest_pos_m[p.source]))
     lr = float(np.linalg.norm(rob.rest_pos_m[k.robot] - rob.rest_pos_m[p.robot]))
     if ls < 1e-6:
-        raise ConfigError(f"binding: bone {p.source} -> {k.source} has zero length in the source "
-                          "skeleton; choose key joints that are apart")
+        raise BindingError(f"binding: bone {p.source} -> {k.source} has zero length in the "
+                           f"source skeleton (OFFSET of joint {k.source} and the joints above "
+                           "it); choose key joints that are apart", joint=k.source)
     if lr < 1e-6:
         raise ConfigError(f"binding: bone {p.robot} -> {k.robot} has zero length on the robot")
     name = f"{p.role or p.source}->{k.role or k.source}"

@@ -29,21 +29,32 @@ def default_map(family: Family, robot_roles: dict[str, str],
     return pairs, effs
 
 
+def _names(values: list[Any], where: str) -> list[str]:
+    for v in values:
+        if not isinstance(v, str) or not v:
+            raise ConfigError(f"{where}: expected joint and frame names (strings), got {v!r}")
+    return values
+
+
 def _pair(item: Any, where: str) -> Pair:
     if isinstance(item, list | tuple) and len(item) in (2, 3):
-        return (str(item[0]), str(item[1]), str(item[2]) if len(item) == 3 else None)
-    if isinstance(item, dict) and {"source", "robot"} <= set(item):
+        s, r, role = (*item, None)[:3]
+    elif isinstance(item, dict) and {"source", "robot"} <= set(item):
         extra = set(item) - {"source", "robot", "role"}
         if extra:
             raise ConfigError(f"{where}: unknown field {sorted(extra)[0]!r}")
-        role = item.get("role")
-        return (str(item["source"]), str(item["robot"]), str(role) if role else None)
-    raise ConfigError(f"{where}: expected [source, robot] or {{source, robot, role}}, got {item!r}")
+        s, r, role = item["source"], item["robot"], item.get("role")
+    else:
+        raise ConfigError(f"{where}: expected [source, robot] or {{source, robot, role}}, "
+                          f"got {item!r}")
+    _names([s, r] + ([role] if role not in (None, "") else []), where)
+    return (s, r, role or None)
 
 
 def _effector(item: Any, where: str) -> Effector:
     if isinstance(item, dict) and {"name", "source", "robot"} == set(item):
-        return (str(item["name"]), str(item["source"]), str(item["robot"]))
+        n, s, r = _names([item["name"], item["source"], item["robot"]], where)
+        return (n, s, r)
     raise ConfigError(f"{where}: expected {{name, source, robot}}, got {item!r}")
 
 

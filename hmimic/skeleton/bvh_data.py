@@ -40,6 +40,11 @@ class BvhClip:
         return 1.0 / self.frame_time_s
 
     @property
+    def joint_lines(self) -> dict[str, int]:
+        """Joint (and End Site) name -> the line of its keyword in the file."""
+        return {j.name: j.line for j in self.joints}
+
+    @property
     def joint_names(self) -> list[str]:
         return [j.name for j in self.joints if not j.is_end_site]
 

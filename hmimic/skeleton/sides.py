@@ -7,6 +7,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from hmimic.errors import ConfigError, UnknownNameError
 from hmimic.skeleton.binding import Binding, TreeSide, build_binding
 from hmimic.skeleton.binding_map import resolve_map
 from hmimic.skeleton.families import Family
@@ -45,9 +46,19 @@ def robot_side(robot: RobotFrames) -> TreeSide:
 
 def bind_skeleton(skel: Skeleton, robot: RobotFrames, roles: dict[str, str],
                   effectors: dict[str, str], families: tuple[Family, ...],
-                  user_map: dict[str, Any] | None, source: str
+                  user_map: dict[str, Any] | None, source: str,
+                  joint_lines: dict[str, int] | None = None, map_source: str | None = None
                   ) -> tuple[Family | None, Binding, TreeSide, TreeSide]:
-    """The binding of `skel` to `robot` (roles and effectors from the robot spec)."""
+    """The binding of `skel` to `robot` (roles and effectors from the robot spec). Errors name
+    `source` (the skeleton's file; with the joint's line from `joint_lines` where one joint is
+    at fault), or `map_source` (the user map) for names the map chose."""
     family, pairs, effs = resolve_map(skel.names, families, roles, effectors, user_map, source)
     src, rob = source_side(skel), robot_side(robot)
-    return family, build_binding(pairs, effs, src, rob), src, rob
+    try:
+        return family, build_binding(pairs, effs, src, rob), src, rob
+    except UnknownNameError as e:
+        where = map_source if map_source and user_map is not None else source
+        raise UnknownNameError(e.kind, e.name, e.valid, f"{where}: {e.where}") from None
+    except ConfigError as e:
+        line = (joint_lines or {}).get(getattr(e, "joint", None) or "")
+        raise ConfigError(f"{source}{f':{line}' if line else ''}: {e}") from None

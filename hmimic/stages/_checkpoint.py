@@ -7,19 +7,20 @@ resume; a resume without it refills the buffer). Both are written atomically."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import torch
+from pydantic import ValidationError
 
 from hmimic.errors import InputFileError
-from hmimic.io.artifacts import atomic_path
+from hmimic.io.artifacts import atomic_path, read_json_file
 from hmimic.rl.config import TrainConfig, train_config_from_dict
 from hmimic.rl.networks import widen_first_layer
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
-from hmimic.stages._robot import robot_for_input, robot_from_record
+from hmimic.sim.spaces import policy_spec
+from hmimic.stages._robot import load_model, robot_for_input, robot_from_record
 
 
 def buffer_path(path: Path) -> Path:
@@ -33,11 +34,58 @@ def checkpoint_of(run: Path) -> Path:
     return ckpt
 
 
+#: what every checkpoint holds (Runner.state_dict); `ac` and `obs_norm` are the policy
+REQUIRED = ("ac", "obs_norm", "config", "iteration")
+
+
 def read_checkpoint(path: Path, device: str = "cpu") -> dict[str, Any]:
+    """A checkpoint's contents, checked: a mapping with the runner's fields and a policy
+    network (errors name the file and the field)."""
     try:
-        return torch.load(path, map_location=device, weights_only=False)
+        s = torch.load(path, map_location=device, weights_only=False)
     except Exception as e:  # noqa: BLE001 (truncated or foreign file)
         raise InputFileError(path, f"not a readable checkpoint ({type(e).__name__})") from None
+    if not isinstance(s, dict):
+        raise InputFileError(path, f"not an hmimic checkpoint (holds a {type(s).__name__})")
+    missing = [k for k in REQUIRED if k not in s]
+    if missing:
+        raise InputFileError(path, f"not an hmimic checkpoint: no field {missing[0]!r}")
+    ac = s["ac"]
+    for key in ("actor.0.weight", "critic.0.weight"):
+        if not isinstance(ac, dict) or not isinstance(ac.get(key), torch.Tensor):
+            raise InputFileError(path, f"field 'ac': no policy weight {key!r}")
+    if not isinstance(s["config"], dict):
+        raise InputFileError(path, "field 'config': expected a training config mapping")
+    return s
+
+
+def config_from(data: Any, path: Path, field: str = "config") -> TrainConfig:
+    """A stored training config (checkpoint or config.json), migrated; errors name the field."""
+    if not isinstance(data, dict):
+        raise InputFileError(path, f"field {field!r}: expected a training config mapping")
+    try:
+        return train_config_from_dict(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = ".".join([field, *(str(x) for x in err["loc"])])
+        raise InputFileError(path, f"field {loc!r}: {err['msg']}") from None
+    except (AttributeError, TypeError, ValueError) as e:  # migration of a malformed mapping
+        raise InputFileError(path, f"field {field!r}: not a training config ({e})") from None
+
+
+def check_fits_robot(state: dict[str, Any], path: Path, robot: ResolvedRobot) -> None:
+    """The checkpoint's robot record and policy size must be those of `robot`."""
+    joints = robot.spec.actuated_joints
+    num_joints = len(joints) if joints is not None else load_model(robot).num_actuated
+    recorded = robot_from_record(state.get("robot"), str(path)) if state.get("robot") else None
+    if recorded is not None and not recorded.same_robot(robot.spec):
+        raise InputFileError(path, f"field 'robot': a checkpoint of robot "
+                             f"{recorded.spec.name!r}, not {robot.spec.name!r}")
+    w, obs = state["ac"]["actor.0.weight"], policy_spec(num_joints).size
+    if w.ndim != 2 or int(w.shape[1]) != obs:
+        raise InputFileError(path, f"field 'ac': the policy takes a {int(w.shape[-1])}-d "
+                             f"observation; robot {robot.spec.name!r} ({num_joints} joints) "
+                             f"gives {obs}-d: a checkpoint of another robot")
 
 
 def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | None) -> None:
@@ -67,11 +115,11 @@ def _adopt_narrower_critic(runner: Runner, s: dict[str, Any]) -> None:
             widen_first_layer(moments, m, in_dim)
 
 
-def load_checkpoint(runner: Runner, path: Path) -> bool:
-    """Continue from a checkpoint (and its buffer when present and of the same iteration:
-    returns whether it was; without it the critic's buffer starts empty and the resume is not
-    exact)."""
-    s = read_checkpoint(path, runner.cfg.device)
+def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = None) -> bool:
+    """Continue from a checkpoint (`state`: its contents, when already read) and its buffer
+    when present and of the same iteration: returns whether it was; without it the critic's
+    buffer starts empty and the resume is not exact."""
+    s = state if state is not None else read_checkpoint(path, runner.cfg.device)
     _adopt_narrower_critic(runner, s)
     if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
         runner.metrics = s["metrics"]
@@ -92,9 +140,20 @@ def run_config(run: Path) -> tuple[TrainConfig, dict[str, Any]]:
     """A run's config (migrated to today's schema) and its config.json (or {} without one)."""
     ckpt = checkpoint_of(run)
     cfg_json = ckpt.parent / "config.json"
-    saved = json.loads(cfg_json.read_text()) if cfg_json.is_file() else {}
-    data = saved.get("config") or read_checkpoint(ckpt)["config"]
-    return train_config_from_dict(data), saved
+    saved = read_run_json(cfg_json) if cfg_json.is_file() else {}
+    if saved.get("config") is not None:
+        return config_from(saved["config"], cfg_json), saved
+    return config_from(read_checkpoint(ckpt)["config"], ckpt), saved
+
+
+def read_run_json(path: Path) -> dict[str, Any]:
+    """A run's config.json: {config, robot, meta, ...}; errors name the file and field."""
+    saved = read_json_file(path, "run config")
+    if not isinstance(saved, dict) or not isinstance(saved.get("config"), dict):
+        raise InputFileError(path, "field 'config': missing (not a run's config.json)")
+    if not isinstance(saved.get("robot") or {}, dict):
+        raise InputFileError(path, "field 'robot': expected an object")
+    return saved
 
 
 def run_robot(run: Path, explicit: ResolvedRobot | str | Path | None,
@@ -105,5 +164,5 @@ def run_robot(run: Path, explicit: ResolvedRobot | str | Path | None,
     s = state if state is not None else read_checkpoint(ckpt)
     record = s.get("robot")
     if record is None and (ckpt.parent / "config.json").is_file():
-        record = json.loads((ckpt.parent / "config.json").read_text()).get("robot")
+        record = read_run_json(ckpt.parent / "config.json").get("robot")
     return robot_for_input(explicit, robot_from_record(record, str(ckpt)), str(ckpt))

@@ -48,7 +48,7 @@ def _bvh_units(job: ClipJob) -> tuple[str | None, str]:
     return art["source"].get("unit"), art["source"].get("up", "y")
 
 
-def _binding_for(job: ClipJob, robot: RobotModel, skel) -> Binding:
+def _binding_for(job: ClipJob, robot: RobotModel, skel, lines: dict[str, int]) -> Binding:
     if job.binding is not None:
         b, art = load_binding(job.binding)
         recorded = robot_from_record(art["robot"].get("record"), str(job.binding))
@@ -63,7 +63,7 @@ def _binding_for(job: ClipJob, robot: RobotModel, skel) -> Binding:
     rc.require("roles", "retargeting")
     families = families_from_mapping(package_yaml("families.yaml"))
     return bind_skeleton(skel, robot, rc.roles, rc.end_effectors, families, None,
-                         str(job.bvh))[1]
+                         str(job.bvh), lines)[1]
 
 
 def foot_points(robot: RobotModel, foot: Foot) -> np.ndarray | None:
@@ -122,7 +122,7 @@ class PreparedClip:
 def prepare_clip(job: ClipJob) -> PreparedClip:
     clip = read_bvh(job.bvh)
     skel, motion, _ = skeleton_from_bvh(clip, *_bvh_units(job))
-    binding = _binding_for(job, load_model(job.robot), skel)
+    binding = _binding_for(job, load_model(job.robot), skel, clip.joint_lines)
     frames = tuple([k.robot for k in binding.key_joints[1:]] +
                    [e.robot_frame for e in binding.end_effectors])
     robot, prob = _problem(job.robot.model_dump_json(), frames, len(binding.key_joints) - 1,

@@ -13,10 +13,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, TypeVar
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
 from hmimic.errors import ConfigError
+from hmimic.io.artifacts import read_yaml_file
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -34,10 +34,7 @@ def merge(dst: dict[str, Any], src: dict[str, Any]) -> dict[str, Any]:
 def read_config_file(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ConfigError(f"{path}: config not found")
-    try:
-        raw = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: invalid YAML ({e})") from None
+    raw = read_yaml_file(path, "config") or {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: expected a mapping of config fields")
     return raw

@@ -24,7 +24,7 @@ from hmimic.io.artifacts import (
     sha256_file,
     write_json,
 )
-from hmimic.rl.config import TrainConfig, train_config_from_dict
+from hmimic.rl.config import TrainConfig
 from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.robot.model import RobotModel
@@ -32,7 +32,14 @@ from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.model import stand_qpos
 from hmimic.sim.spaces import policy_spec
-from hmimic.stages._checkpoint import checkpoint_of, read_checkpoint, run_config, run_robot
+from hmimic.stages._checkpoint import (
+    check_fits_robot,
+    checkpoint_of,
+    config_from,
+    read_checkpoint,
+    run_config,
+    run_robot,
+)
 from hmimic.stages._robot import robot_record
 from hmimic.stages._sim import load_sim, make_env
 
@@ -76,9 +83,10 @@ def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> T
     """The deterministic policy of a run (checkpoint read once) and its robot and physics."""
     ckpt = checkpoint_of(run)
     s = read_checkpoint(ckpt)
-    cfg = train_config_from_dict(s["config"])
+    cfg = config_from(s["config"], ckpt)
     _, saved = run_config(run)
     resolved = run_robot(run, robot, s)
+    check_fits_robot(s, ckpt, resolved)  # before the (slower) simulator is built
     rm, model, xml = load_sim(resolved, cfg.env.sim)
     obs_dim = policy_spec(rm.num_actuated).size
     extra = s["ac"]["critic.0.weight"].shape[1] - obs_dim  # privileged value inputs

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from hmimic.errors import ConfigError, InputFileError
-from hmimic.io.artifacts import portable_path, sha256_file
+from hmimic.io.artifacts import portable_path, read_yaml_file, sha256_file
 from hmimic.io.datadir import default_robot_urdf, resolve_data_dir
 from hmimic.io.package_data import package_names, package_text
 from hmimic.io.robot_files import read_pinocchio_model
@@ -77,7 +77,7 @@ def resolve_robot(ref: str | Path | None, data_dir: Path | None = None) -> Resol
     if p.suffix.lower() in (".yaml", ".yml"):
         if not p.is_file():
             raise ConfigError(f"{p}: robot spec not found")
-        spec = spec_from_yaml(p.read_text(), str(p))
+        spec = spec_from_dict(read_yaml_file(p, "robot spec"), str(p))
         if not Path(spec.model).is_absolute() and (p.parent / spec.model).is_file():
             spec = spec.model_copy(update={"model": str((p.parent / spec.model).resolve())})
     elif p.suffix.lower() in (".urdf", ".xml", ".mjcf"):

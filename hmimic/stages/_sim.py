@@ -3,16 +3,13 @@ files: the compiled MuJoCo model of a robot, retargeted clips as arrays, a datas
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any
 
 import mujoco
 import numpy as np
 
-from hmimic.errors import HmimicError, InputFileError
+from hmimic.errors import HmimicError
 from hmimic.io.artifacts import atomic_path
-from hmimic.io.clip_artifact import read_clip
 from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geometry
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.runner import Runner
@@ -22,8 +19,9 @@ from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
 from hmimic.sim.model import build_model, build_spec, to_mjcf
-from hmimic.sim.reference import ClipArrays, ReferenceMotions, clip_arrays_from_frame
+from hmimic.sim.reference import ClipArrays, ReferenceMotions
 from hmimic.sim.terrain import add_rough, add_stairs
+from hmimic.stages._index import read_index, read_reference_clip
 from hmimic.stages._robot import as_robot, load_model, recorded_spec, robot_from_record
 
 
@@ -71,17 +69,7 @@ def sole_names(spec: RobotSpec | None) -> tuple[str, str]:
 
 def clip_arrays(path: Path, label: str = "unlabelled",
                 soles: tuple[str, str] = ("L_SOLE", "R_SOLE")) -> ClipArrays:
-    df, info = read_clip(path)
-    return clip_arrays_from_frame(df, float(info["fps"]), path.stem, label, str(path), soles)
-
-
-def read_index(index_path: Path) -> dict[str, Any]:
-    if not index_path.is_file():
-        raise InputFileError(index_path, "dataset index not found; run 'hmimic retarget'")
-    try:
-        return json.loads(index_path.read_text())
-    except json.JSONDecodeError as e:
-        raise InputFileError(index_path, f"not valid JSON ({e.msg})", e.lineno) from None
+    return read_reference_clip(path, label, soles)
 
 
 def index_robot(index_path: Path) -> ResolvedRobot | None:
@@ -89,13 +77,16 @@ def index_robot(index_path: Path) -> ResolvedRobot | None:
     return robot_from_record(read_index(index_path).get("robot"), str(index_path))
 
 
-def load_reference(index_path: Path, cfg: ReferenceConfig | None = None) -> ReferenceMotions:
+def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
+                   rate_hz: float | None = None) -> ReferenceMotions:
     """All clips of a dataset index (retarget output) as reference motions, sampled as `cfg`
-    says (None: by clip with the index's label mix, as runs before issue 12)."""
+    says (None: by clip with the index's label mix, as runs before issue 12); every clip must
+    be at `rate_hz` where given (an error names the clip's file)."""
     index = read_index(index_path)
-    soles = sole_names(recorded_spec(index.get("robot"), str(index_path)))
-    clips = [clip_arrays(index_path.parent / c["clip"], c["label"], soles)
-             for c in index["clips"]]
+    spec = recorded_spec(index.get("robot"), str(index_path))
+    soles, joints = sole_names(spec), spec.actuated_joints if spec is not None else None
+    clips = [read_reference_clip(index_path.parent / c["clip"], c["label"], soles, joints,
+                                 rate_hz) for c in index["clips"]]
     if not clips:
         raise HmimicError(f"{index_path}: the dataset index lists no clips")
     if all(c.label == "stand" for c in clips):
@@ -134,17 +125,21 @@ def make_env(cfg: EnvConfig, robot: RobotModel, model: mujoco.MjModel,
 def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
                  index: Path) -> Runner:
     """The simulated robot, the reference motions of `index`, the envs and the trainer."""
+    reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
+    check_rates(reference, cfg.env, index)  # (the clips were read first: they fail faster)
     rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
-    reference = load_reference(index, cfg.env.reference)
-    check_rates(reference, cfg.env, index)
     env = make_env(cfg.env, rm, model, reference, cfg.seed)
     return Runner(env, reference, cfg, rm.stand_q())
 
 
+def policy_rate_hz(env: EnvConfig) -> float:
+    return 1.0 / (env.sim.timestep_s * env.sim.substeps)
+
+
 def check_rates(reference: ReferenceMotions, env: EnvConfig, index: Path) -> None:
     """The clips must be at the policy rate (their frames are consecutive policy steps)."""
-    hz = 1.0 / (env.sim.timestep_s * env.sim.substeps)
+    hz = policy_rate_hz(env)
     for c in reference.clips:
         if abs(c.fps - hz) > 1e-6 * hz:
             raise HmimicError(f"{index}: clip {c.name} is at {c.fps:g} Hz but the policy runs at "

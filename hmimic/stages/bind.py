@@ -8,11 +8,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict
 
 from hmimic.errors import ConfigError
-from hmimic.io.artifacts import make_meta, portable_path, write_json
+from hmimic.io.artifacts import make_meta, portable_path, read_yaml_file, write_json
 from hmimic.io.binding_artifact import make_binding_artifact
 from hmimic.io.bvh import read_bvh
 from hmimic.io.package_data import package_yaml
@@ -61,11 +60,7 @@ def read_user_map(path: str | Path | None) -> dict[str, Any] | None:
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"{p}: binding map not found")
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{p}: invalid YAML ({e})") from None
-    return parse_user_map(raw, str(p))
+    return parse_user_map(read_yaml_file(p, "binding map"), str(p))
 
 
 def run_bind(bvh: Path, robot_ref: ResolvedRobot | str | Path | None, out: Path,
@@ -78,7 +73,7 @@ def run_bind(bvh: Path, robot_ref: ResolvedRobot | str | Path | None, out: Path,
     rcfg.require("roles", "binding")
     family, binding, src, rob = bind_skeleton(
         skel, robot, rcfg.roles, rcfg.end_effectors, bundled_families(),
-        read_user_map(config.binding_map), str(bvh))
+        read_user_map(config.binding_map), str(bvh), clip.joint_lines, config.binding_map)
     inputs: dict[str, str | Path] = {"bvh": bvh, "robot_model": Path(robot.urdf_path)}
     if config.binding_map:
         inputs["binding_map"] = config.binding_map

@@ -10,10 +10,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from hmimic.errors import ConfigError, HmimicError
-from hmimic.io.artifacts import make_meta, sha256_file, write_json
+from hmimic.errors import ConfigError, HmimicError, InputFileError
+from hmimic.io.artifacts import make_meta, read_yaml_file, sha256_file, write_json
 from hmimic.io.binding_artifact import binding_to_dict, load_binding
 from hmimic.io.clip_artifact import clip_frame, read_clip_meta, write_clip
 from hmimic.io.package_data import package_yaml
@@ -155,9 +154,17 @@ def load_manifest(path: Path | None = None) -> dict[str, Any]:
         return package_yaml(MANIFEST)
     if not path.is_file():
         raise ConfigError(f"--manifest: {path} not found")
-    man = yaml.safe_load(path.read_text())
+    man = read_yaml_file(path, "clip manifest")
     if not isinstance(man, dict) or not {"labels", "probabilities"} <= set(man):
         raise ConfigError(f"{path}: a clip manifest needs 'labels' and 'probabilities'")
+    labels, probs = man["labels"], man["probabilities"]
+    if not isinstance(labels, dict) or not all(isinstance(v, str) for v in labels.values()):
+        raise InputFileError(path, "field 'labels': expected a mapping clip name -> label")
+    if not isinstance(probs, dict):
+        raise InputFileError(path, "field 'probabilities': expected a mapping label -> p")
+    for k, v in probs.items():
+        if isinstance(v, bool) or not isinstance(v, int | float) or not v >= 0:
+            raise InputFileError(path, f"field 'probabilities.{k}': {v!r} is not a number >= 0")
     return man
 
 
@@ -237,6 +244,7 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
     if bindings and len(bindings) not in (1, len(clips)):
         raise ConfigError(f"--binding: give one file or one per clip ({len(clips)}), "
                           f"got {len(bindings)}")
+    load_manifest(manifest)  # a bad manifest fails now, not after the clips
     robot = _robot_of_bindings(bindings, as_robot(robot_ref) if robot_ref is not None else None)
     if not clips and stand_seconds <= 0:
         raise HmimicError("retarget: no clips given")
