@@ -83,6 +83,8 @@ class ReferenceConfig(BaseModel):
         "clip: label, then a clip by count, then a frame; frame: label, then a frame of it "
         "over all clips (by duration), frames slower than stand_speed_m_s labelled stand"))
     stand_speed_m_s: float = Field(0.25, ge=0)
+    mirror: bool = Field(False, description=(
+        "add a left-right mirrored copy of every clip (joint map from the model's geometry)"))
     label_probabilities: dict[str, float] | None = Field(None, description=(
         "the reference mix (label -> probability, renormalised; absent or 0: unused); None: "
         "the dataset index's"))

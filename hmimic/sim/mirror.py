@@ -1,0 +1,55 @@
+"""Left-right mirrored reference clips (the sagittal plane y = 0 of the robot's base frame).
+
+The joint map comes from the model's geometry, not from names: at the nominal configuration each
+joint's mirror is the joint whose anchor is its reflection (itself on the mid-plane). A rotation
+about axis a by q, reflected, is a rotation about M a by -q (M = diag(1, -1, 1)); so the mirror
+joint's angle is -q where its axis equals M a (roll, yaw) and +q where it equals -M a (pitch).
+The base: position and linear velocity have y negated, the quaternion (w, x, y, z) becomes
+(w, -x, y, -z), the angular velocity (a pseudo-vector) (-wx, wy, -wz); the feet swap sides."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.sim.reference import ClipArrays
+
+Array = NDArray[np.float64]
+M = np.array([1.0, -1.0, 1.0])
+
+
+def mirror_map(model: mujoco.MjModel, tol_m: float = 2e-3) -> tuple[NDArray[np.intp], Array]:
+    """(perm, sign) over the actuated (hinge) joints in qpos order: mirrored q = sign * q[perm]."""
+    d = mujoco.MjData(model)
+    mujoco.mj_forward(model, d)
+    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    anchor = np.array([d.xanchor[j] for j in hinges])
+    axis = np.array([d.xmat[model.jnt_bodyid[j]].reshape(3, 3) @ model.jnt_axis[j]
+                     for j in hinges])
+    perm, sign = np.empty(len(hinges), dtype=np.intp), np.empty(len(hinges))
+    for i in range(len(hinges)):
+        dist = np.linalg.norm(anchor - anchor[i] * M, axis=1)
+        k = int(np.argmin(dist))
+        if dist[k] > tol_m:
+            raise ValueError(f"joint {model.joint(hinges[i]).name}: no mirror joint "
+                             f"(nearest {dist[k] * 100:.1f} cm off); the model is not symmetric")
+        dot = float(axis[k] @ (axis[i] * M))
+        if abs(abs(dot) - 1.0) > 1e-3:
+            raise ValueError(f"joint {model.joint(hinges[i]).name}: its mirror's axis is not "
+                             "the reflected axis")
+        perm[i], sign[i] = k, -1.0 if dot > 0 else 1.0
+    return perm, sign
+
+
+def mirror_clip(c: ClipArrays, perm: NDArray[np.intp], sign: Array) -> ClipArrays:
+    """The clip reflected left-right (a new name `<name>_mirror`, same label)."""
+    q = c.root_quat_wxyz * np.array([1.0, -1.0, 1.0, -1.0])
+    return dataclasses.replace(
+        c, name=f"{c.name}_mirror", root_pos_m=c.root_pos_m * M, root_quat_wxyz=q,
+        root_lin_vel_world=c.root_lin_vel_world * M,
+        root_ang_vel_world=-c.root_ang_vel_world * M,
+        q=c.q[:, perm] * sign, dq=c.dq[:, perm] * sign,
+        feet_pos_world_m=c.feet_pos_world_m[:, ::-1] * M)

@@ -1,0 +1,55 @@
+"""Mirrored reference clips: the joint map from geometry, and the mirrored states put into the
+simulator give the mirrored feet (left sole where the right one was, reflected)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from hmimic.sim.mirror import mirror_clip, mirror_map
+from hmimic.sim.reference import clip_mujoco_state
+from hmimic.stages._sim import load_reference
+
+
+def test_jaxon_mirror_map(sim_model):
+    _, model = sim_model
+    perm, sign = mirror_map(model)
+    names = [model.joint(j).name for j in range(1, model.njnt)]
+    pairs = {names[i]: (names[k], s) for i, (k, s) in enumerate(zip(perm, sign, strict=True))}
+    assert pairs["LLEG_JOINT3"] == ("RLEG_JOINT3", 1.0)  # knee pitch
+    assert pairs["LLEG_JOINT1"] == ("RLEG_JOINT1", -1.0)  # hip roll
+    assert pairs["RARM_JOINT0"] == ("LARM_JOINT0", -1.0)  # shoulder yaw
+    assert pairs["CHEST_JOINT1"] == ("CHEST_JOINT1", 1.0) and pairs["CHEST_JOINT2"][1] == -1.0
+    assert sorted(perm) == list(range(len(perm)))  # a permutation
+
+
+def test_mirrored_clip_puts_the_feet_where_the_mirror_says(sim_model, retargeted):
+    robot, model = sim_model
+    perm, sign = mirror_map(model)
+    clip = next(c for c in load_reference(retargeted).clips if "walk" in c.name)
+    mir = mirror_clip(clip, perm, sign)
+    twice = mirror_clip(mir, perm, sign)
+    np.testing.assert_allclose(twice.q, clip.q)
+    np.testing.assert_allclose(twice.root_quat_wxyz, clip.root_quat_wxyz)
+    qpos, _ = clip_mujoco_state(mir)
+    soles = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in ("L_SOLE", "R_SOLE")]
+    d = mujoco.MjData(model)
+    err = []
+    for t in range(0, len(qpos), 7):
+        d.qpos[:] = qpos[t]
+        mujoco.mj_kinematics(model, d)
+        got = np.stack([d.site_xpos[s] for s in soles])
+        err.append(np.abs(got - mir.feet_pos_world_m[t]).max())
+    assert max(err) < 1e-6, max(err)
+    lo, hi = model.jnt_range[1:, 0], model.jnt_range[1:, 1]
+    assert np.all((mir.q >= lo - 1e-9) & (mir.q <= hi + 1e-9))  # JAXON's limits are symmetric
+
+
+def test_reference_with_mirrored_copies(sim_model, retargeted):
+    from hmimic.sim.env_config import ReferenceConfig
+
+    _, model = sim_model
+    plain = load_reference(retargeted, ReferenceConfig())
+    both = load_reference(retargeted, ReferenceConfig(mirror=True), model)
+    assert len(both.clips) == 2 * len(plain.clips)
+    assert {c.name for c in both.clips} >= {f"{c.name}_mirror" for c in plain.clips}
