@@ -50,6 +50,6 @@ def test_reference_with_mirrored_copies(sim_model, retargeted):
 
     _, model = sim_model
     plain = load_reference(retargeted, ReferenceConfig())
-    both = load_reference(retargeted, ReferenceConfig(mirror=True), model)
+    both = load_reference(retargeted, ReferenceConfig(mirror=True), model=model)
     assert len(both.clips) == 2 * len(plain.clips)
     assert {c.name for c in both.clips} >= {f"{c.name}_mirror" for c in plain.clips}
