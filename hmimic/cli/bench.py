@@ -104,12 +104,14 @@ def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
 @user_errors
 def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                      help="Dataset index of the retargeted clips"),
-          iterations: int = typer.Option(10, "--iterations", min=1,
-                                         help="Training iterations measured (after one warm-up)"),
+          iterations: int = typer.Option(4, "--iterations", min=1,
+                                         help="Training iterations per round (after one warm-up)"),
           envs: int = typer.Option(None, "--envs", help="Environments (default: the preset's)"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
-          compile_loss: bool = flag(False, "--compile",
-                                            help="torch.compile the PPO loss"),
+          compile_loss: bool = flag(None, "--compile/--no-compile",
+                                    help="torch.compile the PPO loss [default: the preset's]"),
+          rounds: int = typer.Option(5, "--rounds", min=1, help="Interleaved rounds of "
+                                     "training and env-only stepping (the median is shown)"),
           robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
@@ -117,8 +119,8 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
     from hmimic.stages.bench import bench_train
 
     res = bench_train(resolve_robot(robot, data_dir) if robot else None, index, iterations,
-                      envs, preset, compile_loss)
-    what = preset + (", compiled loss" if compile_loss else "")
+                      envs, preset, compile_loss, rounds)
+    what = preset + (", compiled loss" if res["compile"] else "")
     t = Table(title=f"train ({what}): {res['num_envs']} envs x {res['steps_per_env']} steps "
                     "per iteration")
     for col in ("train samples/s", "env-only steps/s", "ratio", "collect s/it", "update s/it",
@@ -128,6 +130,9 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
               f"{res['ratio']:.2f}", f"{res['collect_s_per_iteration']:.3f}",
               f"{res['update_s_per_iteration']:.3f}", f"{res['update_us_per_sample']:.1f}")
     console.print(t)
+    console.print(f"median of {res['rounds']} interleaved rounds (ratios "
+                  f"{', '.join(f'{r:.2f}' for r in res['ratios'])}); env-only: the trainer's own "
+                  "environments (same randomisation and pushes) stepped with the stand pose")
     if summary:
         write_json(summary, res)
 

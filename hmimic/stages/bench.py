@@ -97,31 +97,38 @@ def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[s
     return {"clip": clip_path.name, "frames": len(key), "solver_failures": fails, **rows}
 
 
-def bench_train(robot_ref: Robot, index: Path, iterations: int = 10,
+def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
                 num_envs: int | None = None, preset: str = "demo",
-                compile_loss: bool = False) -> dict[str, Any]:
-    """Training samples/s against env-only stepping of the same envs, and update cost."""
+                compile_loss: bool | None = None, rounds: int = 5) -> dict[str, Any]:
+    """Training samples/s against env-only stepping of the trainer's own envs (the same
+    randomisation and pushes), in `rounds` interleaved rounds (median); and the update cost."""
     from hmimic.rl.config import PRESETS, TrainConfig
 
-    over: dict[str, Any] = {"compile": compile_loss}
+    over: dict[str, Any] = {} if compile_loss is None else {"compile": compile_loss}
     if num_envs:
         over["env"] = {"num_envs": num_envs}
     if preset not in PRESETS:
         raise ConfigError(f"--preset: unknown {preset!r}; valid: {', '.join(PRESETS)}")
     cfg = resolve(TrainConfig, preset=PRESETS[preset], flags=over)
-    num_envs = cfg.env.num_envs
     robot = robot_for_input(robot_ref, index_robot(index), str(index))
     runner = build_runner(cfg, robot, index)
-    runner.train_iteration()  # warm-up
-    ms = [runner.train_iteration() for _ in range(iterations)]
-    n = num_envs * cfg.steps_per_env
-    total = sum(m["collect_s"] + m["update_s"] for m in ms)
-    env_only = bench_sim(robot, num_envs, 3.0)["env_steps_per_s"]
-    train_rate = n * len(ms) / total
-    return {"preset": preset, "compile": compile_loss, "num_envs": num_envs,
-            "steps_per_env": cfg.steps_per_env,
-            "train_samples_per_s": train_rate, "env_only_steps_per_s": env_only,
-            "ratio": train_rate / env_only,
+    runner.train_iteration()  # warm-up (and the compile, if any)
+    n = cfg.env.num_envs * cfg.steps_per_env
+    action = np.tile(runner.stand_q, (cfg.env.num_envs, 1))
+    ms, train_rates, env_rates = [], [], []
+    for _ in range(rounds):
+        got = [runner.train_iteration() for _ in range(iterations)]
+        ms += got
+        train_rates.append(n * len(got) / sum(m["collect_s"] + m["update_s"] for m in got))
+        env_rates.append(_rate(lambda: runner.env.step(action), 2.0, warmup=1)
+                         * cfg.env.num_envs)
+    ratios = [t / e for t, e in zip(train_rates, env_rates, strict=True)]
+    return {"preset": preset, "compile": runner.alg.compiled, "num_envs": cfg.env.num_envs,
+            "steps_per_env": cfg.steps_per_env, "rounds": rounds,
+            "randomization": cfg.env.randomization.model_dump(mode="json"),
+            "train_samples_per_s": float(np.median(train_rates)),
+            "env_only_steps_per_s": float(np.median(env_rates)),
+            "ratio": float(np.median(ratios)), "ratios": ratios,
             "collect_s_per_iteration": float(np.mean([m["collect_s"] for m in ms])),
             "update_s_per_iteration": float(np.mean([m["update_s"] for m in ms])),
             "update_us_per_sample": 1e6 * float(np.mean([m["update_s"] for m in ms])) / n}

@@ -62,3 +62,23 @@ def test_bench_sim_summary(urdf, tmp_path):
     s = json.loads(summ.read_text())
     assert {"env_steps_per_s", "raw_policy_steps_per_s", "ratio"} <= set(s)
     assert s["env_steps_per_s"] > 0 and 0 < s["ratio"] < 2
+
+
+def test_bench_sim_randomized_reports_the_same_physics_limit(urdf, tmp_path):
+    summ = tmp_path / "b.json"
+    res = runner.invoke(app, ["bench", "sim", "--envs", "8", "--seconds", "0.5", "--robot",
+                              str(urdf), "--randomize", "--pool", "2", "--summary", str(summ)])
+    assert res.exit_code == 0, res.output
+    s = json.loads(summ.read_text())
+    assert s["rounds"] == 5 and all(len(v) == 5 for v in s["rates_per_round"].values())
+    assert 0 < s["ratio_same_physics"] < 2 and s["raw_same_physics_steps_per_s"] > 0
+
+
+def test_bench_train_interleaves_rounds(urdf, retargeted, tmp_path):
+    summ = tmp_path / "t.json"
+    res = runner.invoke(app, ["bench", "train", "--index", str(retargeted), "--envs", "4",
+                              "--iterations", "1", "--rounds", "2", "--summary", str(summ)])
+    assert res.exit_code == 0, res.output
+    s = json.loads(summ.read_text())
+    assert len(s["ratios"]) == 2 and s["ratio"] > 0 and s["num_envs"] == 4
+    assert s["randomization"]["pushes"] is True  # the demo preset's env, not a bare one
