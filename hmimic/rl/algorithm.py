@@ -34,6 +34,7 @@ from hmimic.rl.critic import (
     TransitionBuffer,
     critic_loss,
     group_separation,
+    heldout_accuracy,
     style_reward,
 )
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -210,6 +211,11 @@ class AmpPpo:
     def _update_critic(self) -> dict[str, float]:
         cfg, stats = self.cfg, dict[str, float]()
         assert self.reference is not None
+        held = self.buffer.latest(cfg.critic_batch)  # this rollout's: not trained on yet
+        held_ref = self.t(self.reference.sample_transitions(self.np_rng, len(held),
+                                                            cfg.style_history))
+        heldout = heldout_accuracy(self.critic, held_ref, held, self.cp.loss) if len(held) \
+            else float("nan")
         for _ in range(cfg.critic_updates):
             ref = self.t(self.reference.sample_transitions(self.np_rng, cfg.critic_batch,
                                                            cfg.style_history))
@@ -221,7 +227,9 @@ class AmpPpo:
             self.critic_opt.zero_grad()
             loss.backward()
             self.critic_opt.step()
-        self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
+        if stats:
+            self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
+        stats["heldout_accuracy"] = heldout
         if self.style_groups:  # what separates policy from reference, per feature group
             stats |= {f"w1_{k}": v for k, v in group_separation(self.critic, ref, gen,
                                                                  self.style_groups).items()}

@@ -128,6 +128,19 @@ def group_separation(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
         return {name: float(w1[sl].mean()) for name, sl in groups.items()}
 
 
+def heldout_accuracy(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
+                     loss: str) -> float:
+    """Accuracy on samples the critic has not trained on (the newest rollout's transitions and
+    fresh reference ones), by the loss's own rule: D > 0 is "reference" for bce / lsgan; for the
+    Wasserstein losses a sample is called by the nearer of the two means of D."""
+    with torch.no_grad():
+        d_r, d_g = critic(ref), critic(gen)
+        if loss in ("bce", "lsgan"):
+            return float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
+        mid = 0.5 * (d_r.mean() + d_g.mean())
+        return float(0.5 * ((d_r > mid).float().mean() + (d_g < mid).float().mean()))
+
+
 def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0) -> torch.Tensor:
     """r^S from critic outputs (no gradient); `offset` is subtracted from D first (a centred
     D: its running mean on reference samples)."""
@@ -154,6 +167,12 @@ class TransitionBuffer:
         self.data[idx] = x
         self.pos = (self.pos + n) % self.capacity
         self.size = min(self.size + n, self.capacity)
+
+    def latest(self, n: int) -> torch.Tensor:
+        """The `n` most recently added transitions (fewer if the buffer holds fewer)."""
+        n = min(n, self.size)
+        idx = (torch.arange(-n, 0, device=self.data.device) + self.pos) % self.capacity
+        return self.data[idx]
 
     def sample(self, n: int, generator: torch.Generator) -> torch.Tensor:
         idx = torch.randint(0, self.size, (n,), generator=generator)

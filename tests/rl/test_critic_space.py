@@ -41,3 +41,18 @@ def test_group_separation_finds_the_shifted_group():
     c.norm.update(torch.cat([ref, gen]))
     sep = group_separation(c, ref, gen, {"a": slice(0, 3), "b": slice(3, 5)})
     assert sep["b"] > 0.5 > 0.15 > sep["a"]
+
+
+def test_latest_transitions_and_heldout_accuracy():
+    from hmimic.rl.critic import TransitionBuffer, heldout_accuracy
+
+    buf = TransitionBuffer(5, 1, torch.device("cpu"))
+    buf.add(torch.arange(7.0)[:, None])  # wraps: holds 2..6, newest last
+    assert buf.latest(3)[:, 0].tolist() == [4.0, 5.0, 6.0]
+    assert buf.latest(9)[:, 0].tolist() == [2.0, 3.0, 4.0, 5.0, 6.0]
+    c = _linear_critic(1, torch.tensor([[1.0]]), torch.tensor([1.0]))
+    ref, gen = torch.full((10, 1), 2.0), torch.full((10, 1), -2.0)
+    ref[0] = -3.0  # one reference sample on the policy's side
+    assert abs(heldout_accuracy(c, ref, gen, "wgan-sb") - 0.95) < 1e-6
+    assert abs(heldout_accuracy(c, ref, gen, "bce") - 0.95) < 1e-6
+    assert abs(heldout_accuracy(c, gen, ref, "lsgan") - 0.05) < 1e-6
