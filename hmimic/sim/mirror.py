@@ -32,15 +32,16 @@ def mirror_map(model: mujoco.MjModel, tol_m: float = 2e-3) -> tuple[NDArray[np.i
     perm, sign = np.empty(len(hinges), dtype=np.intp), np.empty(len(hinges))
     for i in range(len(hinges)):
         dist = np.linalg.norm(anchor - anchor[i] * M, axis=1)
-        k = int(np.argmin(dist))
-        if dist[k] > tol_m:
-            raise ValueError(f"joint {model.joint(hinges[i]).name}: no mirror joint "
-                             f"(nearest {dist[k] * 100:.1f} cm off); the model is not symmetric")
-        dot = float(axis[k] @ (axis[i] * M))
-        if abs(abs(dot) - 1.0) > 1e-3:
-            raise ValueError(f"joint {model.joint(hinges[i]).name}: its mirror's axis is not "
-                             "the reflected axis")
-        perm[i], sign[i] = k, -1.0 if dot > 0 else 1.0
+        dots = axis @ (axis[i] * M)
+        # a joint at the reflected anchor whose axis is the reflected one (several joints can
+        # share an anchor, e.g. a waist's roll and pitch)
+        ok = np.flatnonzero((dist <= tol_m) & (np.abs(np.abs(dots) - 1.0) <= 1e-3))
+        if len(ok) == 0:
+            raise ValueError(f"joint {model.joint(hinges[i]).name}: no joint at its reflected "
+                             f"anchor (nearest {dist.min() * 100:.1f} cm off) with the "
+                             "reflected axis; the model is not left-right symmetric")
+        k = int(ok[np.argmin(dist[ok])])
+        perm[i], sign[i] = k, -1.0 if dots[k] > 0 else 1.0
     return perm, sign
 
 
