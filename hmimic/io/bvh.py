@@ -179,10 +179,11 @@ def parse_bvh_text(text: str, path: str = "<string>") -> BvhClip:
     joints = _parse_hierarchy(cur)
     ncols = sum(len(j.channels) for j in joints)
     names = [j.name for j in joints]
-    dup = {n for n in names if names.count(n) > 1}
-    if dup:
-        n = sorted(dup)[0]
-        raise cur.error(f"joint name {n!r} is used twice", joints[names.index(n)].line)
+    again = next((j for i, j in enumerate(joints) if names.index(j.name) != i), None)
+    if again is not None:  # the second use of the name
+        first = joints[names.index(again.name)].line
+        raise cur.error(f"joint name {again.name!r} is used twice (first on line {first})",
+                        again.line)
     frame_time, motion = _parse_motion(cur, ncols)
     return BvhClip(path=path, joints=tuple(joints), frame_time_s=frame_time, motion=motion)
 

@@ -1,4 +1,5 @@
-"""MuJoCo model of the robot, built from its URDF with MjSpec.
+"""MuJoCo model of the robot, built from its URDF with MjSpec (an MJCF robot's own model is
+adapted in hmimic.sim.model_mjcf, with the same floor, sites, sensors and actuators).
 
 - free-floating base (the URDF's root link gets a free joint), a floor plane;
 - the config's locked joints (head, fingers, lidar) become fixed; the 31 others keep the URDF's
@@ -19,9 +20,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.robot.spec import RobotSpec
+from hmimic.robot.spec import ActuatorGroup, RobotSpec
 from hmimic.robot.vrml import VrmlModel
-from hmimic.sim.config import SimConfig
+from hmimic.sim.config import PdGain, SimConfig
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
 Array = NDArray[np.float64]
@@ -89,6 +90,17 @@ def build_spec(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel
     base = spec.body(config.base_link)
     base.add_freejoint().name = "root"
     _options(spec, sim)
+    add_floor(spec, sim)
+    feet = _feet(config)
+    soles = {feet.left.link, feet.right.link}
+    _add_geoms(spec, config, hulls, soles, sim.floor_friction)
+    _joints_and_actuators(spec, config, sim, vrml)
+    add_sites(spec, config)
+    return spec
+
+
+def add_floor(spec: mujoco.MjSpec, sim: SimConfig) -> None:
+    """The floor plane (in the terrain body) and a light."""
     # the floor and every terrain geom live in one static body, so contact sensors and the
     # non-foot-contact termination see stairs and rough patches as they see the floor
     terrain = spec.worldbody.add_body()
@@ -101,17 +113,14 @@ def build_spec(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel
     floor.rgba = [0.8, 0.8, 0.8, 1]
     light = spec.worldbody.add_light()
     light.pos, light.dir = [0, 0, 4], [0, 0, -1]
-    feet = _feet(config)
-    soles = {feet.left.link, feet.right.link}
-    _add_geoms(spec, config, hulls, soles, sim.floor_friction)
-    _joints_and_actuators(spec, config, sim, vrml)
-    _add_sites(spec, config)
-    return spec
 
 
-def _add_sites(spec: mujoco.MjSpec, config: RobotSpec) -> None:
-    """Sites for the config's extra frames (soles, toes, hands) and an IMU site at the base."""
+def add_sites(spec: mujoco.MjSpec, config: RobotSpec) -> None:
+    """Sites for the config's extra frames (soles, toes, hands) the model lacks, and an IMU site
+    at the base link's origin."""
     for name, fr in config.extra_frames.items():
+        if spec.site(name) is not None:  # a site of the model's own
+            continue
         quat = matrix_to_quat_wxyz(rpy_to_matrix(np.array(fr.rpy)))
         s = spec.body(fr.parent).add_site()
         s.name, s.pos, s.quat = name, list(fr.xyz), list(quat)
@@ -128,7 +137,9 @@ SENSORS: tuple[tuple[str, int], ...] = (
     ("r_sole_contact", 4))
 
 
-def sensor_xml(config: RobotSpec, foot_geoms: tuple[str, str], soles: tuple[str, str]) -> str:
+def sensor_xml(config: RobotSpec, feet: tuple[str, str], soles: tuple[str, str]) -> str:
+    """The sensors of SENSORS; `feet`: each sole contact sensor's first object as an attribute
+    (`geom1="..."`: one collision geom, `body1="..."`: every collision geom of the foot link)."""
     base = config.base_link
     return f"""<sensor>
     <framepos name="l_sole_pos_base" objtype="site" objname="{soles[0]}"
@@ -138,9 +149,9 @@ def sensor_xml(config: RobotSpec, foot_geoms: tuple[str, str], soles: tuple[str,
     <velocimeter name="base_lin_vel_local" site="base_imu"/>
     <gyro name="base_ang_vel_local" site="base_imu"/>
     <contact name="floor_contacts_all" subtree1="{base}" body2="{TERRAIN_BODY}" data="found"/>
-    <contact name="l_sole_contact" geom1="{foot_geoms[0]}" body2="{TERRAIN_BODY}"
+    <contact name="l_sole_contact" {feet[0]} body2="{TERRAIN_BODY}"
              data="found force" reduce="netforce"/>
-    <contact name="r_sole_contact" geom1="{foot_geoms[1]}" body2="{TERRAIN_BODY}"
+    <contact name="r_sole_contact" {feet[1]} body2="{TERRAIN_BODY}"
              data="found force" reduce="netforce"/>
   </sensor>"""
 
@@ -156,9 +167,12 @@ def to_mjcf(spec: mujoco.MjSpec, config: RobotSpec) -> str:
     """MJCF text of the model with the sensors hmimic reads (openable in MuJoCo's viewer)."""
     f = _feet(config)
     xml = spec.to_xml()
-    return xml.replace("</mujoco>", sensor_xml(config, (f"{f.left.link}_col",
-                                                        f"{f.right.link}_col"),
-                                               (f.left.sole, f.right.sole)) + "\n</mujoco>", 1)
+    if config.model_format == "mjcf":  # the model's foot geoms (the spec's regex), all on the link
+        feet = (f'body1="{f.left.link}"', f'body1="{f.right.link}"')
+    else:  # the box fitted to the sole link's hull
+        feet = (f'geom1="{f.left.link}_col"', f'geom1="{f.right.link}_col"')
+    return xml.replace("</mujoco>", sensor_xml(config, feet, (f.left.sole, f.right.sole))
+                       + "\n</mujoco>", 1)
 
 
 def _options(spec: mujoco.MjSpec, sim: SimConfig) -> None:
@@ -184,13 +198,19 @@ def _joints_and_actuators(spec: mujoco.MjSpec, config: RobotSpec, sim: SimConfig
         j.frictionloss = sim.joint_frictionloss
         if group.effort_nm is not None:
             j.actfrcrange = [-group.effort_nm, group.effort_nm]
-        gain = sim.gains_for(j.name) if sim.gains is not None else group
-        act = spec.add_actuator()
-        act.name, act.target = j.name, j.name
-        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_position(kp=gain.kp, kv=gain.kd)
-        act.ctrlrange, act.ctrllimited = list(j.range), True
-        act.forcerange, act.forcelimited = list(j.actfrcrange), True
+        add_position_actuator(spec, j, sim.gains_for(j.name) if sim.gains is not None else group)
+
+
+def add_position_actuator(spec: mujoco.MjSpec, j: mujoco.MjsJoint, gain: PdGain | ActuatorGroup
+                          ) -> None:
+    """tau = kp (q* - q) - kd qdot on joint `j`, target within its range, force within its
+    actfrcrange."""
+    act = spec.add_actuator()
+    act.name, act.target = j.name, j.name
+    act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    act.set_to_position(kp=gain.kp, kv=gain.kd)
+    act.ctrlrange, act.ctrllimited = list(j.range), True
+    act.forcerange, act.forcelimited = list(j.actfrcrange), True
 
 
 def build_model(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel | None,
@@ -200,13 +220,30 @@ def build_model(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlMode
     return mujoco.MjModel.from_xml_string(xml), xml
 
 
-def sole_geom_ids(model: mujoco.MjModel) -> tuple[int, int]:
-    """The left and right sole collision geoms (the geoms of the sole contact sensors)."""
+def sole_geoms(model: mujoco.MjModel) -> tuple[list[int], list[int]]:
+    """The left and right sole collision geoms: the geom of each sole contact sensor, or (a
+    sensor on the foot link) every colliding geom of that link."""
     out = []
     for name in ("l_sole_contact", "r_sole_contact"):
         sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
-        out.append(int(model.sensor_objid[sid]))
+        obj = int(model.sensor_objid[sid])
+        if model.sensor_objtype[sid] == mujoco.mjtObj.mjOBJ_GEOM:
+            out.append([obj])
+        else:
+            out.append([g for g in range(model.ngeom) if model.geom_bodyid[g] == obj
+                        and (model.geom_contype[g] or model.geom_conaffinity[g])])
     return out[0], out[1]
+
+
+def _geom_bottom(model: mujoco.MjModel, d: mujoco.MjData, g: int) -> float:
+    """Lowest z of a sole geom: a box's half height (the sole box is level in the stand pose),
+    a capsule's or sphere's radius plus its half length along z."""
+    z, size = float(d.geom_xpos[g][2]), model.geom_size[g]
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        return z - size[0] - size[1] * abs(float(d.geom_xmat[g][8]))
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return z - size[0]
+    return z - float(size[2])
 
 
 def stand_qpos(model: mujoco.MjModel, stand_q: Array, clearance_m: float = 0.002) -> Array:
@@ -215,6 +252,7 @@ def stand_qpos(model: mujoco.MjModel, stand_q: Array, clearance_m: float = 0.002
     d.qpos[7:] = stand_q
     d.qpos[3:7] = [1, 0, 0, 0]
     mujoco.mj_kinematics(model, d)
-    bottom = min(d.geom_xpos[g][2] - model.geom_size[g][2] for g in sole_geom_ids(model))
+    left, right = sole_geoms(model)
+    bottom = min(_geom_bottom(model, d, g) for g in left + right)
     d.qpos[2] -= bottom - clearance_m
     return d.qpos.copy()

@@ -63,6 +63,9 @@ def parse_user_map(raw: Any, p: str) -> dict[str, Any]:
     {mode, key_joints, end_effectors}."""
     if not isinstance(raw, dict):
         raise ConfigError(f"{p}: expected a mapping with 'key_joints'")
+    if isinstance(raw.get("schema"), dict) and raw["schema"].get("name") == "hmimic.binding":
+        raise ConfigError(f"{p}: a binding artifact (JSON, for retarget --binding); bind "
+                          "--map takes a key-joint map YAML (key_joints, end_effectors)")
     unknown = set(raw) - {"mode", "key_joints", "end_effectors"}
     if unknown:
         raise ConfigError(f"{p}: unknown field {sorted(unknown)[0]!r} "

@@ -9,6 +9,7 @@ info`, not for `bind`). A spec's `model` is relative to the data directory unles
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +42,11 @@ def bundled_spec(name: str) -> RobotSpec:
     if name not in names:
         raise ConfigError(f"--robot: unknown robot {name!r}; bundled: {', '.join(names)} (or give "
                           "a spec YAML or a URDF/MJCF file)")
+    return _bundled_spec(name)
+
+
+@functools.cache  # package data: parsed once per process (specs are frozen)
+def _bundled_spec(name: str) -> RobotSpec:
     return spec_from_yaml(package_text(f"robots/{name}.yaml"), f"hmimic/data/robots/{name}.yaml")
 
 

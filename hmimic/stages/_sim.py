@@ -18,7 +18,9 @@ from hmimic.robot.spec import ResolvedRobot, RobotSpec
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
+from hmimic.sim.mirror import mirror_clip, mirror_map
 from hmimic.sim.model import build_model, build_spec, to_mjcf
+from hmimic.sim.model_mjcf import build_mjcf_spec
 from hmimic.sim.reference import ClipArrays, ReferenceMotions
 from hmimic.sim.terrain import add_rough, add_stairs
 from hmimic.stages._index import read_index, read_reference_clip
@@ -40,9 +42,9 @@ def load_sim(robot: ResolvedRobot | str | Path | None, sim: SimConfig, terrain: 
     r = as_robot(robot)
     model_robot = load_model(r)
     spec_cfg, path = r.spec, r.model_path
-    if spec_cfg.model_format != "urdf":
-        raise HmimicError(f"robot {spec_cfg.name}: the simulator builds models from URDF only so "
-                          "far (MJCF robots load, bind and retarget; simulating them comes next)")
+    if spec_cfg.model_format == "mjcf":
+        spec = build_mjcf_spec(path, spec_cfg, model_robot.actuated_joints, sim)
+        return _compiled(model_robot, spec, spec_cfg, terrain, stair_height_m, seed)
     vrml_path = robot_sibling(path, spec_cfg.vrml)
     vrml = read_vrml_model(vrml_path) if vrml_path else None
     hulls = read_hulls(robot_sibling(path, spec_cfg.hull_dir),
@@ -55,6 +57,17 @@ def load_sim(robot: ResolvedRobot | str | Path | None, sim: SimConfig, terrain: 
     if terrain == "stairs":
         add_stairs(spec, step_height_m=stair_height_m)
     else:
+        add_rough(spec, np.random.default_rng(seed))
+    xml = to_mjcf(spec, spec_cfg)
+    return model_robot, mujoco.MjModel.from_xml_string(xml), xml
+
+
+def _compiled(model_robot: RobotModel, spec: mujoco.MjSpec, spec_cfg: RobotSpec, terrain: str,
+              stair_height_m: float, seed: int) -> tuple[RobotModel, mujoco.MjModel, str]:
+    """load_sim's result for a built spec: the terrain added, the MJCF text compiled."""
+    if terrain == "stairs":
+        add_stairs(spec, step_height_m=stair_height_m)
+    elif terrain != "flat":
         add_rough(spec, np.random.default_rng(seed))
     xml = to_mjcf(spec, spec_cfg)
     return model_robot, mujoco.MjModel.from_xml_string(xml), xml
@@ -102,6 +115,14 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
     return ReferenceMotions(clips, probs, cfg.sampling, cfg.stand_speed_m_s)
 
 
+def with_mirrored(ref: ReferenceMotions, model: mujoco.MjModel) -> ReferenceMotions:
+    """The same reference plus a left-right mirrored copy of every clip (the joint map from
+    the model's geometry, hmimic.sim.mirror)."""
+    perm, sign = mirror_map(model)
+    return ReferenceMotions(ref.clips + [mirror_clip(c, perm, sign) for c in ref.clips],
+                            ref.label_probabilities, ref.sampling, ref.stand_speed_m_s)
+
+
 def write_video(path: Path, frames: list, fps: int) -> None:
     try:
         import imageio.v2 as imageio
@@ -129,6 +150,8 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
     check_rates(reference, cfg.env, index)  # (the clips were read first: they fail faster)
     rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
+    if cfg.env.reference.mirror:
+        reference = with_mirrored(reference, model)
     env = make_env(cfg.env, rm, model, reference, cfg.seed)
     return Runner(env, reference, cfg, rm.stand_q())
 

@@ -67,13 +67,14 @@ def run_bind(bvh: Path, robot_ref: ResolvedRobot | str | Path | None, out: Path,
              config: BindConfig, summary_path: Path | None = None) -> BindResult:
     clip = read_bvh(bvh)
     skel, _, unit = skeleton_from_bvh(clip, config.unit, config.up)
+    user_map = read_user_map(config.binding_map)  # the input files first, then the robot
     resolved_robot = as_robot(robot_ref)
     robot = load_model(resolved_robot)
     rcfg = robot.config
     rcfg.require("roles", "binding")
     family, binding, src, rob = bind_skeleton(
         skel, robot, rcfg.roles, rcfg.end_effectors, bundled_families(),
-        read_user_map(config.binding_map), str(bvh), clip.joint_lines, config.binding_map)
+        user_map, str(bvh), clip.joint_lines, config.binding_map)
     inputs: dict[str, str | Path] = {"bvh": bvh, "robot_model": Path(robot.urdf_path)}
     if config.binding_map:
         inputs["binding_map"] = config.binding_map

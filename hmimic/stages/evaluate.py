@@ -30,6 +30,7 @@ from hmimic.sim.terrain import stairs_layout
 from hmimic.stages._files import locked_output
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
+from hmimic.stages._index import read_index
 from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
 from hmimic.stages._report import write_report
 from hmimic.stages._sim import load_reference, load_sim, write_video
@@ -176,6 +177,8 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
     video, push_reps = cfg.video, cfg.push_reps
     if "gait" in protocols and (index is None or not index.is_file()):
         raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
+    if "gait" in protocols and index is not None:
+        read_index(index)  # a malformed index fails now, before the policy is loaded
     ctx = Context(run, robot, seed)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}

@@ -11,7 +11,7 @@ from typing import Any
 
 import pandas as pd
 
-from hmimic.errors import ConfigError
+from hmimic.errors import ConfigError, InputFileError
 from hmimic.io.artifacts import atomic_path, make_meta, write_json
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
@@ -95,8 +95,11 @@ def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> Train
     if not (out / "checkpoint.pt").is_file():
         raise ConfigError(f"--resume: no checkpoint in {out}")
     saved = read_run_json(out / "config.json")
-    config_from(saved["config"], out / "config.json")  # a malformed stored config names its field
-    data = migrate_train_config(saved["config"])
+    try:
+        data = migrate_train_config(saved["config"])
+    except (AttributeError, TypeError, ValueError) as e:  # a malformed stored config
+        raise InputFileError(out / "config.json", f"field 'config': not a training config "
+                             f"({e})") from None
     cfg = resolve(TrainConfig, base=data, sets=resume_overrides, source=str(out / "config.json"))
     if resume_overrides:
         saved.setdefault("resumed_with", []).append(resume_overrides)
@@ -125,6 +128,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
         robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
             train_robot(index, robot_ref)
         state = read_checkpoint(ckpt, cfg.device)  # checked before the simulator is built
+        config_from(state["config"], ckpt)
         check_fits_robot(state, ckpt, robot)
     else:
         if ckpt.is_file():

@@ -107,10 +107,6 @@ def test_an_artifact_for_one_robot_is_refused_for_another(data_dir, tmp_path):
                      bindings=[b.output])
     res = CliRunner().invoke(app, ["robot", "info", "--robot", str(tmp_path / "none.yaml")])
     assert res.exit_code == 2 and "robot spec not found" in res.output
-    res = CliRunner().invoke(app, ["robot", "export", "--robot", "g1", "-o",
-                                   str(tmp_path / "g1.xml")])  # the simulator: issue 14
-    assert res.exit_code == 2 and "from URDF only so far" in res.output
-    assert not (tmp_path / "g1.xml").exists()
 
 
 def test_spec_yaml_errors_name_the_field(tmp_path):

@@ -8,7 +8,7 @@ import numpy as np
 
 from hmimic.sim.mirror import mirror_clip, mirror_map
 from hmimic.sim.reference import clip_mujoco_state
-from hmimic.stages._sim import load_reference
+from hmimic.stages._sim import load_reference, with_mirrored
 
 
 def test_jaxon_mirror_map(sim_model):
@@ -50,6 +50,22 @@ def test_reference_with_mirrored_copies(sim_model, retargeted):
 
     _, model = sim_model
     plain = load_reference(retargeted, ReferenceConfig())
-    both = load_reference(retargeted, ReferenceConfig(mirror=True), model=model)
+    both = with_mirrored(load_reference(retargeted, ReferenceConfig()), model)
     assert len(both.clips) == 2 * len(plain.clips)
     assert {c.name for c in both.clips} >= {f"{c.name}_mirror" for c in plain.clips}
+
+
+def test_g1_mirror_map_with_joints_sharing_an_anchor(data_dir):
+    """G1's waist roll and pitch sit at one point: the axis decides which is the mirror."""
+    from hmimic.sim.config import SimConfig
+    from hmimic.stages._robot import resolve_robot
+    from hmimic.stages._sim import load_sim
+
+    _, model, _ = load_sim(resolve_robot("g1", data_dir), SimConfig())
+    perm, sign = mirror_map(model)
+    names = [model.joint(j).name for j in range(1, model.njnt)]
+    pairs = {names[i]: (names[k], s) for i, (k, s) in enumerate(zip(perm, sign, strict=True))}
+    assert pairs["waist_pitch_joint"] == ("waist_pitch_joint", 1.0)
+    assert pairs["waist_roll_joint"] == ("waist_roll_joint", -1.0)
+    assert pairs["left_knee_joint"] == ("right_knee_joint", 1.0)
+    assert sorted(perm) == list(range(len(perm)))
