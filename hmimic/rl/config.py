@@ -32,7 +32,10 @@ class TrainConfig(BaseModel):
     motion_critic_hidden: tuple[int, ...] = (256, 128)
     learning_rate: float = Field(5e-4, gt=0)
     init_std: float = Field(0.5, gt=0, description="initial action std (scaled units)")
-    action_scale: float = Field(0.25, gt=0, description="target = stand pose + scale * a [rad]")
+    action_scale: float = Field(0.25, gt=0, description="target = offset + scale * a [rad]")
+    action_offset: Literal["stand", "reference_mean"] = Field("stand", description=(
+        "the pose a = 0 stands for: the robot's stand pose, or the mean joint positions of the "
+        "reference frames (label-weighted, as the critic sees them; stored in the checkpoint)"))
     gamma: float = 0.99
     lam: float = 0.95
     clip: float = 0.2

@@ -26,10 +26,12 @@ Metrics = dict[str, Any]
 
 class Runner:
     def __init__(self, env: VecEnv, reference: ReferenceMotions, cfg: TrainConfig,
-                 stand_q: np.ndarray):
+                 stand_q: np.ndarray, action_offset_q: np.ndarray | None = None):
         torch.set_num_threads(cfg.torch_threads)
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
+        # target = offset + scale * a; the offset travels with the checkpoint and the export
+        self.action_offset_q = stand_q if action_offset_q is None else action_offset_q
         style_dim = env.style_spec.size
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
@@ -50,7 +52,7 @@ class Runner:
         cfg, env, alg = self.cfg, self.env, self.alg
         a = alg.act(self.obs, self.priv if cfg.privileged_critic else None)
         cmd = env.command.copy()
-        res = env.step(self.stand_q + cfg.action_scale * a)
+        res = env.step(self.action_offset_q + cfg.action_scale * a)
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
         r_style = alg.style_reward(self.hist.reshape(env.n, -1))
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
@@ -151,7 +153,8 @@ class Runner:
         return self.alg.state_dict() | {
             "priv": self.priv, "iteration": self.iteration, "samples": self.samples,
             "env": self.env.get_state(), "obs": self.obs, "hist": self.hist,
-            "ep_len": self.ep_len, "config": self.cfg.model_dump(mode="json")}
+            "ep_len": self.ep_len, "config": self.cfg.model_dump(mode="json"),
+            "action_offset_q": self.action_offset_q}
 
     def load_state_dict(self, s: dict[str, Any]) -> None:
         self.alg.load_state_dict(s)
@@ -159,6 +162,7 @@ class Runner:
         self.env.set_full_state(s["env"])
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
         self.priv = s["priv"] if "priv" in s else self.env.style()
+        self.action_offset_q = s.get("action_offset_q", self.stand_q)
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
 
     def snapshot(self) -> dict[str, Any]:

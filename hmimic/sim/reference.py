@@ -157,6 +157,11 @@ class ReferenceMotions:
             frame[i] = rng.integers(max(len(self.clips[k].q) - margin, 1))
         return clip_idx, frame
 
+    def mean_joint_positions(self, n: int = 20000, seed: int = 0) -> Array:
+        """(n_joints,) mean joint positions of frames drawn as the critic draws them."""
+        ci, fr = self._pick(np.random.default_rng(seed), n, 1)
+        return np.mean([self.clips[k].q[f] for k, f in zip(ci, fr, strict=True)], axis=0)
+
     def sample_states(self, rng: np.random.Generator, n: int,
                       labels: NDArray[np.intp] | None = None) -> tuple[Array, Array, Array]:
         """qpos (n, nq), qvel (n, nv) of random frames (label-weighted, or of the given label

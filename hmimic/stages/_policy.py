@@ -95,7 +95,8 @@ def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> T
     ac.load_state_dict(s["ac"])
     norm = Normalizer(obs_dim)
     norm.load_state_dict(s["obs_norm"])
-    pol = DeployedPolicy(ac, norm, torch.tensor(rm.stand_q()), cfg.action_scale,
+    offset = np.asarray(s.get("action_offset_q", rm.stand_q()), dtype=float)  # a = 0 pose
+    pol = DeployedPolicy(ac, norm, torch.tensor(offset), cfg.action_scale,
                          torch.tensor(rm.q_lower), torch.tensor(rm.q_upper)).eval()
     return TrainedPolicy(pol, cfg, rm, resolved, model, xml, ckpt, s, saved)
 

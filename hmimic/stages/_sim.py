@@ -153,7 +153,8 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
     if cfg.env.reference.mirror:
         reference = with_mirrored(reference, model)
     env = make_env(cfg.env, rm, model, reference, cfg.seed)
-    return Runner(env, reference, cfg, rm.stand_q())
+    offset = reference.mean_joint_positions() if cfg.action_offset == "reference_mean" else None
+    return Runner(env, reference, cfg, rm.stand_q(), offset)
 
 
 def policy_rate_hz(env: EnvConfig) -> float:

@@ -56,3 +56,4 @@ def test_latest_transitions_and_heldout_accuracy():
     assert abs(heldout_accuracy(c, ref, gen, "wgan-sb") - 0.95) < 1e-6
     assert abs(heldout_accuracy(c, ref, gen, "bce") - 0.95) < 1e-6
     assert abs(heldout_accuracy(c, gen, ref, "lsgan") - 0.05) < 1e-6
+

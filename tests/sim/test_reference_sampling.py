@@ -88,3 +88,11 @@ def test_reference_commands_follow_the_label_and_resets_start_in_it():
 def test_reference_mode_without_reference_is_an_error():
     with pytest.raises(ValueError, match="reference"):
         CommandSampler(CommandConfig(mode="reference"), 0.02)
+
+
+def test_mean_joint_positions_follow_the_mix():
+    ref = _ref("frame", {"walk": 1.0})  # walk frames only: q = arange + speed (1.0 / 1.2 / 0.8)
+    mean = ref.mean_joint_positions()
+    # by duration: 100 frames at 1.0, 300 at 1.2, ~100 at 0.8 (the moving half of start_stop)
+    assert abs(mean[0] - (100 * 1.0 + 300 * 1.2 + 100 * 0.8) / 500) < 0.02
+    np.testing.assert_allclose(np.diff(mean), 1.0)
