@@ -30,6 +30,7 @@ lint: $(STAMP)
 bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench bvh
 	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget
+	HMIMIC_DATA=$(DATA) OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 taskset -c 0 $(BIN)/hmimic bench retarget --robot g1
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize --pool 16

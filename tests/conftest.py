@@ -15,6 +15,10 @@ REQUIRE = os.environ.get("HMIMIC_REQUIRE_DATA") == "1"
 # torch.compile into a no-op for the short test runs (subprocesses inherit it); tests of the
 # compiled path unset it.
 os.environ.setdefault("TORCHDYNAMO_DISABLE", "1")
+# Offscreen rendering in the test process, as `hmimic` itself picks it without a display (set
+# before anything imports mujoco).
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def _data_dir() -> Path | None:

@@ -40,7 +40,8 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
              v_max: float = typer.Option(None, "--max", help="Sweep top speed [m/s] (default: "
                                          "the run's commanded upper bound)"),
              video: bool = flag(None, "--video/--no-video",
-                                        help="MP4 of the sweep and a push sequence "
+                                        help="MP4 of the sweep and a push sequence, and "
+                                             "rendered gait frames beside each walk clip "
                                              "(needs MUJOCO_GL=egl without a display)"),
              compare: bool = flag(False, "--compare",
                                           help="Compare the training metrics of several runs"),

@@ -30,6 +30,24 @@ def mujoco_fixed_base(urdf_xml: str, config: RobotSpec) -> mujoco.MjModel:
             j.set("type", "fixed")
     ET.SubElement(ET.SubElement(root, "mujoco"), "compiler", {"fusestatic": "false"})
     spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    return _with_extra_frames(spec, config)
+
+
+def mujoco_fixed_base_mjcf(path: str, config: RobotSpec) -> mujoco.MjModel:
+    """MuJoCo model of an MJCF robot with its free joint, locked joints and keyframes removed
+    (the base welded to the world, as in the URDF case) and extra-frame sites."""
+    spec = mujoco.MjSpec.from_file(path)
+    base = spec.body(config.base_link)
+    base.pos, base.quat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]  # targets are base-local
+    for j in list(spec.joints):
+        if j.type == mujoco.mjtJoint.mjJNT_FREE or j.name in config.locked_joints:
+            spec.delete(j)
+    for k in list(spec.keys):  # their qpos sizes no longer match
+        spec.delete(k)
+    return _with_extra_frames(spec, config)
+
+
+def _with_extra_frames(spec: mujoco.MjSpec, config: RobotSpec) -> mujoco.MjModel:
     for name, fr in config.extra_frames.items():
         quat = matrix_to_quat_wxyz(rpy_to_matrix(np.array(fr.rpy)))
         spec.body(fr.parent).add_site(name=name, pos=list(fr.xyz), quat=list(quat))
@@ -37,9 +55,16 @@ def mujoco_fixed_base(urdf_xml: str, config: RobotSpec) -> mujoco.MjModel:
 
 
 def _frame(model: mujoco.MjModel, name: str) -> tuple[str, str]:
+    """mink frame of a key point: an extra-frame site, the body of a joint (both URDF imports
+    and MJCF put a joint at its body's origin; checked), else a body of that name."""
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name) >= 0:
         return name, "site"
-    return name.replace("JOINT", "LINK"), "body"  # URDF joint frame = child link frame
+    j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+    if j >= 0:
+        if np.abs(model.jnt_pos[j]).max() > 1e-9:
+            raise ValueError(f"joint {name} is not at its body's origin")
+        return model.body(model.jnt_bodyid[j]).name, "body"
+    return name.replace("JOINT", "LINK"), "body"  # a locked URDF joint: its child link
 
 
 def run_mink(model: mujoco.MjModel, joint_names: tuple[str, ...], q0: Array, v_max: Array,

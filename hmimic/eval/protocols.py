@@ -168,7 +168,8 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
         rows.append(_pair_row(c, ref, alive, reps))
         feats[c.name] = np.concatenate([rec.env(i, start, steps)["style"] for i in ids])
     return {"table": pd.DataFrame(rows), "policy_features": feats,
-            "reference_features": {c.name: clip_style_features(c) for c in clips}}
+            "reference_features": {c.name: clip_style_features(c) for c in clips},
+            "recording": rec, "window": (start, steps), "reps": reps}
 
 
 PAIR_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight", "clearance_m",

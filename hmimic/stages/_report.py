@@ -66,7 +66,8 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
             "W-1 between policy and reference style features (single frames, normalised by "
             "the reference's mean and std, exact EMD on up to 1000 vs 1000 frames, 5 repeats; "
             "`floor_mean`: the same between the two time halves of the reference):", "",
-            w1_text, "", "![gait](gait.png)", ""]
+            w1_text, "", "![gait](gait.png)", ""] + [
+            f"![{f}]({f})" for f in res.get("files", []) if f.startswith("gait_frames_")] + [""]
 
 
 def _push_section(res: dict[str, Any]) -> list[str]:

@@ -64,7 +64,12 @@ def bench_bvh(clips: list[Path], repeat: int = 5) -> list[dict[str, Any]]:
 
 def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[str, Any]:
     """IK frames/s of hmimic's solver and of a mink baseline on the same targets and model."""
-    from hmimic.eval.ik_baseline import mujoco_fixed_base, run_mink, trajectory_metrics
+    from hmimic.eval.ik_baseline import (
+        mujoco_fixed_base,
+        mujoco_fixed_base_mjcf,
+        run_mink,
+        trajectory_metrics,
+    )
     from hmimic.io.robot_files import urdf_without_geometry
     from hmimic.retarget import pipeline as pl
     from hmimic.retarget.config import RetargetConfig
@@ -83,7 +88,10 @@ def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[s
                                      pc.skip)
     x, fails, ours_fps = pl.solve_sequence(prob, tg, pc.limits, cfg, dt, ew)
     key, eep, eer = tg.local()
-    model = mujoco_fixed_base(urdf_without_geometry(resolved.model_path), robot.config)
+    if str(resolved.model_path).endswith(".xml"):
+        model = mujoco_fixed_base_mjcf(str(resolved.model_path), robot.config)
+    else:
+        model = mujoco_fixed_base(urdf_without_geometry(resolved.model_path), robot.config)
     q_mink, mink_fps = run_mink(model, robot.actuated_joints, robot.nominal_q, robot.v_max,
                                 list(frames[:prob.n_key]), list(frames[prob.n_key:]), key[:, 1:],
                                 eep, eer, dt, cfg.rot_weight_m_per_rad)

@@ -73,7 +73,8 @@ def run_sweep(ctx: Context, out: Path, envs: int, v_max: float | None, video: bo
     return res
 
 
-def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int) -> dict[str, Any]:
+def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: bool = False
+             ) -> dict[str, Any]:
     from hmimic.viz.eval_plots import gait_bars
 
     ref = load_reference(index)
@@ -88,7 +89,33 @@ def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int) -> dict
                     _save_table(w1, out / "w1.parquet"),
                     _save_fig(gait_bars(res["table"], keys, f"{ctx.run.name}: gait vs reference"),
                               out / "gait.png")]
+    if video:
+        res["files"] += _gait_frames(ctx, res, clips, out)
     return res
+
+
+def _gait_frames(ctx: Context, res: dict[str, Any], clips: list[Any], out: Path) -> list[str]:
+    """Per walk clip: rendered frames of the policy at the clip's speed above the clip's own
+    (`gait_frames_CLIP.png`); clips whose policy environment fell are skipped."""
+    from hmimic.viz.gait_frames import gait_frames_figure
+
+    rec, (start, stop), reps = res["recording"], res["window"], res["reps"]
+    files = []
+    for k, c in enumerate(clips):
+        w = rec.env(k * reps, start, stop)
+        if c.label != "walk" or len(w["q"]) < stop - start:
+            continue
+        pol = np.concatenate([w["base_pos_m"], w["base_quat_wxyz"], w["q"]], axis=1)
+        ref = np.concatenate([c.root_pos_m, c.root_quat_wxyz, c.q], axis=1)
+        speed = float(w["command"][:, 0].mean())
+        rows = [(f"policy, {speed:.2f} m/s", pol, w["sole_pos_world_m"], rec.dt_s),
+                (f"reference\n{c.name}", ref, c.feet_pos_world_m, 1.0 / c.fps)]
+        try:
+            fig = gait_frames_figure(ctx.model, rows, ContactRule())
+        except Exception as e:  # noqa: BLE001 (no GL context)
+            raise HmimicError(f"rendering unavailable ({e}); set MUJOCO_GL=egl") from None
+        files.append(_save_fig(fig, out / f"gait_frames_{c.name}.png"))
+    return files
 
 
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
@@ -185,7 +212,8 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
     timing: dict[str, float] = {}
     steps: dict[str, Callable[[], dict[str, Any]]] = {
         "sweep": lambda: run_sweep(ctx, out, envs, v_max, video),
-        "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed),  # type: ignore
+        "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed,  # type: ignore
+                                 video),
         "push": lambda: run_push(ctx, out, push_reps, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
         "sim2sim": lambda: run_sim2sim(ctx, out)}
