@@ -101,6 +101,21 @@ class ReferenceMotions:
         self.features = [clip_style_features(c) for c in self.clips]
         self.states = [clip_mujoco_state(c) for c in self.clips]
         self.speeds = [planar_speed(c) for c in self.clips]
+        self._index_labels()
+
+    def extended(self, more: list[ClipArrays]) -> ReferenceMotions:
+        """The same sampling over these clips plus `more`; only the new clips' features,
+        states and speeds are computed."""
+        out = object.__new__(ReferenceMotions)
+        out.clips, out.label_probabilities = self.clips + more, self.label_probabilities
+        out.sampling, out.stand_speed_m_s = self.sampling, self.stand_speed_m_s
+        out.features = self.features + [clip_style_features(c) for c in more]
+        out.states = self.states + [clip_mujoco_state(c) for c in more]
+        out.speeds = self.speeds + [planar_speed(c) for c in more]
+        out._index_labels()
+        return out
+
+    def _index_labels(self) -> None:
         self.frame_labels = [self._frame_labels(k) for k in range(len(self.clips))]
         present = sorted({lbl for fl in self.frame_labels for lbl in fl})
         p = np.array([self.label_probabilities.get(lbl, 0.0) for lbl in present])
@@ -142,19 +157,22 @@ class ReferenceMotions:
         return self._frames[key]
 
     def _pick(self, rng: np.random.Generator, n: int, margin: int,
-              labels: NDArray[np.intp] | None = None) -> tuple[Array, Array]:
+              labels: NDArray[np.intp] | None = None) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """(clip ids, frames) of n draws: a label by its probability (or the given ones), then
+        a frame of it as `sampling` says; vectorised per label."""
         lab = rng.choice(len(self.labels), size=n, p=self.label_p) if labels is None else labels
-        clip_idx, frame = np.empty(n, dtype=int), np.empty(n, dtype=int)
-        for i, li in enumerate(lab):
+        clip_idx, frame = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.intp)
+        for li in np.unique(lab):
+            at = np.flatnonzero(lab == li)
             if self.sampling == "frame":
                 ks, fs = self._frames_of(int(li), margin)
-                j = rng.integers(len(ks))
-                clip_idx[i], frame[i] = ks[j], fs[j]
+                j = rng.integers(len(ks), size=len(at))
+                clip_idx[at], frame[at] = ks[j], fs[j]
                 continue
-            cands = self._by_label[li]
-            k = cands[rng.integers(len(cands))]
-            clip_idx[i] = k
-            frame[i] = rng.integers(max(len(self.clips[k].q) - margin, 1))
+            cands = np.asarray(self._by_label[li], dtype=np.intp)
+            k = cands[rng.integers(len(cands), size=len(at))]
+            lengths = np.array([len(self.clips[c].q) for c in k])
+            clip_idx[at], frame[at] = k, rng.integers(np.maximum(lengths - margin, 1))
         return clip_idx, frame
 
     def mean_joint_positions(self, n: int = 20000, seed: int = 0) -> Array:

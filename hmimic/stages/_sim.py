@@ -119,8 +119,7 @@ def with_mirrored(ref: ReferenceMotions, model: mujoco.MjModel) -> ReferenceMoti
     """The same reference plus a left-right mirrored copy of every clip (the joint map from
     the model's geometry, hmimic.sim.mirror)."""
     perm, sign = mirror_map(model)
-    return ReferenceMotions(ref.clips + [mirror_clip(c, perm, sign) for c in ref.clips],
-                            ref.label_probabilities, ref.sampling, ref.stand_speed_m_s)
+    return ref.extended([mirror_clip(c, perm, sign) for c in ref.clips])
 
 
 def write_video(path: Path, frames: list, fps: int) -> None:
@@ -147,7 +146,6 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
                  index: Path) -> Runner:
     """The simulated robot, the reference motions of `index`, the envs and the trainer."""
     reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
-    check_rates(reference, cfg.env, index)  # (the clips were read first: they fail faster)
     rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
     if cfg.env.reference.mirror:
@@ -159,12 +157,3 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
 
 def policy_rate_hz(env: EnvConfig) -> float:
     return 1.0 / (env.sim.timestep_s * env.sim.substeps)
-
-
-def check_rates(reference: ReferenceMotions, env: EnvConfig, index: Path) -> None:
-    """The clips must be at the policy rate (their frames are consecutive policy steps)."""
-    hz = policy_rate_hz(env)
-    for c in reference.clips:
-        if abs(c.fps - hz) > 1e-6 * hz:
-            raise HmimicError(f"{index}: clip {c.name} is at {c.fps:g} Hz but the policy runs at "
-                              f"{hz:g} Hz (timestep x substeps); retarget with --fps {hz:g}")

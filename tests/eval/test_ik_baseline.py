@@ -23,9 +23,9 @@ def test_mink_model_of_an_mjcf_robot_matches_pinocchio(data_dir):
     import numpy as np
 
     from hmimic.eval.ik_baseline import _frame, mujoco_fixed_base_mjcf
+    from hmimic.sim.config import SimConfig
     from hmimic.stages._robot import resolve_robot
     from hmimic.stages._sim import load_sim
-    from hmimic.sim.config import SimConfig
 
     g1 = resolve_robot("g1", data_dir)
     robot, _, _ = load_sim(g1, SimConfig())

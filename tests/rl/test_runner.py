@@ -266,12 +266,11 @@ def test_train_refuses_an_index_of_another_robot(retargeted, tmp_path):
 def test_clips_must_be_at_the_policy_rate(sim_model, retargeted):
     from hmimic.errors import HmimicError
     from hmimic.sim.config import SimConfig
-    from hmimic.stages._sim import check_rates
+    from hmimic.stages._sim import policy_rate_hz
 
-    ref = load_reference(retargeted)
     env = EnvConfig(sim=SimConfig(substeps=2))  # 100 Hz policy, 50 Hz clips
-    with pytest.raises(HmimicError, match="at 50 Hz but the policy runs at 100 Hz"):
-        check_rates(ref, env, retargeted)
+    with pytest.raises(HmimicError, match=r"\.parquet.* at 50 Hz.* at 100 Hz.*--fps 100"):
+        load_reference(retargeted, None, policy_rate_hz(env))
 
 
 def test_train_refuses_to_overwrite_a_run_and_bad_counts(urdf, retargeted, tmp_path):

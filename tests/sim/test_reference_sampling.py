@@ -96,3 +96,30 @@ def test_mean_joint_positions_follow_the_mix():
     # by duration: 100 frames at 1.0, 300 at 1.2, ~100 at 0.8 (the moving half of start_stop)
     assert abs(mean[0] - (100 * 1.0 + 300 * 1.2 + 100 * 0.8) / 500) < 0.02
     np.testing.assert_allclose(np.diff(mean), 1.0)
+
+
+def test_extended_equals_building_from_all_clips():
+    base = _ref("frame")
+    extra = [_clip("extra", "walk", np.full(80, 0.9))]
+    ext = base.extended(extra)
+    full = ReferenceMotions(base.clips + extra, base.label_probabilities, "frame")
+    assert ext.labels == full.labels and np.allclose(ext.label_p, full.label_p)
+    for a, b in zip(ext.features + [s for st in ext.states for s in st],
+                    full.features + [s for st in full.states for s in st], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert base.features[0] is ext.features[0]  # the existing clips are not recomputed
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    np.testing.assert_array_equal(ext.sample_transitions(r1, 50, 2),
+                                  full.sample_transitions(r2, 50, 2))
+
+
+@pytest.mark.parametrize("sampling", ["frame", "clip"])
+def test_draws_follow_the_label_mix_and_leave_the_margin(sampling):
+    ref = _ref(sampling)
+    ci, fr = ref._pick(np.random.default_rng(1), 20000, 10)
+    frame_label = np.array([ref.frame_labels[k][f] for k, f in zip(ci, fr, strict=True)])
+    for lbl, p in zip(ref.labels, ref.label_p, strict=True):
+        if sampling == "frame" or lbl != "walk":  # by clip, the stand frames count as walk
+            assert np.mean(frame_label == lbl) == pytest.approx(p, abs=0.015), lbl
+    lengths = np.array([len(ref.clips[k].q) for k in ci])
+    assert (fr <= lengths - 10).all() and (fr >= 0).all()
