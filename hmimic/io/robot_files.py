@@ -4,9 +4,11 @@ OpenHRP VRML main model (rotor data) and convex-hull files. Parsing of the VRML 
 
 from __future__ import annotations
 
+import functools
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -101,6 +103,16 @@ def read_hulls(hull_dir: Path | None, links: list[str]) -> dict[str, NDArray[np.
     return out
 
 
+@functools.lru_cache(maxsize=4)  # both feet, every clip: one compile (meshes and all) per file
+def _mjcf_model(path: str, mtime_ns: int) -> Any:
+    import mujoco
+
+    try:
+        return mujoco.MjModel.from_xml_path(path)
+    except ValueError as e:
+        raise InputFileError(Path(path), f"MuJoCo cannot load the model ({_one_line(e)})") from None
+
+
 def mjcf_geom_points(path: str | Path, body: str, pattern: str) -> NDArray[np.float64]:
     """Extreme points (N, 3) [m], in `body`'s frame, of the MJCF's collision geoms on that body
     whose names match `pattern` (capsule and box ends widened by their radius / half sizes in x
@@ -108,10 +120,7 @@ def mjcf_geom_points(path: str | Path, body: str, pattern: str) -> NDArray[np.fl
     import mujoco
 
     p = _existing(path)
-    try:
-        m = mujoco.MjModel.from_xml_path(str(p))
-    except ValueError as e:
-        raise InputFileError(p, f"MuJoCo cannot load the model ({_one_line(e)})") from None
+    m = _mjcf_model(str(p), p.stat().st_mtime_ns)
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)
     if bid < 0:
         raise InputFileError(p, f"no body {body!r} (robot spec feet.*.link)")

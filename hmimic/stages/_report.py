@@ -119,7 +119,8 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
         lines += ["## Sim-to-sim (`sim2sim`)", "",
                   "`hmimic deploy`'s standalone runner (ONNX + policy.json + the MJCF; nothing "
                   "from the training env), 10 s episodes at 0, 0.5 and 1.0 m/s, one change "
-                  "from the training physics per row; a fall is the base below 0.5 m.", "",
+                  "from the training physics per row; a fall is the base below "
+                  f"{r.get('fall_height_m', 0.5):g} m (the robot's).", "",
                   md_table(r["table"]), "",
                   f"Training randomisation (for comparison): `{json.dumps(r['randomization'])}`",
                   ""]

@@ -164,6 +164,7 @@ def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any
                      "timestep_ms": r["timestep_s"] * 1000, "substeps": r["substeps"]})
     table = pd.DataFrame(rows)
     return {"table": table, "randomization": ctx.cfg.env.randomization.model_dump(mode="json"),
+            "fall_height_m": float(layout.get("termination", {}).get("min_base_height_m", 0.5)),
             "files": [_save_table(table, out / "sim2sim.parquet"), "export/policy.json"]}
 
 
