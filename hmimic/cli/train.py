@@ -34,6 +34,9 @@ def train(
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
     output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
     resume: bool = flag(False, "--resume", help="Continue the run in --output"),
+    init_from: Path = typer.Option(None, "--init-from", help="Start a new run from this run's "
+                                   "networks (a common warm start; fresh counters, optimisers "
+                                   "and envs; the actor follows a changed action mapping)"),
     index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
                                help="Dataset index of the retargeted clips"),
     robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "index")),
@@ -71,9 +74,10 @@ def train(
 
         res = run_train(output, cfg, resolve_robot(robot, data_dir) if robot else None, index,
                         iterations, resume, show, over if resume else None,
-                        on_note=lambda n: err_console.print(f"[yellow]warning:[/] {n}"))
+                        on_note=lambda n: err_console.print(f"[yellow]warning:[/] {n}"),
+                        init_from=init_from)
     for n in res["notes"]:
-        if n.startswith("interrupted"):
+        if n.startswith(("interrupted", "warm start")):
             err_console.print(f"[yellow]{n}[/]")
     console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
                   f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from hmimic.errors import ConfigError, InputFileError
@@ -18,6 +19,7 @@ from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.stages._checkpoint import (
     check_fits_robot,
+    checkpoint_of,
     config_from,
     load_checkpoint,
     read_checkpoint,
@@ -118,9 +120,12 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
               index: Path, iterations: int, resume: bool,
               on_iteration: Callable[[dict[str, Any]], None] | None = None,
               resume_overrides: dict[str, Any] | None = None,
-              on_note: Callable[[str], None] | None = None) -> dict[str, Any]:
+              on_note: Callable[[str], None] | None = None,
+              init_from: Path | None = None) -> dict[str, Any]:
     ckpt = out / "checkpoint.pt"
     state = None
+    if resume and init_from is not None:
+        raise ConfigError("--init-from starts a new run; --resume continues one: give one")
     if resume:
         cfg = _resumed_config(out, resume_overrides)
         saved_robot = read_run_json(out / "config.json").get("robot")
@@ -135,9 +140,16 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
             raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
                               "it; give another -o for a new run")
         robot = train_robot(index, robot_ref)
+        if init_from is not None:
+            src_ckpt = checkpoint_of(init_from)
+            state = read_checkpoint(src_ckpt, cfg.device)  # checked before the simulator
+            check_fits_robot(state, src_ckpt, robot)
     runner = build_runner(cfg, robot, index)
     record = robot_record(load_model(robot))
     notes: list[str] = []
+    lineage = warm_start(runner, src_ckpt, state) if init_from is not None else None
+    if lineage is not None:
+        notes.append(lineage["note"])
     if resume:
         if not load_checkpoint(runner, ckpt, state):
             steps = runner.refill_buffer() if runner.alg.amp else 0
@@ -153,10 +165,13 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
                 on_note(n)
     else:
         out.mkdir(parents=True, exist_ok=True)
+        inputs: dict[str, str | Path] = {"robot_model": Path(robot.model_path), "index": index}
+        if lineage is not None:
+            inputs["init_from"] = src_ckpt
         write_json(out / "config.json", {
             "config": cfg.model_dump(mode="json"), "robot": record,
-            "meta": make_meta(cfg.model_dump(mode="json"),
-                              {"robot_model": Path(robot.model_path), "index": index})})
+            "meta": make_meta(cfg.model_dump(mode="json"), inputs),
+            **({"init_from": lineage} if lineage is not None else {})})
     t0 = time.perf_counter()
     tb = TensorBoardLog(out)
 
@@ -186,6 +201,35 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
             "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
             "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
             "robot": robot.spec.name, "notes": notes, "interrupted": stop.requested()}
+
+
+def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = True
+               ) -> dict[str, Any]:
+    """Take over a checkpoint's networks (hmimic.rl.warm_start), remapping the actor where the
+    action mapping changed, and refill the critic's policy buffer (its steps also move the
+    observation normaliser, as any rollout does); returns the lineage."""
+    from hmimic.rl import warm_start as W
+
+    try:
+        taken = W.take_over(runner.alg, state)
+    except ValueError as e:
+        raise ConfigError(f"--init-from {src}: {e}; warm starts keep the network sizes") from None
+    old_cfg = config_from(state["config"], src)
+    old_off = np.asarray(state.get("action_offset_q", runner.stand_q), dtype=float)
+    remapped = W.mapping_changed(old_cfg.action_scale, old_off, runner.cfg.action_scale,
+                                 runner.action_offset_q)
+    if remapped:
+        W.remap_actions(runner.alg.ac, old_cfg.action_scale, old_off, runner.cfg.action_scale,
+                        runner.action_offset_q)
+    steps = runner.refill_buffer() if runner.alg.amp and refill else 0
+    return {"checkpoint": str(src), "iteration": int(state["iteration"]),
+            "samples": int(state.get("samples", 0)), "taken": taken,
+            "actions_remapped": remapped,
+            "note": f"warm start from {src} (iteration {state['iteration']}, "
+                    f"{int(state.get('samples', 0)):,} samples): networks and normalisers "
+                    f"taken over{', actor remapped to the new action mapping' if remapped else ''}"
+                    f"; optimisers, counters and envs fresh; critic buffer refilled by {steps} "
+                    "steps of that policy"}
 
 
 class _StopOnInterrupt:
@@ -226,6 +270,15 @@ def _robot_line(saved: dict[str, Any]) -> str:
     return f"{name} (`{model}`)"
 
 
+def _lineage_lines(saved: dict[str, Any]) -> list[str]:
+    w = saved.get("init_from")
+    if not w:
+        return []
+    return [f"- warm start: from `{w['checkpoint']}` (its iteration {w['iteration']}, "
+            f"{w['samples']:,} samples; actor remapped: {w['actions_remapped']}); the "
+            "counts above start there"]
+
+
 def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
                      notes: str | None = None) -> Path:
     """MODEL_CARD.md and learning_curve.png for a run folder."""
@@ -257,6 +310,7 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
              f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
              f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
              f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",
+             *_lineage_lines(saved),
              "", "## Final metrics (mean of the last 20 iterations)", "",
              "| metric | value |", "|---|---|"]
     for k in ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",

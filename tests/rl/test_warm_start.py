@@ -1,0 +1,92 @@
+"""`hmimic train --init-from`: a new run from another run's networks. Where the action mapping
+changes (scale, offset), the warm-started policy must command the same joint targets with the
+same spread in radians; counters restart; the lineage is recorded; sizes must match."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import torch
+from typer.testing import CliRunner
+
+from hmimic.cli.main import app
+from hmimic.rl.networks import ActorCritic
+from hmimic.rl.warm_start import mapping_changed, remap_actions
+
+TINY = ["--envs", "4", "--set", "steps_per_env=4", "--set", "actor_hidden=[16]", "--set",
+        "critic_hidden=[16]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8",
+        "--set", "buffer_size=1000", "--iterations", "1"]
+
+
+def test_remap_keeps_the_joint_targets_and_their_spread():
+    torch.manual_seed(0)
+    ac = ActorCritic(12, 5, (16, 16), (16,), 0.2, init="orthogonal")
+    with torch.no_grad():
+        for p in ac.actor.parameters():
+            p.add_(0.3 * torch.randn_like(p))  # a trained-looking, non-trivial actor
+    obs = torch.randn(64, 12)
+    off_old, off_new = np.linspace(-0.5, 0.5, 5), np.array([0.1, -0.2, 0.7, 0.0, 0.3])
+    before = torch.as_tensor(off_old, dtype=torch.float32) + 0.25 * ac.actor(obs)
+    std_before = 0.25 * ac.log_std.exp()
+    remap_actions(ac, 0.25, off_old, 0.5, off_new)
+    after = torch.as_tensor(off_new, dtype=torch.float32) + 0.5 * ac.actor(obs)
+    torch.testing.assert_close(after, before, atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(0.5 * ac.log_std.exp(), std_before)
+    assert mapping_changed(0.25, off_old, 0.5, off_old)
+    assert not mapping_changed(0.25, off_old, 0.25, off_old.copy())
+
+
+def _train(args):
+    res = CliRunner().invoke(app, ["train", *args])
+    assert res.exit_code == 0, res.output
+    return res
+
+
+def test_init_from_starts_a_new_run_with_the_same_policy(urdf, retargeted, tmp_path):
+    from hmimic.stages._policy import evaluation_env, load_policy
+    from hmimic.stages.train import warm_start
+
+    src = tmp_path / "src"
+    _train(["--index", str(retargeted), *TINY, "-o", str(src)])
+    new = tmp_path / "new"
+    res = _train(["--index", str(retargeted), *TINY, "--init-from", str(src), "--set",
+                  "action_scale=0.5", "--set", "action_offset=reference_mean", "-o", str(new)])
+    assert "warm start from" in res.output
+    saved = json.loads((new / "config.json").read_text())
+    assert saved["init_from"]["iteration"] == 1 and saved["init_from"]["actions_remapped"]
+    assert "init_from" in saved["meta"]["inputs"]
+    assert torch.load(new / "checkpoint.pt", weights_only=False)["iteration"] == 1  # restarted
+
+    # at the warm start itself (before any update) the targets are the source policy's
+    from hmimic.stages._sim import build_runner
+    from hmimic.stages.train import resolve_config
+
+    cfg = resolve_config("demo", None, {"env": {"num_envs": 4}},
+                         {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
+                          "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000,
+                          "action_scale": 0.5, "action_offset": "reference_mean"})
+    runner = build_runner(cfg, None, retargeted)
+    state = torch.load(src / "checkpoint.pt", weights_only=False)
+    warm_start(runner, src / "checkpoint.pt", state, refill=False)
+    tp = load_policy(src)
+    env = evaluation_env(tp, 4, 0)
+    env.reset()
+    obs = env.observe()
+    with torch.no_grad():
+        a = runner.alg.ac.actor(runner.alg.obs_norm(torch.as_tensor(obs, dtype=torch.float32)))
+    got = np.clip(runner.action_offset_q + 0.5 * a.numpy(), env.q_lo, env.q_hi)
+    np.testing.assert_allclose(got, tp.act(obs), atol=1e-5)
+
+
+def test_init_from_refuses_other_network_sizes_and_resume(urdf, retargeted, tmp_path):
+    src = tmp_path / "src"
+    _train(["--index", str(retargeted), *TINY, "-o", str(src)])
+    bad = CliRunner().invoke(app, ["train", "--index", str(retargeted), *TINY, "--set",
+                                   "actor_hidden=[24]", "--init-from", str(src), "-o",
+                                   str(tmp_path / "b")])
+    assert bad.exit_code == 2 and "--init-from" in bad.output and "networks differ" in bad.output
+    assert not (tmp_path / "b").exists()
+    both = CliRunner().invoke(app, ["train", "--index", str(retargeted), *TINY, "--resume",
+                                    "--init-from", str(src), "-o", str(src)])
+    assert both.exit_code == 2 and "give one" in both.output
