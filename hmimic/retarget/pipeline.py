@@ -79,7 +79,7 @@ def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig, dt: float,
     ids = [e for e, _ in feet]
     soles = tg.ee_pos_world_m[:, ids]
     lowest = _lowest_sole_points(tg.ee_rot_world[:, ids], soles, corners[:len(ids)])
-    floor = float(np.percentile(lowest.min(axis=1), 2))
+    floor = post.floor_height(lowest.min(axis=1), 0.5 * cfg.contact_height_m)
     track = np.concatenate([soles[..., :2], lowest[..., None]], axis=-1)
     contact = np.stack([post.contact_labels(track[:, i], dt, floor, cfg.contact_height_m,
                                             cfg.contact_speed_m_s) for i in range(len(feet))],

@@ -102,6 +102,16 @@ def mean_jerk(x: Array, dt: float) -> float:
     return float(np.mean(np.abs(np.diff(x, n=3, axis=0))) / dt**3)
 
 
+def floor_height(lowest_z: Array, window_m: float) -> float:
+    """The floor under a clip: the lower edge of the `window_m`-wide height band that holds the
+    most frames of the lowest sole point (the stance height). A low percentile would instead
+    follow the few frames where a scaled, strongly pitched foot dips its toe below the stance
+    floor (a deep crouch), lifting every stance above the contact threshold."""
+    z = np.sort(np.asarray(lowest_z, dtype=float))
+    counts = np.searchsorted(z, z + window_m, side="right") - np.arange(len(z))
+    return float(z[int(np.argmax(counts))])
+
+
 def contact_labels(sole_pos: Array, dt: float, floor_z: float, height_m: float,
                    speed_m_s: float) -> NDArray[np.bool_]:
     """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally,

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from hmimic.retarget import post
 from hmimic.skeleton.rotations import axis_rotation, rotation_angle
@@ -48,3 +49,16 @@ def test_ground_offset_and_foot_lock():
     assert np.ptp(locked[:3, 0]) == 0 and np.all(locked[contact, 2] == 0)
     assert np.all(corr[~contact] == 0)
     assert rotation_angle(np.eye(3)) == 0
+
+
+def test_floor_is_the_stance_band_not_a_crouch_dip():
+    """Lowest sole point over a clip: 70 % stance at 0.10 m (+-3 mm), swings up to 0.25 m and
+    8 % of frames where a pitched toe dips to 0.04 m (a deep crouch): the floor is the stance."""
+    rng = np.random.default_rng(0)
+    stance = 0.10 + rng.uniform(-0.003, 0.003, 700)
+    swing = rng.uniform(0.12, 0.25, 220)
+    dip = rng.uniform(0.035, 0.045, 80)
+    z = rng.permutation(np.concatenate([stance, swing, dip]))
+    assert post.floor_height(z, 0.02) == pytest.approx(0.097, abs=0.003)
+    assert np.percentile(z, 2) < 0.05  # what a low percentile would have taken
+    assert post.floor_height(np.full(5, 0.3), 0.02) == 0.3
