@@ -1,6 +1,6 @@
 # Issue 14: Unitree G1 with the issue 12 pilot's settings (pilot-walk.yaml), on G1's own clips.
 # hmimic retarget ../shared/data/mocap/{cmu_02_01_walk,sfu_0005_Walking001,cmu_131_01_start_walk_stop}.bvh \
-#     --robot g1 -o data/processed/retarget-g1-walk      # the floating start-walk-stop take is flagged out
+#     --robot g1 -o data/processed/retarget-g1-walk
 # hmimic train --config pipelines/configs/g1-walk.yaml --robot g1 \
 #     --index data/processed/retarget-g1-walk/index.json -o runs/g1-walk
 # Stand + walk references by frame, commands drawn per label from their measured speeds, RSI
