@@ -34,6 +34,7 @@ bench: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --randomize --pool 16
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench sim --envs 64 --robot g1
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train   # median of 5 interleaved rounds
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bench train --preset paper

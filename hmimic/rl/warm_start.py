@@ -51,7 +51,7 @@ def mapping_changed(scale_old: float, offset_old_q: np.ndarray, scale_new: float
 def take_over(alg: Any, state: dict[str, Any]) -> list[str]:
     """Load the TAKEN parts of a checkpoint's algorithm state into `alg` (shapes must match:
     a mismatch raises ValueError naming the part); returns the names taken."""
-    taken = []
+    taken: list[str] = []
     for name in ("ac", "obs_norm", "priv_norm", "critic"):
         if name not in state:
             continue

@@ -181,7 +181,8 @@ class ReferenceMotions:
         return np.mean([self.clips[k].q[f] for k, f in zip(ci, fr, strict=True)], axis=0)
 
     def sample_states(self, rng: np.random.Generator, n: int,
-                      labels: NDArray[np.intp] | None = None) -> tuple[Array, Array, Array]:
+                      labels: NDArray[np.intp] | None = None
+                      ) -> tuple[Array, Array, NDArray[np.intp]]:
         """qpos (n, nq), qvel (n, nv) of random frames (label-weighted, or of the given label
         indices into `labels`), and their clip ids."""
         ci, fr = self._pick(rng, n, 1, labels)

@@ -147,7 +147,10 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     runner = build_runner(cfg, robot, index)
     record = robot_record(load_model(robot))
     notes: list[str] = []
-    lineage = warm_start(runner, src_ckpt, state) if init_from is not None else None
+    lineage = None
+    if init_from is not None:
+        assert state is not None
+        lineage = warm_start(runner, src_ckpt, state)
     if lineage is not None:
         notes.append(lineage["note"])
     if resume:
