@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo clean
+.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo ablation clean
 
 setup: $(STAMP)
 
@@ -93,6 +93,22 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 5000 -o models/wgan-sb-demo \
 	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard models/wgan-sb-demo/checkpoint.pt),--resume,)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
+
+# Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
+# checkpoint): make ablation ARM=control|action|eta|velocity-only [ABL_ITERS=N]. Each arm is one
+# core (about 1.1k samples/s); running it again continues it. 6,500 iterations = 10 M samples.
+ABL_FROM   ?= models/pilot-walk
+ABL_ITERS  ?= 6500
+ARM        ?= control
+ABL_SET_control       =
+ABL_SET_action        = --set action_scale=0.5 --set action_offset=reference_mean
+ABL_SET_eta           = --set eta=0.5
+ABL_SET_velocity-only = --set env.rewards.style=0.0
+ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
+ablation: $(STAMP) data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \
+	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
+	  --init-from $(ABL_FROM) $(ABL_SET_$(ARM)))
 
 clean:
 	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache
