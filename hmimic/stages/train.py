@@ -151,7 +151,6 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     if init_from is not None:
         assert state is not None
         lineage = warm_start(runner, src_ckpt, state)
-    if lineage is not None:
         notes.append(lineage["note"])
     if resume:
         if not load_checkpoint(runner, ckpt, state):
