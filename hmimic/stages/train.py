@@ -174,7 +174,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
             "config": cfg.model_dump(mode="json"), "robot": record,
             "meta": make_meta(cfg.model_dump(mode="json"), inputs),
             **({"init_from": lineage} if lineage is not None else {})})
-    t0 = time.perf_counter()
+    t0, samples0 = time.perf_counter(), runner.samples
     tb = TensorBoardLog(out)
 
     def each(m: dict[str, Any]) -> None:
@@ -200,7 +200,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
     return {"iterations": runner.iteration, "samples": runner.samples,
-            "samples_per_s": (iterations * cfg.env.num_envs * cfg.steps_per_env) / wall,
+            "samples_per_s": (runner.samples - samples0) / wall,  # run now (an interrupt stops early)
             "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
             "robot": robot.spec.name, "notes": notes, "interrupted": stop.requested()}
 

@@ -312,8 +312,10 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
     import torch
 
     out = tmp_path / "run"
+    summ = tmp_path / "s.json"
     cmd = [sys.executable, "-m", "hmimic.cli.main", "train", "--index", str(retargeted),
            "--num-envs", "4", "--iterations", "500", "-o", str(out), "--set", "steps_per_env=4",
+           "--summary", str(summ),
            "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
            "motion_critic_hidden=[8]", "--set", "critic_batch=8", "--set", "checkpoint_every=50"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -331,6 +333,8 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
     import pandas as pd
 
     assert list(pd.read_parquet(out / "metrics.parquet")["iteration"]) == list(range(1, it + 1))
+    s = json.loads(summ.read_text())  # the rate of the samples run, not of the 500 asked for
+    assert s["samples"] == it * 16 and s["samples_per_s"] == pytest.approx(it * 16 / s["wall_s"])
 
 
 def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp_path):
