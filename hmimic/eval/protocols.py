@@ -61,11 +61,8 @@ def velocity_sweep(env: VecEnv, policy: Policy, v_max: float, accel: float = 0.1
     series (env 0) for the plots."""
     names = joint_names or [f"j{k}" for k in range(env.nu)]
     steps = int(round((hold_s + v_max / accel + 1.0) / env.dt))
-    schedule = ramp(v_max, accel, env.n, hold_s)
-    rec = record(env, policy, schedule, steps)
-    # bins by the scheduled command: the recorded one of an environment that just fell is the
-    # one its reset drew
-    cmd = np.array([schedule(t, t * env.dt)[0, 0] for t in range(steps)])
+    rec = record(env, policy, ramp(v_max, accel, env.n, hold_s), steps)
+    cmd = rec.command[:, 0, 0]
     rows = []
     edges = np.arange(0.0, v_max + 1e-9, bin_m_s)
     for lo in edges:

@@ -37,7 +37,7 @@ class Recording:
     sole_force_z_n: Array  # (T, N, 2) vertical contact force of each sole (sensor)
     q: Array  # (T, N, nu)
     style: Array  # (T, N, style_dim)
-    command: Array  # (T, N, 3)
+    command: Array  # (T, N, 3) the command each step ran under
     alive: NDArray[np.bool_]  # (T, N): step t belongs to the first episode
     fell_at: Array = field(default_factory=lambda: np.zeros(0))  # (N,) step of the fall or -1
 
@@ -69,7 +69,7 @@ def _snapshot(env: VecEnv) -> dict[str, Array]:
             "ground_under_soles_m": terrain_height(env.terrain_boxes, soles[..., :2]),
             "sole_force_z_n": np.abs(np.stack([s[:, env.sens["l_sole_contact"]][:, 3],
                                                s[:, env.sens["r_sole_contact"]][:, 3]], 1)),
-            "q": env.qpos[:, 7:].copy(), "style": env.style(), "command": env.command.copy()}
+            "q": env.qpos[:, 7:].copy(), "style": env.style()}
 
 
 def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
@@ -85,6 +85,8 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
         env.command[:] = schedule(t, t * env.dt)
         for h in hooks:
             h(env, t)
+        # the command this step ran under (a reset inside the step draws a new one of its own)
+        frames.setdefault("command", []).append(env.command.copy())
         res = env.step(policy(env.observe()))
         fell = res.done & ~res.timeout
         fell_at[alive & fell] = t

@@ -1,5 +1,6 @@
 """The velocity sweep counts each fall once, in the bin of the command scheduled when it fell
-(an environment that falls is reset and draws a new command of its own: that one must not bin)."""
+(an environment that falls is reset and draws a new command of its own: the recording keeps
+the one each step ran under)."""
 
 from __future__ import annotations
 
