@@ -200,7 +200,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
     return {"iterations": runner.iteration, "samples": runner.samples,
-            "samples_per_s": (runner.samples - samples0) / wall,  # run now (an interrupt stops early)
+            "samples_per_s": (runner.samples - samples0) / wall,  # run now (interrupts stop early)
             "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
             "robot": robot.spec.name, "notes": notes, "interrupted": stop.requested()}
 

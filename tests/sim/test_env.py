@@ -13,6 +13,7 @@ from hmimic.sim.model import TERRAIN_BODY
 from hmimic.sim.reference import clip_style_features
 from hmimic.sim.replay import track
 from hmimic.stages._sim import load_reference, load_sim
+from tests.sim.poses import random_pose
 
 
 def test_model_structure_matches_the_robot(sim_model, data_dir):
@@ -29,13 +30,7 @@ def test_model_structure_matches_the_robot(sim_model, data_dir):
 
 def test_kinematics_agree_with_pinocchio(sim_model):
     robot, m = sim_model
-    d = mujoco.MjData(m)
-    rng = np.random.default_rng(4)
-    q = rng.uniform(robot.q_lower, robot.q_upper)
-    quat = rng.normal(size=4)
-    quat /= np.linalg.norm(quat)
-    d.qpos[:3], d.qpos[3:7], d.qpos[7:] = [0.3, -0.2, 1.1], quat, q
-    mujoco.mj_kinematics(m, d)
+    d, q, quat = random_pose(robot, m, 4, [0.3, -0.2, 1.1])
     ids = [b for b in range(1, m.nbody) if m.body(b).name != TERRAIN_BODY]
     rot, pos = robot.frame_poses(q, [m.body(b).name for b in ids], d.qpos[:3], quat)
     np.testing.assert_allclose(pos, d.xpos[ids], atol=1e-6)

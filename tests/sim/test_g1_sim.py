@@ -14,6 +14,7 @@ from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS
 from hmimic.stages._robot import resolve_robot
 from hmimic.stages._sim import load_sim, make_env
+from tests.sim.poses import random_pose
 
 #: passive-stance gains for the standing test: the spec's kp x 10 (see test_g1_stands_...)
 STIFF = 10.0
@@ -74,13 +75,7 @@ def test_g1_sensors_sites_and_contacts(g1_sim):
 
 def test_g1_sole_sites_match_pinocchio(g1_sim):
     robot, m, _ = g1_sim
-    d = mujoco.MjData(m)
-    rng = np.random.default_rng(7)
-    q = rng.uniform(robot.q_lower, robot.q_upper)
-    quat = rng.normal(size=4)
-    quat /= np.linalg.norm(quat)
-    d.qpos[:3], d.qpos[3:7], d.qpos[7:] = [0.3, -0.2, 0.9], quat, q
-    mujoco.mj_kinematics(m, d)
+    d, q, quat = random_pose(robot, m, 7, [0.3, -0.2, 0.9])
     sites = ["L_SOLE", "R_SOLE", "L_TOE", "R_TOE", "HEAD"]
     rot, pos = robot.frame_poses(q, sites, d.qpos[:3], quat)
     np.testing.assert_allclose(pos, np.stack([d.site(s).xpos for s in sites]), atol=1e-6)
