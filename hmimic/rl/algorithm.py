@@ -97,7 +97,8 @@ class AmpPpo:
         self.amp = style_dim > 0 and reference is not None
         self.reference = reference
         self.style_groups = style_groups or {}  # feature group -> slice of one frame
-        self.d_ref_mean = 0.0  # running mean of D on reference samples (centred r^S)
+        self.d_ref_mean = 0.0  # running means of D on reference and on policy samples
+        self.d_gen_mean = 0.0  # (centred r^S)
         self.dim_x = style_dim * (cfg.style_history + 1)
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
             torch.manual_seed(cfg.seed)
@@ -126,7 +127,8 @@ class AmpPpo:
             else ppo_loss
         self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
                                max_logit=cfg.style_max_logit, gp_space=cfg.gp_space,
-                               centered_reward=cfg.centered_style_reward)
+                               centered_reward=cfg.centered_style_reward,
+                               center=cfg.style_center)
         self._pending: tuple[torch.Tensor, ...] | None = None
 
     # ------------------------------------------------------------------ acting
@@ -162,10 +164,16 @@ class AmpPpo:
         """r^S of policy style transitions (N, dim_x); stores them for the critic update."""
         xt = self.t(x)
         with torch.no_grad():
-            offset = self.d_ref_mean if self.cp.centered_reward else 0.0
+            offset = self.style_offset()
             r = style_reward(self.critic(xt), self.cp, offset)
         self.buffer.add(xt)
         return r
+
+    def style_offset(self) -> float:
+        """c of a centred r^S = exp(D - c); 0 when r^S is not centred."""
+        if not self.cp.centered_reward:
+            return 0.0
+        return self.d_ref_mean if self.cp.center == "reference" else self.d_gen_mean
 
     def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
                      timeout: np.ndarray, final_obs: np.ndarray | None = None,
@@ -229,6 +237,7 @@ class AmpPpo:
             self.critic_opt.step()
         if stats:
             self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
+            self.d_gen_mean = 0.9 * self.d_gen_mean + 0.1 * stats["d_gen_mean"]
         stats["heldout_accuracy"] = heldout
         if self.style_groups:  # what separates policy from reference, per feature group
             stats |= {f"w1_{k}": v for k, v in group_separation(self.critic, ref, gen,
@@ -246,7 +255,7 @@ class AmpPpo:
                "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
                "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
                "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state,
-               "d_ref_mean": self.d_ref_mean}
+               "d_ref_mean": self.d_ref_mean, "d_gen_mean": self.d_gen_mean}
         if self.returns is not None:
             out["return_scaler"] = self.returns.state()
         return out
@@ -262,6 +271,7 @@ class AmpPpo:
         self.gen.set_state(s["gen"])
         self.np_rng.bit_generator.state = s["np_rng"]
         self.d_ref_mean = float(s.get("d_ref_mean", 0.0))
+        self.d_gen_mean = float(s.get("d_gen_mean", 0.0))
         if self.returns is not None and "return_scaler" in s:
             self.returns.load(s["return_scaler"])
 

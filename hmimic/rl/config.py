@@ -61,7 +61,12 @@ class TrainConfig(BaseModel):
         "the gradient penalty acts on raw style features (the paper's x^) or on the "
         "normalised ones the critic's network sees (AMP implementations)"))
     centered_style_reward: bool = Field(False, description=(
-        "r^S = exp(D - running mean of D on reference samples) instead of exp(D)"))
+        "r^S = exp(D - c) instead of exp(D), c a running mean of D (see style_center)"))
+    style_center: Literal["reference", "policy"] = Field("reference", description=(
+        "with centered_style_reward, c is the running mean of D on reference samples (r^S ~ 1 "
+        "for reference-like motion) or on policy samples (r^S ~ 1 for the policy's typical "
+        "motion, so exp(D)'s relative differences stay at a scale the velocity reward "
+        "cannot drown, wherever the soft boundary puts D)"))
     critic_lr: float = Field(1e-4, gt=0)
     critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)

@@ -43,7 +43,8 @@ class CriticParams:
     max_logit: float = 10.0
     bce_reward_clip: float = 10.0
     gp_space: Literal["raw", "normalized"] = "raw"  # gradient w.r.t. raw or normalised inputs
-    centered_reward: bool = False  # r^S = exp(D - mean D(x_ref)) (a switch, off by default)
+    centered_reward: bool = False  # r^S = exp(D - c), c a running mean of D (off by default)
+    center: Literal["reference", "policy"] = "reference"  # c on reference or policy samples
 
 
 def _penalised(critic: MotionCritic, x: torch.Tensor, space: str) -> tuple[
@@ -143,7 +144,7 @@ def heldout_accuracy(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
 
 def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0) -> torch.Tensor:
     """r^S from critic outputs (no gradient); `offset` is subtracted from D first (a centred
-    D: its running mean on reference samples)."""
+    D: its running mean on reference or on policy samples)."""
     d = d - offset
     with torch.no_grad():
         if p.loss == "bce":

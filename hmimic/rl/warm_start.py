@@ -19,7 +19,7 @@ from torch import nn
 from hmimic.rl.networks import ActorCritic
 
 #: the algorithm state a warm start takes over (the rest of a checkpoint starts afresh)
-TAKEN = ("ac", "obs_norm", "priv_norm", "critic", "return_scaler", "d_ref_mean")
+TAKEN = ("ac", "obs_norm", "priv_norm", "critic", "return_scaler", "d_ref_mean", "d_gen_mean")
 
 
 def output_layer(ac: ActorCritic) -> nn.Linear:
@@ -65,4 +65,5 @@ def take_over(alg: Any, state: dict[str, Any]) -> list[str]:
         alg.returns.load(state["return_scaler"])
         taken.append("return_scaler")
     alg.d_ref_mean = float(state.get("d_ref_mean", 0.0))
-    return taken + ["d_ref_mean"]
+    alg.d_gen_mean = float(state.get("d_gen_mean", 0.0))
+    return taken + ["d_ref_mean", "d_gen_mean"]

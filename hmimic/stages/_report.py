@@ -63,11 +63,20 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
             "sensors instead (> 20 N): a kinematic 'flight' with force contact is a sliding "
             "foot. `trunk_pitch_deg` is the base (pelvis) pitch, positive leaning forward.",
             "", md_table(side), "",
+            "Walking targets on the walk clips (policy / reference; step frequency and stride "
+            "within 30 %, clearance >= 5 cm, slip <= 5 cm/s, duty within 0.15, heading drift "
+            "<= 0.5 deg/s, joint limits):", "",
+            _targets_text(t), "",
             "W-1 between policy and reference style features (single frames, normalised by "
             "the reference's mean and std, exact EMD on up to 1000 vs 1000 frames, 5 repeats; "
             "`floor_mean`: the same between the two time halves of the reference):", "",
             w1_text, "", "![gait](gait.png)", ""] + [
             f"![{f}]({f})" for f in res.get("files", []) if f.startswith("gait_frames_")] + [""]
+
+
+def _targets_text(t: pd.DataFrame) -> str:
+    rows = _gait_rows({"gait": {"table": t.to_dict("records")}})
+    return md_table(pd.DataFrame(rows)) if rows else "(no walk clip in the index)"
 
 
 def _push_section(res: dict[str, Any]) -> list[str]:
@@ -133,44 +142,127 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
     return path
 
 
+LAST_10 = {"critic/d_ref_mean": "D_ref", "critic/d_gen_mean": "D_gen",
+           "critic/heldout_accuracy": "heldout_acc", "reward/style_reward": "rS_mean",
+           "reward/style_reward_std": "rS_std", "reward/vel_lin": "rV_lin",
+           "episode_length": "episode_len", "vel_x_abs_err": "vx_err_m_s"}
+IGNORED_KEYS = ("torch_threads", "inference_threads", "env.nthread", "checkpoint_every",
+                "iterations", "device", "compile")
+
+
+def _flat(d: dict[str, Any], pre: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        out |= _flat(v, f"{pre}{k}.") if isinstance(v, dict) else {f"{pre}{k}": v}
+    return out
+
+
+def config_changes(cfgs: list[dict[str, Any]]) -> list[str]:
+    """Per run, the config fields that differ from the first run (threads and the like
+    ignored), as `key=value` text: what an ablation arm changed. Fields that only some runs
+    have (configs of different hmimic versions) are left out."""
+    flat = [_flat(c) for c in cfgs]
+    keys = sorted(set.intersection(*(set(f) for f in flat)))
+    out = []
+    for f in flat:
+        diff = [f"{k}={f.get(k)}" for k in keys if f.get(k) != flat[0].get(k)
+                and not k.endswith(IGNORED_KEYS)]
+        out.append(", ".join(diff) or "-")
+    return out
+
+
+def training_row(df: pd.DataFrame) -> dict[str, Any]:
+    """Fig. 5 numbers (range and last-half std of D and r^S) and the last-10 % means."""
+    row: dict[str, Any] = {"samples": int(df["samples"].iloc[-1])}
+    half, tail = df.iloc[len(df) // 2:], df.iloc[-max(1, len(df) // 10):]
+    for col in ("critic/d_ref_mean", "critic/d_gen_mean", "reward/style_reward"):
+        if col in df:
+            row[f"{col} range"] = float(df[col].max() - df[col].min())
+            row[f"{col} last-half std"] = float(half[col].std())
+    row |= {name: float(tail[col].mean()) for col, name in LAST_10.items() if col in df}
+    return row
+
+
 def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
-    """Paper Fig. 5: critic output and style reward of runs that differ in --loss."""
+    """Paper Fig. 5 and the ablation table: per run, what its config changed against the first
+    run, the critic and style-reward numbers over the last 10 % of training, W-1 to the walk
+    references and the gait at matched commands (from each run's evaluation, if there is
+    one), with the walking targets checked."""
     from hmimic.viz.eval_plots import compare_figure
 
-    dfs, rows = {}, []
+    dfs: dict[str, pd.DataFrame] = {}
+    rows: list[dict[str, Any]] = []
+    gait_rows: list[dict[str, Any]] = []
+    cfgs: list[dict[str, Any]] = []
     for r in runs:
         df = pd.read_parquet(r / "metrics.parquet")
         cfg = json.loads((r / "config.json").read_text())["config"]
         dfs[r.name] = df
-        half = df.iloc[len(df) // 2:]
-        row: dict[str, Any] = {"run": r.name, "loss": cfg["loss"], "samples": int(df["samples"].
-                                                                                 iloc[-1])}
-        for col in ("critic/d_ref_mean", "critic/d_gen_mean", "reward/style_reward"):
-            if col in df:
-                row[f"{col} range"] = float(df[col].max() - df[col].min())
-                row[f"{col} last-half std"] = float(half[col].std())
-                row[f"{col} final"] = float(df[col].iloc[-20:].mean())
-        rows.append(row | _evaluation_numbers(r))
+        cfgs.append(cfg)
+        summary = _evaluation_summary(r)
+        rows.append({"run": r.name, "loss": cfg["loss"]} | training_row(df)
+                    | _w1_numbers(summary))
+        gait_rows += [{"run": r.name} | g for g in _gait_rows(summary)]
+    for row, change in zip(rows, config_changes(cfgs), strict=True):
+        row["changes"] = change
     out.mkdir(parents=True, exist_ok=True)
-    table = pd.DataFrame(rows)
+    table, gait = pd.DataFrame(rows), pd.DataFrame(gait_rows)
     fig = save_fig(compare_figure(dfs), out / "compare.png")
-    lines = ["# Loss comparison", "", md_table(table), "", f"![compare]({fig})", ""]
+    lines = ["# Run comparison", "", "Training numbers: `range` and `last-half std` over the "
+             "run (paper Fig. 5), the rest means over its last 10 % of iterations. `changes`: "
+             "config fields that differ from the first run.", "", md_table(table), ""]
+    if not gait.empty:
+        lines += ["## Gait at matched commands (policy / reference)", "",
+                  "From each run's `gait` evaluation; `targets` counts the walking targets met "
+                  "(step frequency and stride within 30 %, clearance >= 5 cm, slip <= 5 cm/s, "
+                  "duty within 0.15, heading drift <= 0.5 deg/s, joint limits).", "",
+                  md_table(gait), ""]
+    lines += [f"![compare]({fig})", ""]
     with atomic_path(out / "compare.md") as tmp:
         tmp.write_text("\n".join(lines) + "\n")
-    res = {"table": json.loads(table.to_json(orient="records")), "figure": fig}
+    res = {"table": json.loads(table.to_json(orient="records")),
+           "gait": json.loads(gait.to_json(orient="records")), "figure": fig}
     write_json(out / "compare.json", res)
     return res
 
 
-def _evaluation_numbers(run: Path) -> dict[str, Any]:
-    """W-1 and gait numbers from the run's report folder, when `evaluate` has been run."""
+def _evaluation_summary(run: Path) -> dict[str, Any]:
+    """The run's evaluation summary.json (reports/RUN or RUN/evaluation), or {}."""
     for cand in (Path("reports") / run.name / "summary.json", run / "evaluation" /
                  "summary.json"):
         if cand.is_file():
-            s = json.loads(cand.read_text())
-            out: dict[str, Any] = {}
-            for r in s.get("gait", {}).get("w1", []):
-                if r["group"] == "all" and r["reference"] == "label:walk":
-                    out["w1_walk"], out["w1_walk_floor"] = r["w1_mean"], r["floor_mean"]
-            return out
+            return dict(json.loads(cand.read_text()))
     return {}
+
+
+def _w1_numbers(summary: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for r in summary.get("gait", {}).get("w1", []):
+        if r["group"] == "all" and r["reference"] == "label:walk":
+            out["w1_walk"], out["w1_walk_floor"] = r["w1_mean"], r["floor_mean"]
+            out["w1_walk_excess"] = r["w1_mean"] - r["floor_mean"]
+    return out
+
+
+def _gait_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
+    from hmimic.eval.targets import walk_target_checks
+
+    def pair(r: dict[str, Any], key: str, scale: float = 1.0) -> str:
+        p, q = (r.get(f"{key}_{w}", float("nan")) for w in ("policy", "ref"))
+        p, q = (float("nan") if v is None else v * scale for v in (p, q))
+        return f"{p:.3g} / {q:.3g}"
+    rows = []
+    for r in summary.get("gait", {}).get("table", []):
+        if r.get("label") != "walk":
+            continue
+        checks = walk_target_checks(r)
+        rows.append({"clip": r["clip"], "command_m_s": r["command_m_s"],
+                     "survived": r["survived"], "steps_hz": pair(r, "step_freq_hz"),
+                     "stride_m": pair(r, "stride_m"),
+                     "clearance_cm": pair(r, "clearance_m", 100.0),
+                     "slip_m_s": pair(r, "slip_m_s"), "duty": pair(r, "duty"),
+                     "yaw_deg_s": pair(r, "yaw_rate_deg_s"),
+                     "speed_m_s": pair(r, "speed_heading_m_s"),
+                     "targets": f"{sum(checks.values())}/{len(checks)}",
+                     "missed": ", ".join(k for k, ok in checks.items() if not ok) or "-"})
+    return rows

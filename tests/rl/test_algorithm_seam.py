@@ -89,3 +89,21 @@ def test_bench_ppo_runs_both_algorithms_on_a_gymnasium_task(tmp_path):
     assert {(r["algo"], r["variant"]) for r in rows} == {("hmimic", "fixed"), ("sb3", "sb3")}
     assert all(r["samples"] == 2048 and np.isfinite(r["median"]) for r in rows)
     assert (tmp_path / "b" / "curves.png").stat().st_size > 5000
+
+
+def test_centred_style_reward_offset_follows_the_chosen_running_mean():
+    def alg_for(**kw) -> AmpPpo:
+        return AmpPpo(TrainConfig(actor_hidden=(8,), critic_hidden=(8,), **kw), obs_dim=1,
+                      act_dim=1, num_envs=2)
+    plain = alg_for()
+    plain.d_ref_mean, plain.d_gen_mean = 6.0, -5.0
+    assert plain.style_offset() == 0.0
+    ref = alg_for(centered_style_reward=True)
+    ref.d_ref_mean, ref.d_gen_mean = 6.0, -5.0
+    assert ref.style_offset() == 6.0
+    pol = alg_for(centered_style_reward=True, style_center="policy")
+    pol.d_ref_mean, pol.d_gen_mean = 6.0, -5.0
+    assert pol.style_offset() == -5.0
+    again = alg_for(centered_style_reward=True, style_center="policy")
+    again.load_state_dict(pol.state_dict())  # the running means travel with checkpoints
+    assert (again.d_ref_mean, again.d_gen_mean) == (6.0, -5.0)

@@ -82,6 +82,8 @@ def test_style_rewards():
     assert torch.isfinite(style_reward(d, CriticParams(loss="wgan"))).all()
     ls = style_reward(d, CriticParams(loss="lsgan"))
     torch.testing.assert_close(ls, torch.tensor([0.0, 0.75, 1.0, 0.0]))
+    centred = style_reward(torch.tensor([-6.0, -4.0]), CriticParams(), offset=-5.0)
+    torch.testing.assert_close(centred, torch.exp(torch.tensor([-1.0, 1.0])))
     b = style_reward(torch.tensor([0.0]), CriticParams(loss="bce"))
     assert float(b) == pytest.approx(math.log(2))
 
