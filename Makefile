@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo ablation clean
+.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table clean
 
 setup: $(STAMP)
 
@@ -95,7 +95,7 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=control|action|eta|velocity-only [ABL_ITERS=N]. Each arm is one
+# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred [ABL_ITERS=N]. Each arm is one
 # core (about 1.1k samples/s); running it again continues it. 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
@@ -104,11 +104,22 @@ ABL_SET_control       =
 ABL_SET_action        = --set action_scale=0.5 --set action_offset=reference_mean
 ABL_SET_eta           = --set eta=0.5
 ABL_SET_velocity-only = --set env.rewards.style=0.0
+ABL_SET_centred       = --set centered_style_reward=true --set style_center=policy --set style_max_logit=2.0
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \
 	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
 	  --init-from $(ABL_FROM) $(ABL_SET_$(ARM)))
+
+# The arm's gait (with frames), sweep and push matrix on seed 12345 (not a training seed), then
+# the ablation table of every arm run so far beside the warm start.
+ABL_EVAL_SEED ?= 12345
+ablation-eval: $(STAMP)
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,push \
+	  --video --max 1.25 --seed $(ABL_EVAL_SEED) -o reports/ablation-$(ARM)
+
+ablation-table: $(STAMP)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(ABL_FROM) $(sort $(patsubst %/config.json,%,$(wildcard runs/ablation-*/config.json))) -o reports/ablation
 
 clean:
 	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache
