@@ -152,6 +152,7 @@ class VecEnv:
         self.last_dq = np.zeros((n, nu))
         self.command = np.zeros((n, 3))
         self.steps = np.zeros(n, dtype=int)
+        self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
         self.unstable_resets = 0
 
     def randomize(self, ids: Ids) -> None:
@@ -175,6 +176,7 @@ class VecEnv:
         self.action[ids] = self.last_action[ids] = self.last_last_action[ids] = qpos[:, 7:]
         self.last_dq[ids] = qvel[:, 6:]
         self.steps[ids] = 0
+        self.air_time[ids] = 0.0
         if labels is None:
             self.commands.sample(self.rng, self.command, ids)
         self.pushes.schedule(self.rng, ids)
@@ -246,17 +248,24 @@ class VecEnv:
                          + s[:, self.sens["r_sole_contact"]][:, 0])
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - sole_contacts
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
+        contact = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
+                            s[:, self.sens["r_sole_contact"]][:, 0]], axis=1) > 0
+        touchdown = contact & (self.air_time > 0.0)
+        self.air_time += self.dt
+        moving = np.linalg.norm(self.command[:, :2], axis=1) > w.min_command
+        air = R.feet_air_time(self.air_time, touchdown, w.feet_air_time_target_s, moving)
+        self.air_time[contact] = 0.0
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
                                               self.last_last_action),
                  "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
                                                                             self.last_dq, self.dt),
-                 "termination": fell.astype(np.float64)}
+                 "termination": fell.astype(np.float64), "feet_air_time": air}
         return terms, fell
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
-                   "last_dq", "command", "steps", "unstable_resets")
+                   "last_dq", "command", "steps", "unstable_resets", "air_time")
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly: physics states, buffers, counters, RNG and
@@ -273,7 +282,8 @@ class VecEnv:
 
     def set_full_state(self, s: dict[str, Any]) -> None:
         for k in self._STATE_KEYS:
-            setattr(self, k, copy.deepcopy(s[k]))
+            if k in s:  # states saved before a key existed keep its fresh value
+                setattr(self, k, copy.deepcopy(s[k]))
         self.pushes.next_step = s["next_push"].copy()
         self.rng.bit_generator.state = s["rng"]
         for m, phys in zip(self.models, s.get("physics") or [], strict=False):

@@ -40,6 +40,10 @@ class RewardConfig(BaseModel):
     torque: float = -5e-7
     joint_acceleration: float = -5e-8
     termination: float = -2.5
+    feet_air_time: float = Field(0.0, description=(
+        "weight of the feet-air-time regulariser (sum of air time - target at touchdowns, "
+        "moving commands only); 0: off, the paper relies on the critic"))
+    feet_air_time_target_s: float = Field(0.4, gt=0.0)
 
     def weights(self, with_style: bool) -> dict[str, float]:
         """Term name -> weight, in summation order (style only where a critic gives it)."""
@@ -48,7 +52,7 @@ class RewardConfig(BaseModel):
             w["style"] = self.style
         return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
                     "torque": self.torque, "joint_acc": self.joint_acceleration,
-                    "termination": self.termination}
+                    "termination": self.termination, "feet_air_time": self.feet_air_time}
 
 
 class RandomizationConfig(BaseModel):

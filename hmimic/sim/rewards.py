@@ -45,6 +45,15 @@ def joint_acceleration(dq: Array, last_dq: Array, dt: float) -> Array:
     return np.sum(((dq - last_dq) / dt) ** 2, axis=-1)
 
 
+def feet_air_time(air_time_s: Array, touchdown: NDArray[np.bool_], target_s: float,
+                  moving: NDArray[np.bool_]) -> Array:
+    """Sum over feet of (air time - target) at each touchdown, under a moving command only
+    (the feet-air-time term of legged locomotion recipes): swings longer than `target_s` earn,
+    shorter ones (a shuffle) cost. `air_time_s` (N, feet): the swing's duration up to and
+    including this step; `touchdown` (N, feet): the foot touches now after a swing."""
+    return np.where(moving, np.sum((air_time_s - target_s) * touchdown, axis=-1), 0.0)
+
+
 def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: Array) -> Array:
     """tau = kp (q* - q) - kd dq, clipped at the effort limits (target velocity 0)."""
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)

@@ -171,3 +171,24 @@ def test_per_episode_physics_changes_at_a_reset_and_only_then(sim_model, pool):
     assert fr.min() >= lo - 1e-9 and fr.max() <= hi + 1e-9
     if pool:
         assert len({id(e) for e in env.models}) <= pool  # K shared variants, not N copies
+
+
+def test_feet_air_time_counts_swings_and_pays_at_touchdown(sim_model):
+    robot, m = sim_model
+    rew = {"feet_air_time": 1.0, "feet_air_time_target_s": 0.4}
+    cfg = EnvConfig(num_envs=2, nthread=0, rewards=rew)
+    env = VecEnv(m, cfg, robot.stand_q(), None, seed=0)
+    env.reset()
+    stand = np.tile(robot.stand_q(), (2, 1))
+    dt = cfg.sim.timestep_s * cfg.sim.substeps
+    env.step(stand)  # the stand pose starts just above the floor: a short "swing" first
+    assert np.allclose(env.air_time, dt)
+    for _ in range(5):
+        env.step(stand)
+    assert (env.air_time == 0.0).all()  # settled on both soles
+    env.command[:] = [[0.5, 0.0, 0.0], [0.0, 0.0, 0.0]]  # env 1 stands: no payout
+    env.air_time[:, 0] = 0.5  # the left sole "was in the air" for 0.5 s; it stands on the floor
+    res = env.step(stand)
+    np.testing.assert_allclose(res.terms["feet_air_time"], [0.5 + dt - 0.4, 0.0])
+    assert (env.air_time == 0.0).all()  # both soles in contact: the swings are over
+    assert env.weights["feet_air_time"] == 1.0

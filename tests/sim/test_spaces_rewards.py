@@ -94,3 +94,11 @@ def test_fast_rotations_match_the_general_formulas():
     np.testing.assert_allclose(quat_rotate(q, v), np.einsum("nij,nj->ni", R, v), atol=1e-12)
     np.testing.assert_allclose(quat_rotate_inverse(q, v), np.einsum("nji,nj->ni", R, v),
                                atol=1e-12)
+
+
+def test_feet_air_time_pays_air_time_minus_target_at_touchdowns_under_moving_commands():
+    air = np.array([[0.6, 0.1], [0.6, 0.1], [0.3, 0.2]])
+    touchdown = np.array([[True, True], [True, False], [True, False]])
+    moving = np.array([True, True, False])
+    np.testing.assert_allclose(R.feet_air_time(air, touchdown, 0.4, moving),
+                               [(0.6 - 0.4) + (0.1 - 0.4), 0.6 - 0.4, 0.0])
