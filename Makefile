@@ -95,7 +95,7 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|airtime [ABL_ITERS=N]. Each arm is one
+# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime [ABL_ITERS=N]. Each arm is one
 # core (about 1.1k samples/s); running it again continues it. 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
@@ -105,6 +105,7 @@ ABL_SET_action        = --set action_scale=0.5 --set action_offset=reference_mea
 ABL_SET_eta           = --set eta=0.5
 ABL_SET_velocity-only = --set env.rewards.style=0.0
 ABL_SET_centred       = --set centered_style_reward=true --set style_center=policy --set style_max_logit=2.0
+ABL_SET_centred0      = --set centered_style_reward=true --set style_center=policy --set style_max_logit=0.0
 ABL_SET_airtime       = --set env.rewards.feet_air_time=1.0
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
