@@ -6,19 +6,28 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table clean
 
 setup: $(STAMP)
 
+# Under a lock where flock exists: two targets started side by side (make ablation ARM=a &
+# make ablation ARM=b) must not build one .venv at the same time; the second finds it built.
+LOCK := $(if $(shell command -v flock 2>/dev/null),flock $(VENV).lock,)
+
 $(STAMP): pyproject.toml
-	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
-	  { echo "hmimic needs Python 3.11 ($(PYTHON) is $$($(PYTHON) -V 2>&1)); make setup PYTHON=python3.11"; exit 2; }
-	@# a .venv left by a failed setup with another Python is replaced, not reused
-	@[ ! -x $(VENV)/bin/python ] || $(VENV)/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || rm -rf $(VENV)
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev]'
-	touch $@
+	@$(LOCK) $(MAKE) --no-print-directory venv-build
+
+venv-build:
+	@if [ -f $(STAMP) ] && [ $(STAMP) -nt pyproject.toml ]; then exit 0; fi; \
+	$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
+	  { echo "hmimic needs Python 3.11 ($(PYTHON) is $$($(PYTHON) -V 2>&1)); make setup PYTHON=python3.11"; exit 2; }; \
+	: a .venv left by a failed setup with another Python is replaced, not reused; \
+	[ ! -x $(VENV)/bin/python ] || $(VENV)/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || rm -rf $(VENV); \
+	set -ex; \
+	$(PYTHON) -m venv $(VENV); \
+	$(BIN)/pip install -q --upgrade pip; \
+	$(BIN)/pip install -q -e '.[dev]'; \
+	touch $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/pytest -q
