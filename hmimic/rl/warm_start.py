@@ -64,6 +64,6 @@ def take_over(alg: Any, state: dict[str, Any]) -> list[str]:
     if getattr(alg, "returns", None) is not None and "return_scaler" in state:
         alg.returns.load(state["return_scaler"])
         taken.append("return_scaler")
-    alg.d_ref_mean = float(state.get("d_ref_mean", 0.0))
-    alg.d_gen_mean = float(state.get("d_gen_mean", 0.0))
+    for name in ("d_ref_mean", "d_gen_mean"):  # the critic's running means (centred r^S)
+        setattr(alg, name, float(state.get(name, 0.0)))
     return taken + ["d_ref_mean", "d_gen_mean"]

@@ -244,17 +244,11 @@ class VecEnv:
         kd = -self.model.actuator_biasprm[:, 2]
         tau = R.pd_torque(self.action, qp[:, 7:], qv[:, 6:], kp, kd,
                           self.model.actuator_forcerange[:, 1])
-        sole_contacts = (s[:, self.sens["l_sole_contact"]][:, 0]
-                         + s[:, self.sens["r_sole_contact"]][:, 0])
-        others = s[:, self.sens["floor_contacts_all"]][:, 0] - sole_contacts
+        soles = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
+                          s[:, self.sens["r_sole_contact"]][:, 0]], axis=1)  # contact counts
+        others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
-        contact = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
-                            s[:, self.sens["r_sole_contact"]][:, 0]], axis=1) > 0
-        touchdown = contact & (self.air_time > 0.0)
-        self.air_time += self.dt
-        moving = np.linalg.norm(self.command[:, :2], axis=1) > w.min_command
-        air = R.feet_air_time(self.air_time, touchdown, w.feet_air_time_target_s, moving)
-        self.air_time[contact] = 0.0
+        air = self._advance_air_time(soles > 0, w.min_command, w.feet_air_time_target_s)
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
@@ -263,6 +257,17 @@ class VecEnv:
                                                                             self.last_dq, self.dt),
                  "termination": fell.astype(np.float64), "feet_air_time": air}
         return terms, fell
+
+    def _advance_air_time(self, contact: NDArray[np.bool_], min_command: float,
+                          target_s: float) -> Array:
+        """The feet-air-time term of this step; advances each sole's swing clock (reset to 0
+        while the sole touches)."""
+        touchdown = contact & (self.air_time > 0.0)
+        self.air_time += self.dt
+        moving = np.linalg.norm(self.command[:, :2], axis=1) > min_command
+        air = R.feet_air_time(self.air_time, touchdown, target_s, moving)
+        self.air_time[contact] = 0.0
+        return air
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
                    "last_dq", "command", "steps", "unstable_resets", "air_time")

@@ -75,7 +75,7 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
 
 
 def _targets_text(t: pd.DataFrame) -> str:
-    rows = _gait_rows({"gait": {"table": t.to_dict("records")}})
+    rows = _gait_rows(t.to_dict("records"))
     return md_table(pd.DataFrame(rows)) if rows else "(no walk clip in the index)"
 
 
@@ -202,7 +202,8 @@ def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
         summary = _evaluation_summary(r)
         rows.append({"run": r.name, "loss": cfg["loss"]} | training_row(df)
                     | _w1_numbers(summary))
-        gait_rows += [{"run": r.name} | g for g in _gait_rows(summary)]
+        gait_rows += [{"run": r.name} | g
+                      for g in _gait_rows(summary.get("gait", {}).get("table", []))]
     for row, change in zip(rows, config_changes(cfgs), strict=True):
         row["changes"] = change
     out.mkdir(parents=True, exist_ok=True)
@@ -244,7 +245,8 @@ def _w1_numbers(summary: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _gait_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
+def _gait_rows(table: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per walk clip of a gait table: policy / reference pairs and the walking targets met."""
     from hmimic.eval.targets import walk_target_checks
 
     def pair(r: dict[str, Any], key: str, scale: float = 1.0) -> str:
@@ -252,7 +254,7 @@ def _gait_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
         p, q = (float("nan") if v is None else v * scale for v in (p, q))
         return f"{p:.3g} / {q:.3g}"
     rows = []
-    for r in summary.get("gait", {}).get("table", []):
+    for r in table:
         if r.get("label") != "walk":
             continue
         checks = walk_target_checks(r)
