@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses clean
 
 setup: $(STAMP)
 
@@ -104,7 +104,7 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime [ABL_ITERS=N]. Each arm is one
+# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime|centred0-action [ABL_ITERS=N]. Each arm is one
 # core (about 1.1k samples/s); running it again continues it. 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
@@ -116,11 +116,33 @@ ABL_SET_velocity-only = --set env.rewards.style=0.0
 ABL_SET_centred       = --set centered_style_reward=true --set style_center=policy --set style_max_logit=2.0
 ABL_SET_centred0      = --set centered_style_reward=true --set style_center=policy --set style_max_logit=0.0
 ABL_SET_airtime       = --set env.rewards.feet_air_time=1.0
+ABL_SET_centred0-action = $(ABL_SET_centred0) $(ABL_SET_action)
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \
 	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
 	  --init-from $(ABL_FROM) $(ABL_SET_$(ARM)))
+
+# The paper's loss comparison (Fig. 5) from the same warm start, with the settings kept from
+# the ablations (LOSS_SET): make losses [LOSS_SEEDS="0 1"] [LOSS_ITERS=N] runs every loss and
+# seed, two at a time on two cores (make -j2 losses); make loss LOSS=bce SEED=0 runs one (again:
+# it resumes). A loss other than the warm start's starts its motion critic afresh.
+LOSSES     ?= bce lsgan wgan wgan-sb
+LOSS_SEEDS ?= 0
+LOSS_ITERS ?= $(ABL_ITERS)
+LOSS_SET   ?= $(ABL_SET_centred0)
+LOSS       ?= wgan-sb
+SEED       ?= 0
+LOSS_RUN    = runs/loss-$(LOSS)-seed$(SEED)
+loss: $(STAMP) data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(LOSS_ITERS) -o $(LOSS_RUN) $(ABL_ONE_CORE) \
+	  $(if $(wildcard $(LOSS_RUN)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
+	  --init-from $(ABL_FROM) --loss $(LOSS) --seed $(SEED) $(LOSS_SET))
+LOSS_JOBS = $(foreach l,$(LOSSES),$(foreach s,$(LOSS_SEEDS),loss-job-$(l)@$(s)))
+losses: $(LOSS_JOBS)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(sort $(wildcard runs/loss-*-seed*)) -o reports/losses
+loss-job-%: $(STAMP) data/processed/retarget/index.json
+	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
 
 # The arm's gait (with frames), sweep and push matrix on seed 12345 (not a training seed), then
 # the ablation table of every arm run so far beside the warm start.

@@ -33,6 +33,9 @@ class TrainConfig(BaseModel):
     learning_rate: float = Field(5e-4, gt=0)
     init_std: float = Field(0.5, gt=0, description="initial action std (scaled units)")
     action_scale: float = Field(0.25, gt=0, description="target = offset + scale * a [rad]")
+    action_scale_by: Literal["uniform", "effort"] = Field("uniform", description=(
+        "per-joint scale: uniform (action_scale rad on every joint) or effort (action_scale x "
+        "effort limit / kp: the same fraction of each joint's torque limit, hmimic.rl.actions)"))
     action_offset: Literal["stand", "reference_mean"] = Field("stand", description=(
         "the pose a = 0 stands for: the robot's stand pose, or the mean joint positions of the "
         "reference frames (label-weighted, as the critic sees them; stored in the checkpoint)"))

@@ -24,7 +24,7 @@ class DeployedPolicy(nn.Module):
     hi: torch.Tensor
 
     def __init__(self, ac: ActorCritic, norm: Normalizer, stand_q: torch.Tensor,
-                 action_scale: float, q_lower: torch.Tensor, q_upper: torch.Tensor):
+                 action_scale_q: torch.Tensor, q_lower: torch.Tensor, q_upper: torch.Tensor):
         super().__init__()
         self.actor: nn.Module = ac.actor
         self.register_buffer("mean", norm.mean.clone())
@@ -33,7 +33,7 @@ class DeployedPolicy(nn.Module):
         self.register_buffer("stand_q", stand_q.float())
         self.register_buffer("lo", q_lower.float())
         self.register_buffer("hi", q_upper.float())
-        self.scale = action_scale
+        self.register_buffer("scale", action_scale_q.float())  # per joint [rad per unit]
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         x = torch.clamp((obs - self.mean) * self.inv_std, -self.clip, self.clip)

@@ -26,12 +26,15 @@ Metrics = dict[str, Any]
 
 class Runner:
     def __init__(self, env: VecEnv, reference: ReferenceMotions, cfg: TrainConfig,
-                 stand_q: np.ndarray, action_offset_q: np.ndarray | None = None):
+                 stand_q: np.ndarray, action_offset_q: np.ndarray | None = None,
+                 action_scale_q: np.ndarray | None = None):
         torch.set_num_threads(cfg.torch_threads)
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
-        # target = offset + scale * a; the offset travels with the checkpoint and the export
+        # target = offset + scale * a (hmimic.rl.actions); both travel with the checkpoint and
+        # the export
         self.action_offset_q = stand_q if action_offset_q is None else action_offset_q
+        self.action_scale_q = self._uniform_scale() if action_scale_q is None else action_scale_q
         style_dim = env.style_spec.size
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
@@ -44,6 +47,9 @@ class Runner:
         self.hist = np.repeat(self.priv[:, None], cfg.style_history + 1, axis=1)
         self.ep_len = np.zeros(env.n)
 
+    def _uniform_scale(self) -> np.ndarray:
+        return np.full(self.env.nu, float(self.cfg.action_scale))
+
     # ------------------------------------------------------------------ rollout
     def _step(self, acc: dict[str, float], lens: list[float],
               learn: bool = True) -> tuple[torch.Tensor, float]:
@@ -52,7 +58,7 @@ class Runner:
         cfg, env, alg = self.cfg, self.env, self.alg
         a = alg.act(self.obs, self.priv if cfg.privileged_critic else None)
         cmd = env.command.copy()
-        res = env.step(self.action_offset_q + cfg.action_scale * a)
+        res = env.step(self.action_offset_q + self.action_scale_q * a)
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
         r_style = alg.style_reward(self.hist.reshape(env.n, -1))
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
@@ -154,7 +160,7 @@ class Runner:
             "priv": self.priv, "iteration": self.iteration, "samples": self.samples,
             "env": self.env.get_state(), "obs": self.obs, "hist": self.hist,
             "ep_len": self.ep_len, "config": self.cfg.model_dump(mode="json"),
-            "action_offset_q": self.action_offset_q}
+            "action_offset_q": self.action_offset_q, "action_scale_q": self.action_scale_q}
 
     def load_state_dict(self, s: dict[str, Any]) -> None:
         self.alg.load_state_dict(s)
@@ -163,6 +169,7 @@ class Runner:
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
         self.priv = s["priv"] if "priv" in s else self.env.style()
         self.action_offset_q = s.get("action_offset_q", self.stand_q)
+        self.action_scale_q = s.get("action_scale_q", self._uniform_scale())  # older: uniform
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
 
     def snapshot(self) -> dict[str, Any]:

@@ -6,6 +6,11 @@ moments of a remapped layer would no longer fit it). Where the new config maps a
 targets differently (target = offset + scale * a: `action_scale`, `action_offset`), the actor's
 output layer and log-std are rewritten so that the warm-started policy commands exactly the
 same joint targets, with the same spread in radians, as the one it came from.
+
+The motion critic is taken over only under the same adversarial loss: its output means a logit
+under `bce`, a regression onto +-1 under `lsgan` and an unbounded score under `wgan`/`wgan-sb`,
+so a comparison of losses from one warm start (the paper's Fig. 5) starts each loss's critic,
+and its running means of D, afresh.
 """
 
 from __future__ import annotations
@@ -28,32 +33,38 @@ def output_layer(ac: ActorCritic) -> nn.Linear:
 
 
 @torch.no_grad()
-def remap_actions(ac: ActorCritic, scale_old: float, offset_old_q: np.ndarray,
-                  scale_new: float, offset_new_q: np.ndarray) -> None:
-    """In place: a_new = (offset_old + scale_old a_old - offset_new) / scale_new, for the mean
-    (output layer) and the log-std, so offset_new + scale_new a_new = offset_old + scale_old
-    a_old for every observation."""
-    k = scale_old / scale_new
-    shift = torch.as_tensor((np.asarray(offset_old_q) - np.asarray(offset_new_q)) / scale_new,
+def remap_actions(ac: ActorCritic, scale_old_q: Any, offset_old_q: np.ndarray,
+                  scale_new_q: Any, offset_new_q: np.ndarray) -> None:
+    """In place: a_new = (offset_old + scale_old a_old - offset_new) / scale_new, per joint
+    (scales: one number or one per joint), for the mean (output layer) and the log-std, so
+    offset_new + scale_new a_new = offset_old + scale_old a_old for every observation."""
+    n = len(offset_new_q)
+    s_old = np.broadcast_to(np.asarray(scale_old_q, dtype=float), (n,))
+    s_new = np.broadcast_to(np.asarray(scale_new_q, dtype=float), (n,))
+    k = torch.as_tensor(s_old / s_new, dtype=torch.float32)
+    shift = torch.as_tensor((np.asarray(offset_old_q) - np.asarray(offset_new_q)) / s_new,
                             dtype=torch.float32)
     lin = output_layer(ac)
-    lin.weight.mul_(k)
+    lin.weight.mul_(k[:, None])
     lin.bias.mul_(k).add_(shift)
-    ac.log_std.add_(float(np.log(k)))
+    ac.log_std.add_(torch.log(k).reshape(ac.log_std.shape))
 
 
-def mapping_changed(scale_old: float, offset_old_q: np.ndarray, scale_new: float,
+def mapping_changed(scale_old_q: Any, offset_old_q: np.ndarray, scale_new_q: Any,
                     offset_new_q: np.ndarray) -> bool:
-    return scale_old != scale_new or not np.array_equal(np.asarray(offset_old_q),
-                                                        np.asarray(offset_new_q))
+    n = len(offset_new_q)
+    return not (np.array_equal(np.broadcast_to(np.asarray(scale_old_q, dtype=float), (n,)),
+                               np.broadcast_to(np.asarray(scale_new_q, dtype=float), (n,)))
+                and np.array_equal(np.asarray(offset_old_q), np.asarray(offset_new_q)))
 
 
-def take_over(alg: Any, state: dict[str, Any]) -> list[str]:
+def take_over(alg: Any, state: dict[str, Any], critic: bool = True) -> list[str]:
     """Load the TAKEN parts of a checkpoint's algorithm state into `alg` (shapes must match:
-    a mismatch raises ValueError naming the part); returns the names taken."""
+    a mismatch raises ValueError naming the part); `critic=False` leaves the motion critic and
+    its running means of D as initialised. Returns the names taken."""
     taken: list[str] = []
     for name in ("ac", "obs_norm", "priv_norm", "critic"):
-        if name not in state:
+        if name not in state or (name == "critic" and not critic):
             continue
         try:
             getattr(alg, name).load_state_dict(state[name])
@@ -64,6 +75,8 @@ def take_over(alg: Any, state: dict[str, Any]) -> list[str]:
     if getattr(alg, "returns", None) is not None and "return_scaler" in state:
         alg.returns.load(state["return_scaler"])
         taken.append("return_scaler")
+    if not critic:
+        return taken
     for name in ("d_ref_mean", "d_gen_mean"):  # the critic's running means (centred r^S)
         setattr(alg, name, float(state.get(name, 0.0)))
     return taken + ["d_ref_mean", "d_gen_mean"]

@@ -97,7 +97,9 @@ def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> T
     norm = Normalizer(obs_dim)
     norm.load_state_dict(s["obs_norm"])
     offset = np.asarray(s.get("action_offset_q", rm.stand_q()), dtype=float)  # a = 0 pose
-    pol = DeployedPolicy(ac, norm, torch.tensor(offset), cfg.action_scale,
+    scale = np.asarray(s.get("action_scale_q", np.full(rm.num_actuated, cfg.action_scale)),
+                       dtype=float)  # checkpoints before per-joint scales: uniform
+    pol = DeployedPolicy(ac, norm, torch.tensor(offset), torch.tensor(scale),
                          torch.tensor(rm.q_lower), torch.tensor(rm.q_upper)).eval()
     return TrainedPolicy(pol, cfg, rm, resolved, model, xml, ckpt, s, saved)
 

@@ -8,9 +8,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from hmimic.errors import HmimicError
+from hmimic.errors import ConfigError, HmimicError
 from hmimic.io.artifacts import atomic_path
 from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geometry
+from hmimic.rl.actions import action_scale_q
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.runner import Runner
 from hmimic.robot.model import RobotModel
@@ -152,7 +153,12 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
         reference = with_mirrored(reference, model)
     env = make_env(cfg.env, rm, model, reference, cfg.seed)
     offset = reference.mean_joint_positions() if cfg.action_offset == "reference_mean" else None
-    return Runner(env, reference, cfg, rm.stand_q(), offset)
+    try:
+        scale = action_scale_q(cfg.action_scale_by, cfg.action_scale,
+                               model.actuator_gainprm[:, 0], model.actuator_forcerange[:, 1])
+    except ValueError as e:
+        raise ConfigError(f"train config: {e}") from None
+    return Runner(env, reference, cfg, rm.stand_q(), offset, scale)
 
 
 def policy_rate_hz(env: EnvConfig) -> float:

@@ -212,24 +212,29 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     observation normaliser, as any rollout does); returns the lineage."""
     from hmimic.rl import warm_start as W
 
+    old_cfg = config_from(state["config"], src)
+    same_loss = old_cfg.loss == runner.cfg.loss
     try:
-        taken = W.take_over(runner.alg, state)
+        taken = W.take_over(runner.alg, state, critic=same_loss)
     except ValueError as e:
         raise ConfigError(f"--init-from {src}: {e}; warm starts keep the network sizes") from None
-    old_cfg = config_from(state["config"], src)
     old_off = np.asarray(state.get("action_offset_q", runner.stand_q), dtype=float)
-    remapped = W.mapping_changed(old_cfg.action_scale, old_off, runner.cfg.action_scale,
+    old_scale = np.asarray(state.get("action_scale_q", old_cfg.action_scale), dtype=float)
+    remapped = W.mapping_changed(old_scale, old_off, runner.action_scale_q,
                                  runner.action_offset_q)
     if remapped:
-        W.remap_actions(runner.alg.ac, old_cfg.action_scale, old_off, runner.cfg.action_scale,
+        W.remap_actions(runner.alg.ac, old_scale, old_off, runner.action_scale_q,
                         runner.action_offset_q)
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
+    critic_note = "" if same_loss else \
+        f"; motion critic fresh (its output means another thing under {old_cfg.loss})"
     return {"checkpoint": str(src), "iteration": int(state["iteration"]),
             "samples": int(state.get("samples", 0)), "taken": taken,
-            "actions_remapped": remapped,
+            "actions_remapped": remapped, "critic_taken": same_loss,
             "note": f"warm start from {src} (iteration {state['iteration']}, "
                     f"{int(state.get('samples', 0)):,} samples): networks and normalisers "
                     f"taken over{', actor remapped to the new action mapping' if remapped else ''}"
+                    f"{critic_note}"
                     f"; optimisers, counters and envs fresh; critic buffer refilled by {steps} "
                     "steps of that policy"}
 

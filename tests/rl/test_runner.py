@@ -314,26 +314,27 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
     out = tmp_path / "run"
     summ = tmp_path / "s.json"
     cmd = [sys.executable, "-m", "hmimic.cli.main", "train", "--index", str(retargeted),
-           "--num-envs", "4", "--iterations", "500", "-o", str(out), "--set", "steps_per_env=4",
+           "--num-envs", "4", "--iterations", "100000", "-o", str(out), "--set", "steps_per_env=4",
            "--summary", str(summ),
            "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
-           "motion_critic_hidden=[8]", "--set", "critic_batch=8", "--set", "checkpoint_every=50"]
+           "motion_critic_hidden=[8]", "--set", "critic_batch=8", "--set",
+           "checkpoint_every=100000"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 90
     while not (out / "config.json").is_file() and time.time() < deadline:
         time.sleep(0.2)
-    time.sleep(3.0)  # some iterations, no checkpoint yet (every 50)
+    time.sleep(6.0)  # some iterations (on a loaded machine too), far from the end, no checkpoint
     p.send_signal(signal.SIGINT)
     text, _ = p.communicate(timeout=60)
     assert p.returncode == 0, text
     assert "interrupted: stopped after iteration" in text
     it = int(text.split("stopped after iteration ")[1].split(",")[0])
     state = torch.load(out / "checkpoint.pt", weights_only=False)
-    assert state["iteration"] == it and 0 < it < 500
+    assert state["iteration"] == it and 0 < it < 100000
     import pandas as pd
 
     assert list(pd.read_parquet(out / "metrics.parquet")["iteration"]) == list(range(1, it + 1))
-    s = json.loads(summ.read_text())  # the rate of the samples run, not of the 500 asked for
+    s = json.loads(summ.read_text())  # the rate of the samples run, not of the 100000 asked for
     assert s["samples"] == it * 16 and s["samples_per_s"] == pytest.approx(it * 16 / s["wall_s"])
 
 

@@ -35,6 +35,16 @@ def test_remap_keeps_the_joint_targets_and_their_spread():
     torch.testing.assert_close(0.5 * ac.log_std.exp(), std_before)
     assert mapping_changed(0.25, off_old, 0.5, off_old)
     assert not mapping_changed(0.25, off_old, 0.25, off_old.copy())
+    assert not mapping_changed(0.25, off_old, np.full(5, 0.25), off_old)  # number = vector
+
+    # per-joint scales (action_scale_by=effort): the same targets, joint by joint
+    scale_q = np.array([0.1, 0.7, 0.3, 0.05, 0.5])
+    remap_actions(ac, 0.5, off_new, scale_q, off_old)
+    back = torch.as_tensor(off_old, dtype=torch.float32) + torch.as_tensor(
+        scale_q, dtype=torch.float32) * ac.actor(obs)
+    torch.testing.assert_close(back, before, atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(torch.as_tensor(scale_q, dtype=torch.float32)
+                               * ac.log_std.exp(), std_before)
 
 
 def _train(args):
@@ -90,3 +100,34 @@ def test_init_from_refuses_other_network_sizes_and_resume(urdf, retargeted, tmp_
     both = CliRunner().invoke(app, ["train", "--index", str(retargeted), *TINY, "--resume",
                                     "--init-from", str(src), "-o", str(src)])
     assert both.exit_code == 2 and "give one" in both.output
+
+
+def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retargeted, tmp_path):
+    """A wgan-sb critic's scores are not bce logits: a loss comparison from one warm start
+    starts each other loss's critic afresh, and the lineage says so."""
+    from hmimic.stages._sim import build_runner
+    from hmimic.stages.train import resolve_config, warm_start
+
+    src = tmp_path / "src"
+    _train(["--index", str(retargeted), *TINY, "--loss", "wgan-sb", "-o", str(src)])
+    state = torch.load(src / "checkpoint.pt", weights_only=False)
+    sets = {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
+            "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000}
+    got = {}
+    for loss in ("wgan-sb", "bce"):
+        torch.manual_seed(1)  # both fresh critics start from the same draw
+        runner = build_runner(resolve_config("demo", None, {"env": {"num_envs": 4},
+                                                            "loss": loss}, sets),
+                              None, retargeted)
+        fresh = {k: v.clone() for k, v in runner.alg.critic.state_dict().items()}
+        lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
+        after = runner.alg.critic.state_dict()
+        same_as_src = all(torch.equal(after[k], state["critic"][k]) for k in after)
+        unchanged = all(torch.equal(after[k], fresh[k]) for k in after)
+        got[loss] = (lineage, same_as_src, unchanged)
+    lin, same_as_src, _ = got["wgan-sb"]
+    assert lin["critic_taken"] and "critic" in lin["taken"] and same_as_src
+    lin, same_as_src, unchanged = got["bce"]
+    assert not lin["critic_taken"] and "critic" not in lin["taken"]
+    assert unchanged and not same_as_src and "motion critic fresh" in lin["note"]
+    assert "ac" in lin["taken"]  # the policy is still taken over
