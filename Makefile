@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 clean
 
 setup: $(STAMP)
 
@@ -143,6 +143,19 @@ losses: $(LOSS_JOBS)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(sort $(wildcard runs/loss-*-seed*)) -o reports/losses
 loss-job-%: $(STAMP) data/processed/retarget/index.json
 	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
+
+# Issue 14: Unitree G1 on its own walk clips (one core): make g1 [G1_CONFIG=...] [G1_RUN=...]
+# [G1_ITERS=N]; running it again resumes. g1-effort.yaml: per-joint action scales.
+G1_CLIPS  = $(addprefix $(DATA)/mocap/,cmu_02_01_walk.bvh sfu_0005_Walking001.bvh cmu_131_01_start_walk_stop.bvh)
+G1_INDEX  = data/processed/retarget-g1-walk/index.json
+G1_CONFIG ?= pipelines/configs/g1-effort.yaml
+G1_RUN    ?= runs/g1-effort
+G1_ITERS  ?= 3000
+$(G1_INDEX): $(G1_CLIPS) | $(STAMP)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
+g1: $(STAMP) $(G1_INDEX)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --robot g1 --index $(G1_INDEX) --iterations $(G1_ITERS) \
+	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG))
 
 # The arm's gait (with frames), sweep and push matrix on seed 12345 (not a training seed), then
 # the ablation table of every arm run so far beside the warm start.

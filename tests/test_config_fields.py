@@ -54,3 +54,15 @@ def test_every_config_field_is_read():
     assert not dead, f"config fields read nowhere: {dead}"
     assert {"TrainConfig", "EnvConfig", "SimConfig", "RewardConfig", "RobotSpec",
             "ActuatorGroup"} <= set(models)
+
+
+def test_every_shipped_training_config_resolves():
+    """pipelines/configs/*.yaml are what the Makefile and the READMEs tell users to run: each
+    must resolve to a TrainConfig (a renamed or mistyped field fails here, not hours later)."""
+    from hmimic.stages.train import resolve_config
+
+    configs = sorted((ROOT.parent / "pipelines" / "configs").glob("*.yaml"))
+    assert configs
+    for path in configs:
+        cfg = resolve_config("demo", path, {}, None)
+        assert cfg.model_dump(mode="json")  # resolved, fully typed

@@ -34,7 +34,7 @@ from hmimic.rl.critic import (
     TransitionBuffer,
     critic_loss,
     group_separation,
-    heldout_accuracy,
+    heldout_rates,
     style_reward,
 )
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -45,7 +45,13 @@ from hmimic.rl.storage import RolloutStorage
 class TransitionSource(Protocol):
     """Reference style transitions for the critic (hmimic.sim.reference.ReferenceMotions)."""
 
+    labels: list[str]
+
     def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
+        ...
+
+    def sample_labelled_transitions(self, rng: np.random.Generator, n: int, steps: int
+                                    ) -> tuple[np.ndarray, np.ndarray]:
         ...
 
 
@@ -220,10 +226,11 @@ class AmpPpo:
         cfg, stats = self.cfg, dict[str, float]()
         assert self.reference is not None
         held = self.buffer.latest(cfg.critic_batch)  # this rollout's: not trained on yet
-        held_ref = self.t(self.reference.sample_transitions(self.np_rng, len(held),
-                                                            cfg.style_history))
-        heldout = heldout_accuracy(self.critic, held_ref, held, self.cp.loss) if len(held) \
-            else float("nan")
+        held_ref, held_lab = self.reference.sample_labelled_transitions(
+            self.np_rng, len(held), cfg.style_history)
+        heldout = heldout_rates(self.critic, self.t(held_ref), held, self.cp.loss, {
+            lbl: torch.as_tensor(held_lab == i) for i, lbl in enumerate(self.reference.labels)
+        }) if len(held) else {"heldout_accuracy": float("nan")}
         for _ in range(cfg.critic_updates):
             ref = self.t(self.reference.sample_transitions(self.np_rng, cfg.critic_batch,
                                                            cfg.style_history))
@@ -238,7 +245,7 @@ class AmpPpo:
         if stats:
             self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
             self.d_gen_mean = 0.9 * self.d_gen_mean + 0.1 * stats["d_gen_mean"]
-        stats["heldout_accuracy"] = heldout
+        stats |= heldout
         if self.style_groups:  # what separates policy from reference, per feature group
             stats |= {f"w1_{k}": v for k, v in group_separation(self.critic, ref, gen,
                                                                  self.style_groups).items()}

@@ -134,12 +134,26 @@ def heldout_accuracy(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
     """Accuracy on samples the critic has not trained on (the newest rollout's transitions and
     fresh reference ones), by the loss's own rule: D > 0 is "reference" for bce / lsgan; for the
     Wasserstein losses a sample is called by the nearer of the two means of D."""
+    return heldout_rates(critic, ref, gen, loss)["heldout_accuracy"]
+
+
+def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, loss: str,
+                  ref_groups: dict[str, torch.Tensor] | None = None) -> dict[str, float]:
+    """heldout_accuracy, and its two sides: the fraction of policy samples called policy
+    (`heldout_policy_called_policy`: 1.0 means no policy sample passes for reference) and, per
+    reference label (boolean masks over `ref`), the fraction called reference. An accuracy
+    below 1 can come from either side: reference frames the critic scores low (a spread stand
+    label) do not mean that the policy's motion passes for the reference's."""
     with torch.no_grad():
         d_r, d_g = critic(ref), critic(gen)
-        if loss in ("bce", "lsgan"):
-            return float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
-        mid = 0.5 * (d_r.mean() + d_g.mean())
-        return float(0.5 * ((d_r > mid).float().mean() + (d_g < mid).float().mean()))
+        mid = 0.0 if loss in ("bce", "lsgan") else float(0.5 * (d_r.mean() + d_g.mean()))
+        ref_ok, gen_ok = (d_r > mid).float(), (d_g < mid).float()
+        out = {"heldout_accuracy": float(0.5 * (ref_ok.mean() + gen_ok.mean())),
+               "heldout_policy_called_policy": float(gen_ok.mean())}
+        for name, mask in (ref_groups or {}).items():
+            if bool(mask.any()):
+                out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[mask].mean())
+        return out
 
 
 def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0) -> torch.Tensor:

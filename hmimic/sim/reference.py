@@ -192,9 +192,15 @@ class ReferenceMotions:
 
     def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> Array:
         """(n, 78 (steps + 1)) stacks of consecutive style features, label-weighted."""
-        ci, fr = self._pick(rng, n, steps + 1)
+        return self.sample_labelled_transitions(rng, n, steps)[0]
+
+    def sample_labelled_transitions(self, rng: np.random.Generator, n: int, steps: int
+                                    ) -> tuple[Array, NDArray[np.intp]]:
+        """sample_transitions and each one's label (an index into `labels`); the same draws."""
+        lab = rng.choice(len(self.labels), size=n, p=self.label_p)
+        ci, fr = self._pick(rng, n, steps + 1, lab)
         return np.stack([self.features[k][f:f + steps + 1].reshape(-1)
-                         for k, f in zip(ci, fr, strict=True)])
+                         for k, f in zip(ci, fr, strict=True)]), lab
 
 
 def initial_states(rng: np.random.Generator, n: int, stand_qpos: Array, nv: int,

@@ -56,4 +56,14 @@ def test_latest_transitions_and_heldout_accuracy():
     assert abs(heldout_accuracy(c, ref, gen, "wgan-sb") - 0.95) < 1e-6
     assert abs(heldout_accuracy(c, ref, gen, "bce") - 0.95) < 1e-6
     assert abs(heldout_accuracy(c, gen, ref, "lsgan") - 0.05) < 1e-6
+    # the two sides: every policy sample is called policy; the miss is one reference label's
+    from hmimic.rl.critic import heldout_rates
+
+    stand = torch.zeros(10, dtype=torch.bool)
+    stand[:4] = True  # holds the misplaced sample
+    groups = {"stand": stand, "walk": ~stand, "run": stand & False}
+    r = heldout_rates(c, ref, gen, "wgan-sb", groups)
+    assert r["heldout_policy_called_policy"] == 1.0 and r["heldout_ref_called_ref_walk"] == 1.0
+    assert r["heldout_ref_called_ref_stand"] == 0.75 and "heldout_ref_called_ref_run" not in r
+    assert abs(r["heldout_accuracy"] - 0.95) < 1e-6
 

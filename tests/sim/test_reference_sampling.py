@@ -62,6 +62,12 @@ def test_label_speed_ranges_and_mix_override():
     assert ref.label_speed_range("stand") == (0.0, 0.0)
     x = ref.sample_transitions(np.random.default_rng(1), 500, 1)
     assert x[:, 1:4].max() < 3.0  # base velocity feature: no run frame
+    # the labelled draw is the same draw, and each label says what its frame holds
+    y, lab = ref.sample_labelled_transitions(np.random.default_rng(1), 500, 1)
+    np.testing.assert_array_equal(y, x)
+    speed = np.linalg.norm(x[:, 1:3], axis=1)
+    walk = lab == ref.labels.index("walk")
+    assert 0.3 < walk.mean() < 0.7 and speed[walk].mean() > 0.5 > 0.2 > speed[~walk].mean()
 
 
 def test_reference_commands_follow_the_label_and_resets_start_in_it():

@@ -1,0 +1,24 @@
+# Issue 14: Unitree G1, g1-walk.yaml with one change: per-joint action scales from each joint's
+# torque limit (action_scale_by: effort, mjlab's G1 recipe: 0.25 x effort limit / kp, so hips
+# move 0.55 rad per unit action, knees 0.35, ankles 0.44, wrists 0.07). g1-walk (uniform 0.25
+# rad) did not lengthen its episodes in 1.9 M samples: its ankles, at kp 28.5, need a 0.5 rad
+# error to hold the robot, two unit actions away.
+# hmimic train --config pipelines/configs/g1-effort.yaml --robot g1 \
+#     --index data/processed/retarget-g1-walk/index.json -o runs/g1-effort
+loss: wgan-sb
+gp_space: normalized
+init_std: 0.2
+action_scale_by: effort
+env:
+  num_envs: 64
+  commands:
+    mode: reference
+    yaw_rate: [-0.3, 0.3]
+  reference:
+    sampling: frame
+    label_probabilities: {stand: 0.25, walk: 0.75}
+  randomization:
+    enabled: true
+    per_episode: true
+    pool_size: 16
+    pushes: true
