@@ -143,13 +143,17 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
     (`heldout_policy_called_policy`: 1.0 means no policy sample passes for reference) and, per
     reference label (boolean masks over `ref`), the fraction called reference. An accuracy
     below 1 can come from either side: reference frames the critic scores low (a spread stand
-    label) do not mean that the policy's motion passes for the reference's."""
+    label) do not mean that the policy's motion passes for the reference's. `heldout_auc`, the
+    chance that a reference sample scores above a policy sample (ties half), needs no
+    threshold: 1.0 is a critic that ranks every reference frame above every policy one."""
     with torch.no_grad():
         d_r, d_g = critic(ref), critic(gen)
         mid = 0.0 if loss in ("bce", "lsgan") else float(0.5 * (d_r.mean() + d_g.mean()))
         ref_ok, gen_ok = (d_r > mid).float(), (d_g < mid).float()
         out = {"heldout_accuracy": float(0.5 * (ref_ok.mean() + gen_ok.mean())),
-               "heldout_policy_called_policy": float(gen_ok.mean())}
+               "heldout_policy_called_policy": float(gen_ok.mean()),
+               "heldout_auc": float((d_r[:, None] > d_g[None]).float().mean()
+                                    + 0.5 * (d_r[:, None] == d_g[None]).float().mean())}
         for name, mask in (ref_groups or {}).items():
             if bool(mask.any()):
                 out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[mask].mean())

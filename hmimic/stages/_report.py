@@ -145,6 +145,7 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
 LAST_10 = {"critic/d_ref_mean": "D_ref", "critic/d_gen_mean": "D_gen",
            "critic/heldout_accuracy": "heldout_acc",
            "critic/heldout_policy_called_policy": "policy_called_policy",
+           "critic/heldout_auc": "heldout_auc",
            "reward/style_reward": "rS_mean",
            "reward/style_reward_std": "rS_std", "reward/vel_lin": "rV_lin",
            "episode_length": "episode_len", "vel_x_abs_err": "vx_err_m_s"}

@@ -66,4 +66,6 @@ def test_latest_transitions_and_heldout_accuracy():
     assert r["heldout_policy_called_policy"] == 1.0 and r["heldout_ref_called_ref_walk"] == 1.0
     assert r["heldout_ref_called_ref_stand"] == 0.75 and "heldout_ref_called_ref_run" not in r
     assert abs(r["heldout_accuracy"] - 0.95) < 1e-6
+    assert abs(r["heldout_auc"] - 0.9) < 1e-6  # the misplaced one ranks below all 10 policy
+    assert heldout_rates(c, gen, gen, "bce")["heldout_auc"] == 0.5  # all tied
 
