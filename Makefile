@@ -105,7 +105,8 @@ train-demo: $(STAMP) data
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
 # checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime|centred0-action [ABL_ITERS=N]. Each arm is one
-# core (about 1.1k samples/s); running it again continues it. 6,500 iterations = 10 M samples.
+# core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations
+# (a resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
@@ -145,7 +146,7 @@ loss-job-%: $(STAMP) data/processed/retarget/index.json
 	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
 
 # Issue 14: Unitree G1 on its own walk clips (one core): make g1 [G1_CONFIG=...] [G1_RUN=...]
-# [G1_ITERS=N]; running it again resumes. g1-effort.yaml: per-joint action scales.
+# [G1_ITERS=N]; running it again resumes for G1_ITERS more. g1-effort.yaml: per-joint action scales.
 G1_CLIPS  = $(addprefix $(DATA)/mocap/,cmu_02_01_walk.bvh sfu_0005_Walking001.bvh cmu_131_01_start_walk_stop.bvh)
 G1_INDEX  = data/processed/retarget-g1-walk/index.json
 G1_CONFIG ?= pipelines/configs/g1-effort.yaml
