@@ -23,13 +23,18 @@ def _hmimic(*args: str) -> list[str]:
     return [sys.executable, "-m", "hmimic.cli.main", *args]
 
 
-def _kill_when(cmd: list[str], ready, delay_s: float, timeout_s: float = 60) -> bool:
+def _kill_when(cmd: list[str], ready, delay_s: float, timeout_s: float = 300) -> bool:
     """Start `cmd`, wait until `ready()` holds, sleep `delay_s`, SIGKILL; False when the
-    command finished first."""
+    command finished first. The wait is long: on a loaded machine (a training run beside the
+    tests) the first checkpoint took over 60 s to appear; unloaded it takes seconds."""
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + timeout_s
     while not ready() and p.poll() is None and time.time() < deadline:
         time.sleep(0.05)
+    if p.poll() is None and not ready():
+        p.kill()
+        p.wait()
+        raise AssertionError(f"{cmd[3]} wrote nothing to wait for in {timeout_s} s")
     time.sleep(delay_s)
     if p.poll() is not None:
         return False
