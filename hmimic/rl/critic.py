@@ -156,7 +156,7 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
                                     + 0.5 * (d_r[:, None] == d_g[None]).float().mean())}
         for name, mask in (ref_groups or {}).items():
             if bool(mask.any()):
-                out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[mask].mean())
+                out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[mask.to(ref_ok.device)].mean())
         return out
 
 
