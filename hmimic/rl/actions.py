@@ -10,6 +10,8 @@ Both vectors travel in the checkpoint and the export, so a run always maps actio
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -27,3 +29,11 @@ def action_scale_q(mode: str, action_scale: float, kp: Array, effort_limit: Arra
                              "limit > 0")
         return float(action_scale) * effort_limit / kp
     raise ValueError(f"action_scale_by: unknown {mode!r}; valid: uniform, effort")
+
+
+def saved_scale_q(state: dict[str, Any], action_scale: float, n: int) -> Array:
+    """The per-joint scale a checkpoint's policy was trained with; checkpoints from before
+    per-joint scales hold none and were uniform at their config's `action_scale`."""
+    if "action_scale_q" in state:
+        return np.asarray(state["action_scale_q"], dtype=float)
+    return np.full(n, float(action_scale))

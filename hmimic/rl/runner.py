@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.algorithm import AmpPpo
 from hmimic.rl.config import TrainConfig
 from hmimic.sim.env import VecEnv
@@ -34,7 +35,8 @@ class Runner:
         # target = offset + scale * a (hmimic.rl.actions); both travel with the checkpoint and
         # the export
         self.action_offset_q = stand_q if action_offset_q is None else action_offset_q
-        self.action_scale_q = self._uniform_scale() if action_scale_q is None else action_scale_q
+        self.action_scale_q = (np.full(env.nu, float(cfg.action_scale)) if action_scale_q is None
+                               else action_scale_q)
         style_dim = env.style_spec.size
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
@@ -46,9 +48,6 @@ class Runner:
         self.priv = env.style()  # style features of the current state (privileged critic)
         self.hist = np.repeat(self.priv[:, None], cfg.style_history + 1, axis=1)
         self.ep_len = np.zeros(env.n)
-
-    def _uniform_scale(self) -> np.ndarray:
-        return np.full(self.env.nu, float(self.cfg.action_scale))
 
     # ------------------------------------------------------------------ rollout
     def _step(self, acc: dict[str, float], lens: list[float],
@@ -169,7 +168,7 @@ class Runner:
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
         self.priv = s["priv"] if "priv" in s else self.env.style()
         self.action_offset_q = s.get("action_offset_q", self.stand_q)
-        self.action_scale_q = s.get("action_scale_q", self._uniform_scale())  # older: uniform
+        self.action_scale_q = saved_scale_q(s, self.cfg.action_scale, self.env.nu)
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
 
     def snapshot(self) -> dict[str, Any]:

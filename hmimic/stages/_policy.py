@@ -24,6 +24,7 @@ from hmimic.io.artifacts import (
     sha256_file,
     write_json,
 )
+from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -97,8 +98,7 @@ def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> T
     norm = Normalizer(obs_dim)
     norm.load_state_dict(s["obs_norm"])
     offset = np.asarray(s.get("action_offset_q", rm.stand_q()), dtype=float)  # a = 0 pose
-    scale = np.asarray(s.get("action_scale_q", np.full(rm.num_actuated, cfg.action_scale)),
-                       dtype=float)  # checkpoints before per-joint scales: uniform
+    scale = saved_scale_q(s, cfg.action_scale, rm.num_actuated)
     pol = DeployedPolicy(ac, norm, torch.tensor(offset), torch.tensor(scale),
                          torch.tensor(rm.q_lower), torch.tensor(rm.q_upper)).eval()
     return TrainedPolicy(pol, cfg, rm, resolved, model, xml, ckpt, s, saved)

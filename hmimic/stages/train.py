@@ -14,6 +14,7 @@ import pandas as pd
 
 from hmimic.errors import ConfigError, InputFileError
 from hmimic.io.artifacts import atomic_path, make_meta, write_json
+from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
@@ -219,7 +220,7 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     except ValueError as e:
         raise ConfigError(f"--init-from {src}: {e}; warm starts keep the network sizes") from None
     old_off = np.asarray(state.get("action_offset_q", runner.stand_q), dtype=float)
-    old_scale = np.asarray(state.get("action_scale_q", old_cfg.action_scale), dtype=float)
+    old_scale = saved_scale_q(state, old_cfg.action_scale, len(runner.action_scale_q))
     remapped = W.mapping_changed(old_scale, old_off, runner.action_scale_q,
                                  runner.action_offset_q)
     if remapped:
