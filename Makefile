@@ -124,14 +124,17 @@ ablation: $(STAMP) data/processed/retarget/index.json
 	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
 	  --init-from $(ABL_FROM) $(ABL_SET_$(ARM)))
 
-# The paper's loss comparison (Fig. 5) from the same warm start, with the settings kept from
-# the ablations (LOSS_SET): make losses [LOSS_SEEDS="0 1"] [LOSS_ITERS=N] runs every loss and
-# seed, two at a time on two cores (make -j2 losses); make loss LOSS=bce SEED=0 runs one (again:
-# it resumes). A loss other than the warm start's starts its motion critic afresh.
+# The paper's loss comparison (Fig. 5) from the same warm start: make losses [LOSS_SEEDS="0 1"]
+# [LOSS_ITERS=N] runs every loss and seed, two at a time on two cores (make -j2 losses); make
+# loss LOSS=bce SEED=0 runs one (again: it resumes). Every loss starts its motion critic afresh
+# (warm_start_critic=false); the two Wasserstein losses, whose reward is exp(D), take the kept
+# centred reward (LOSS_SET_<loss>); bce and lsgan keep their own bounded rewards.
 LOSSES     ?= bce lsgan wgan wgan-sb
 LOSS_SEEDS ?= 0
 LOSS_ITERS ?= $(ABL_ITERS)
-LOSS_SET   ?= $(ABL_SET_centred0)
+LOSS_SET_wgan    = $(ABL_SET_centred0)
+LOSS_SET_wgan-sb = $(ABL_SET_centred0)
+LOSS_SET   ?= --set warm_start_critic=false $(LOSS_SET_$(LOSS))
 LOSS       ?= wgan-sb
 SEED       ?= 0
 LOSS_RUN    = runs/loss-$(LOSS)-seed$(SEED)

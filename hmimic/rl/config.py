@@ -76,6 +76,9 @@ class TrainConfig(BaseModel):
     buffer_size: int = Field(100_000, ge=1000)
     style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
     checkpoint_every: int = Field(25, ge=1)
+    warm_start_critic: bool = Field(True, description=(
+        "train --init-from takes over the source's motion critic when the loss is the same; "
+        "false: a fresh critic under every loss (a fair loss comparison from one warm start)"))
     env: EnvConfig = EnvConfig(
         num_envs=256, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
         randomization=RandomizationConfig(enabled=False, pushes=True))
@@ -86,6 +89,10 @@ class TrainConfig(BaseModel):
         if samples < 2 * self.minibatches:
             raise ValueError(f"minibatches {self.minibatches} need at least 2 samples each; a "
                              f"rollout has {samples} (env.num_envs x steps_per_env)")
+        if self.centered_style_reward and self.loss == "lsgan":
+            raise ValueError("centered_style_reward: the lsgan reward 1 - (D - 1)^2 / 4 peaks at "
+                             "D = 1, so a shifted D would pay most below the reference; use it "
+                             "with bce, wgan or wgan-sb")
         return self
 
 

@@ -215,8 +215,9 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
 
     old_cfg = config_from(state["config"], src)
     same_loss = old_cfg.loss == runner.cfg.loss
+    keep_critic = same_loss and runner.cfg.warm_start_critic
     try:
-        taken = W.take_over(runner.alg, state, critic=same_loss)
+        taken = W.take_over(runner.alg, state, critic=keep_critic)
     except ValueError as e:
         raise ConfigError(f"--init-from {src}: {e}; warm starts keep the network sizes") from None
     old_off = np.asarray(state.get("action_offset_q", runner.stand_q), dtype=float)
@@ -227,11 +228,12 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
         W.remap_actions(runner.alg.ac, old_scale, old_off, runner.action_scale_q,
                         runner.action_offset_q)
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
-    critic_note = "" if same_loss else \
+    critic_note = "" if keep_critic else \
+        "; motion critic fresh (warm_start_critic=false)" if same_loss else \
         f"; motion critic fresh (its output means another thing under {old_cfg.loss})"
     return {"checkpoint": str(src), "iteration": int(state["iteration"]),
             "samples": int(state.get("samples", 0)), "taken": taken,
-            "actions_remapped": remapped, "critic_taken": same_loss,
+            "actions_remapped": remapped, "critic_taken": keep_critic,
             "note": f"warm start from {src} (iteration {state['iteration']}, "
                     f"{int(state.get('samples', 0)):,} samples): networks and normalisers "
                     f"taken over{', actor remapped to the new action mapping' if remapped else ''}"

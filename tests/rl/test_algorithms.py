@@ -88,6 +88,22 @@ def test_style_rewards():
     assert float(b) == pytest.approx(math.log(2))
 
 
+def test_a_centred_reward_is_refused_where_it_would_not_rise_with_d():
+    """lsgan pays most at D = 1 and less on either side: shifting D by the policy's mean would
+    pay reference-like samples less than average ones, so the config refuses it."""
+    from pydantic import ValidationError
+
+    from hmimic.rl.config import TrainConfig
+
+    with pytest.raises(ValidationError, match="lsgan"):
+        TrainConfig(loss="lsgan", centered_style_reward=True)
+    for loss in ("bce", "wgan", "wgan-sb"):  # monotone in D: a shift keeps the order
+        d = torch.linspace(-3, 3, 7)
+        r = style_reward(d, CriticParams(loss=loss), offset=-1.0)
+        assert TrainConfig(loss=loss, centered_style_reward=True).centered_style_reward
+        assert bool((r[1:] >= r[:-1]).all())
+
+
 def test_normalizer_matches_numpy():
     rng = np.random.default_rng(0)
     a, b = rng.normal(2, 3, (100, 4)), rng.normal(-1, 0.5, (50, 4))

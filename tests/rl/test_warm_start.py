@@ -114,20 +114,22 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
     sets = {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
             "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000}
     got = {}
-    for loss in ("wgan-sb", "bce"):
+    for loss, keep in (("wgan-sb", True), ("bce", True), ("wgan-sb", False)):
         torch.manual_seed(1)  # both fresh critics start from the same draw
         runner = build_runner(resolve_config("demo", None, {"env": {"num_envs": 4},
-                                                            "loss": loss}, sets),
+                                                            "loss": loss},
+                                             {**sets, "warm_start_critic": keep}),
                               None, retargeted)
         fresh = {k: v.clone() for k, v in runner.alg.critic.state_dict().items()}
         lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
         after = runner.alg.critic.state_dict()
         same_as_src = all(torch.equal(after[k], state["critic"][k]) for k in after)
         unchanged = all(torch.equal(after[k], fresh[k]) for k in after)
-        got[loss] = (lineage, same_as_src, unchanged)
-    lin, same_as_src, _ = got["wgan-sb"]
+        got[loss, keep] = (lineage, same_as_src, unchanged)
+    lin, same_as_src, _ = got["wgan-sb", True]
     assert lin["critic_taken"] and "critic" in lin["taken"] and same_as_src
-    lin, same_as_src, unchanged = got["bce"]
-    assert not lin["critic_taken"] and "critic" not in lin["taken"]
-    assert unchanged and not same_as_src and "motion critic fresh" in lin["note"]
-    assert "ac" in lin["taken"]  # the policy is still taken over
+    for key, why in ((("bce", True), "under wgan-sb"), (("wgan-sb", False), "warm_start_critic")):
+        lin, same_as_src, unchanged = got[key]  # a fair loss comparison: every critic fresh
+        assert not lin["critic_taken"] and "critic" not in lin["taken"]
+        assert unchanged and not same_as_src and "motion critic fresh" in lin["note"]
+        assert why in lin["note"] and "ac" in lin["taken"]  # the policy is still taken over
