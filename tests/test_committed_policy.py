@@ -56,3 +56,20 @@ def test_the_committed_policy_json_matches_a_fresh_export(ctx, tmp_path):
         assert fresh[key] == committed[key], key
     for key in ("kp", "kd", "effort_limit_nm"):
         np.testing.assert_allclose(fresh["pd"][key], committed["pd"][key], rtol=1e-9)
+
+
+COMMITTED = sorted(p.parent for p in (ROOT / "models").glob("*/checkpoint.pt"))
+
+
+@pytest.mark.parametrize("run", COMMITTED, ids=[p.name for p in COMMITTED])
+def test_every_committed_policy_loads_and_acts_within_its_limits(run, data_dir):
+    """Every checkpoint under models/ stays loadable as code changes (its config migrated, its
+    robot resolved, its action mapping read): finite joint targets inside the joint limits."""
+    from hmimic.stages._policy import load_policy
+
+    tp = load_policy(run)
+    obs = np.random.default_rng(0).normal(size=(3, tp.policy.mean.shape[0])) * 0.3
+    q = tp.act(obs)
+    assert q.shape == (3, tp.robot.num_actuated) and np.isfinite(q).all()
+    assert (q >= tp.robot.q_lower - 1e-6).all() and (q <= tp.robot.q_upper + 1e-6).all()
+    assert np.abs(q[0] - q[1]).max() > 1e-4  # it reads its observation

@@ -78,18 +78,18 @@ def gait_bars(table: pd.DataFrame, keys: list[str], title: str) -> Figure:
 def compare_figure(runs: dict[str, pd.DataFrame]) -> Figure:
     """Critic output on reference and policy samples and style reward over samples (Fig. 5)."""
     fig, ax = plt.subplots(1, 2, figsize=(12, 4))
-    for name, df in runs.items():
-        x = df["samples"] / 1e6
+    for i, (name, df) in enumerate(runs.items()):
+        x, colour = df["samples"] / 1e6, f"C{i % 10}"  # one colour per run in both panels
         for col, ls in (("critic/d_ref_mean", "-"), ("critic/d_gen_mean", "--")):
             if col in df:
-                ax[0].plot(x, df[col].rolling(20, min_periods=1).mean(), ls,
-                           label=f"{name} {col.split('_')[1]}")
+                ax[0].plot(x, df[col].rolling(20, min_periods=1).mean(), ls, color=colour,
+                           label=name if ls == "-" else None)
         if "reward/style_reward" in df:
             m = df["reward/style_reward"].rolling(20, min_periods=1).mean()
-            line = ax[1].plot(x, m, label=name)[0]
+            ax[1].plot(x, m, color=colour, label=name)
             if "reward/style_reward_std" in df:
                 s = df["reward/style_reward_std"].rolling(20, min_periods=1).mean()
-                ax[1].fill_between(x, m - s, m + s, alpha=0.2, color=line.get_color())
+                ax[1].fill_between(x, m - s, m + s, alpha=0.2, color=colour)
     ax[0].set_title("critic output D (solid: reference, dashed: policy)")
     ax[1].set_title("style reward (mean +- std)")
     for a in ax:
