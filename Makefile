@@ -104,7 +104,7 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime|centred0-action [ABL_ITERS=N]. Each arm is one
+# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime|centred0-action|standardised [ABL_ITERS=N]. Each arm is one
 # core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations
 # (a resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
@@ -118,6 +118,8 @@ ABL_SET_centred       = --set centered_style_reward=true --set style_center=poli
 ABL_SET_centred0      = --set centered_style_reward=true --set style_center=policy --set style_max_logit=0.0
 ABL_SET_airtime       = --set env.rewards.feet_air_time=1.0
 ABL_SET_centred0-action = $(ABL_SET_centred0) $(ABL_SET_action)
+ABL_SET_standardised  = --set centered_style_reward=true --set style_center=policy \
+  --set style_standardize=true --set style_max_logit=1.0
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \

@@ -105,6 +105,7 @@ class AmpPpo:
         self.style_groups = style_groups or {}  # feature group -> slice of one frame
         self.d_ref_mean = 0.0  # running means of D on reference and on policy samples
         self.d_gen_mean = 0.0  # (centred r^S)
+        self.d_gen_std = 1.0  # running std of D on policy samples (standardised r^S)
         self.dim_x = style_dim * (cfg.style_history + 1)
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
             torch.manual_seed(cfg.seed)
@@ -171,7 +172,8 @@ class AmpPpo:
         xt = self.t(x)
         with torch.no_grad():
             offset = self.style_offset()
-            r = style_reward(self.critic(xt), self.cp, offset)
+            scale = max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
+            r = style_reward(self.critic(xt), self.cp, offset, scale)
         self.buffer.add(xt)
         return r
 
@@ -245,6 +247,7 @@ class AmpPpo:
         if stats:
             self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
             self.d_gen_mean = 0.9 * self.d_gen_mean + 0.1 * stats["d_gen_mean"]
+            self.d_gen_std = 0.9 * self.d_gen_std + 0.1 * stats["d_gen_std"]
         stats |= heldout
         if self.style_groups:  # what separates policy from reference, per feature group
             stats |= {f"w1_{k}": v for k, v in group_separation(self.critic, ref, gen,
@@ -262,7 +265,8 @@ class AmpPpo:
                "priv_norm": self.priv_norm.state_dict(), "critic": self.critic.state_dict(),
                "opt": self.opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
                "gen": self.gen.get_state(), "np_rng": self.np_rng.bit_generator.state,
-               "d_ref_mean": self.d_ref_mean, "d_gen_mean": self.d_gen_mean}
+               "d_ref_mean": self.d_ref_mean, "d_gen_mean": self.d_gen_mean,
+               "d_gen_std": self.d_gen_std}
         if self.returns is not None:
             out["return_scaler"] = self.returns.state()
         return out
@@ -279,6 +283,7 @@ class AmpPpo:
         self.np_rng.bit_generator.state = s["np_rng"]
         self.d_ref_mean = float(s.get("d_ref_mean", 0.0))
         self.d_gen_mean = float(s.get("d_gen_mean", 0.0))
+        self.d_gen_std = float(s.get("d_gen_std", 1.0))
         if self.returns is not None and "return_scaler" in s:
             self.returns.load(s["return_scaler"])
 

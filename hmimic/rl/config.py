@@ -70,6 +70,10 @@ class TrainConfig(BaseModel):
         "for reference-like motion) or on policy samples (r^S ~ 1 for the policy's typical "
         "motion, so exp(D)'s relative differences stay at a scale the velocity reward "
         "cannot drown, wherever the soft boundary puts D)"))
+    style_standardize: bool = Field(False, description=(
+        "with centered_style_reward: r^S = exp(min((D - c) / s, style_max_logit)), s the running "
+        "std of D on policy samples, so r^S grades a sample by how many of the policy's own "
+        "spreads it sits above or below c, however wide the critic has spread D"))
     critic_lr: float = Field(1e-4, gt=0)
     critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)
@@ -89,6 +93,8 @@ class TrainConfig(BaseModel):
         if samples < 2 * self.minibatches:
             raise ValueError(f"minibatches {self.minibatches} need at least 2 samples each; a "
                              f"rollout has {samples} (env.num_envs x steps_per_env)")
+        if self.style_standardize and not self.centered_style_reward:
+            raise ValueError("style_standardize: set centered_style_reward too (it scales D - c)")
         if self.centered_style_reward and self.loss == "lsgan":
             raise ValueError("centered_style_reward: the lsgan reward 1 - (D - 1)^2 / 4 peaks at "
                              "D = 1, so a shifted D would pay most below the reference; use it "

@@ -160,10 +160,12 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
         return out
 
 
-def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0) -> torch.Tensor:
-    """r^S from critic outputs (no gradient); `offset` is subtracted from D first (a centred
-    D: its running mean on reference or on policy samples)."""
-    d = d - offset
+def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0,
+                 scale: float = 1.0) -> torch.Tensor:
+    """r^S from critic outputs (no gradient); `offset` is subtracted from D first and the
+    difference divided by `scale` (a centred D: its running mean on reference or on policy
+    samples; a standardised one: also over the running std of D on policy samples)."""
+    d = (d - offset) / scale
     with torch.no_grad():
         if p.loss == "bce":
             prob = torch.sigmoid(d)

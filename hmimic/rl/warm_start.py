@@ -24,7 +24,8 @@ from torch import nn
 from hmimic.rl.networks import ActorCritic
 
 #: the algorithm state a warm start takes over (the rest of a checkpoint starts afresh)
-TAKEN = ("ac", "obs_norm", "priv_norm", "critic", "return_scaler", "d_ref_mean", "d_gen_mean")
+TAKEN = ("ac", "obs_norm", "priv_norm", "critic", "return_scaler", "d_ref_mean", "d_gen_mean",
+         "d_gen_std")
 
 
 def output_layer(ac: ActorCritic) -> nn.Linear:
@@ -77,6 +78,7 @@ def take_over(alg: Any, state: dict[str, Any], critic: bool = True) -> list[str]
         taken.append("return_scaler")
     if not critic:
         return taken
-    for name in ("d_ref_mean", "d_gen_mean"):  # the critic's running means (centred r^S)
-        setattr(alg, name, float(state.get(name, 0.0)))
-    return taken + ["d_ref_mean", "d_gen_mean"]
+    running = {"d_ref_mean": 0.0, "d_gen_mean": 0.0, "d_gen_std": 1.0}  # centred r^S
+    for name, default in running.items():
+        setattr(alg, name, float(state.get(name, default)))
+    return taken + list(running)

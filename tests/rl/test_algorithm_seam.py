@@ -107,3 +107,34 @@ def test_centred_style_reward_offset_follows_the_chosen_running_mean():
     again = alg_for(centered_style_reward=True, style_center="policy")
     again.load_state_dict(pol.state_dict())  # the running means travel with checkpoints
     assert (again.d_ref_mean, again.d_gen_mean) == (6.0, -5.0)
+
+
+def test_standardised_style_reward_grades_d_in_the_policys_own_spreads():
+    """style_standardize: r^S = exp(min((D - D_gen mean) / D_gen std, cap)), hand-computed from
+    the critic's own output; the running std travels with checkpoints; it needs a centred D."""
+    import pytest
+    import torch
+    from pydantic import ValidationError
+
+    def alg_for(**kw) -> AmpPpo:
+        return AmpPpo(TrainConfig(actor_hidden=(8,), critic_hidden=(8,),
+                                  motion_critic_hidden=(8,), **kw), obs_dim=1, act_dim=1,
+                      num_envs=2, style_dim=3)
+
+    kw = {"centered_style_reward": True, "style_center": "policy", "style_max_logit": 2.0}
+    alg = alg_for(style_standardize=True, **kw)
+    alg.d_gen_mean, alg.d_gen_std = -5.0, 4.0
+    x = np.random.default_rng(0).normal(size=(16, alg.dim_x))
+    with torch.no_grad():
+        d = alg.critic(torch.as_tensor(x, dtype=torch.float32)).numpy()
+    want = np.exp(np.minimum((d + 5.0) / 4.0, 2.0))
+    np.testing.assert_allclose(alg.style_reward(x).numpy(), want, rtol=1e-5)
+    plain = alg_for(**kw)  # unstandardised: the same D, steps of e per unit of D
+    plain.d_gen_mean = -5.0
+    np.testing.assert_allclose(plain.style_reward(x).numpy(), np.exp(np.minimum(d + 5.0, 2.0)),
+                               rtol=1e-5)
+    again = alg_for(style_standardize=True, **kw)
+    again.load_state_dict(alg.state_dict())
+    assert again.d_gen_std == 4.0
+    with pytest.raises(ValidationError, match="centered_style_reward"):
+        TrainConfig(style_standardize=True)
