@@ -79,6 +79,6 @@ def take_over(alg: Any, state: dict[str, Any], critic: bool = True) -> list[str]
     if not critic:
         return taken
     running = {"d_ref_mean": 0.0, "d_gen_mean": 0.0, "d_gen_std": 1.0}  # centred r^S
-    for name, default in running.items():
+    for name, default in running.items():  # older checkpoints lack d_gen_std: its default
         setattr(alg, name, float(state.get(name, default)))
-    return taken + list(running)
+    return taken + [n for n in running if n in state]
