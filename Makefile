@@ -104,9 +104,11 @@ train-demo: $(STAMP) data
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=control|action|eta|velocity-only|centred|centred0|airtime|centred0-action|standardised [ABL_ITERS=N]. Each arm is one
-# core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations
-# (a resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
+# checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
+# velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
+# and, from models/ablation-centred0, centred0-cont and centred0-airtime. Each arm is one core
+# (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a resume
+# counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
@@ -120,11 +122,20 @@ ABL_SET_airtime       = --set env.rewards.feet_air_time=1.0
 ABL_SET_centred0-action = $(ABL_SET_centred0) $(ABL_SET_action)
 ABL_SET_standardised  = --set centered_style_reward=true --set style_center=policy \
   --set style_standardize=true --set style_max_logit=1.0
+# Second stage, from the best arm so far (models/ablation-centred0, 12.3 M + 10.2 M samples):
+# the same settings continued (the control) and with a feet-air-time regulariser.
+ABL_FROM_centred0-cont    = models/ablation-centred0
+ABL_FROM_centred0-airtime = models/ablation-centred0
+ABL_SET_centred0-cont     = $(ABL_SET_centred0)
+ABL_SET_centred0-airtime  = $(ABL_SET_centred0) --set env.rewards.feet_air_time=2.0
+# The standardised reward (upside up to e) with a critic conditioned on the motion label: its
+# critic starts afresh (it reads a one-hot label beside each transition).
+ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \
 	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
-	  --init-from $(ABL_FROM) $(ABL_SET_$(ARM)))
+	  --init-from $(or $(ABL_FROM_$(ARM)),$(ABL_FROM)) $(ABL_SET_$(ARM)))
 
 # The paper's loss comparison (Fig. 5) from the same warm start: make losses [LOSS_SEEDS="0 1"]
 # [LOSS_ITERS=N] runs every loss and seed, two at a time on two cores (make -j2 losses); make

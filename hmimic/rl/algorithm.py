@@ -106,7 +106,10 @@ class AmpPpo:
         self.d_ref_mean = 0.0  # running means of D on reference and on policy samples
         self.d_gen_mean = 0.0  # (centred r^S)
         self.d_gen_std = 1.0  # running std of D on policy samples (standardised r^S)
-        self.dim_x = style_dim * (cfg.style_history + 1)
+        # a label-conditioned critic sees [one-hot motion label, transition] (critic_condition)
+        self.n_cond = len(reference.labels) if (self.amp and reference is not None and
+                                                cfg.critic_condition == "label") else 0
+        self.dim_x = style_dim * (cfg.style_history + 1) + self.n_cond
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
             torch.manual_seed(cfg.seed)
             self.ac = ActorCritic(obs_dim, act_dim, cfg.actor_hidden, cfg.critic_hidden,
@@ -167,9 +170,20 @@ class AmpPpo:
         self._pending = (o, a, logp, value, c)
         return a.cpu().numpy().astype(np.float64)
 
-    def style_reward(self, x: np.ndarray) -> torch.Tensor:
-        """r^S of policy style transitions (N, dim_x); stores them for the critic update."""
-        xt = self.t(x)
+    def conditioned(self, x: np.ndarray, labels: np.ndarray | None) -> np.ndarray:
+        """The critic's input for style transitions x (N, style (history + 1)) of motion
+        labels `labels` (indices into reference.labels): x itself, or [one-hot label, x] for a
+        label-conditioned critic (the newest frame stays last)."""
+        if not self.n_cond:
+            return x
+        if labels is None:
+            raise ValueError("critic_condition: label needs each transition's motion label")
+        return np.concatenate([np.eye(self.n_cond)[np.asarray(labels)], x], axis=1)
+
+    def style_reward(self, x: np.ndarray, labels: np.ndarray | None = None) -> torch.Tensor:
+        """r^S of policy style transitions (N, style (history + 1)) whose commands were drawn
+        for `labels` (read by a label-conditioned critic only); stores them for the critic."""
+        xt = self.t(self.conditioned(x, labels))
         with torch.no_grad():
             offset = self.style_offset()
             scale = max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
@@ -230,12 +244,13 @@ class AmpPpo:
         held = self.buffer.latest(cfg.critic_batch)  # this rollout's: not trained on yet
         held_ref, held_lab = self.reference.sample_labelled_transitions(
             self.np_rng, len(held), cfg.style_history)
+        held_ref = self.conditioned(held_ref, held_lab)
         heldout = heldout_rates(self.critic, self.t(held_ref), held, self.cp.loss, {
             lbl: torch.as_tensor(held_lab == i) for i, lbl in enumerate(self.reference.labels)
         }) if len(held) else {"heldout_accuracy": float("nan")}
         for _ in range(cfg.critic_updates):
-            ref = self.t(self.reference.sample_transitions(self.np_rng, cfg.critic_batch,
-                                                           cfg.style_history))
+            ref = self.t(self.conditioned(*self.reference.sample_labelled_transitions(
+                self.np_rng, cfg.critic_batch, cfg.style_history)))
             gen = self.buffer.sample(cfg.critic_batch, self.gen)
             self.critic.norm.update(torch.cat([ref, gen]))
             loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)

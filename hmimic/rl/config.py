@@ -74,6 +74,11 @@ class TrainConfig(BaseModel):
         "with centered_style_reward: r^S = exp(min((D - c) / s, style_max_logit)), s the running "
         "std of D on policy samples, so r^S grades a sample by how many of the policy's own "
         "spreads it sits above or below c, however wide the critic has spread D"))
+    critic_condition: Literal["none", "label"] = Field("none", description=(
+        "what the motion critic sees besides the style transition: nothing (the paper), or "
+        "a one-hot of the motion label (reference frames: their own; policy samples: the "
+        "label their command was drawn for), so standing under a walk command is judged "
+        "against walking; needs env.commands.mode: reference"))
     critic_lr: float = Field(1e-4, gt=0)
     critic_updates: int = Field(2, ge=0, description="critic minibatches per iteration")
     critic_batch: int = Field(512, ge=8)
@@ -95,6 +100,9 @@ class TrainConfig(BaseModel):
                              f"rollout has {samples} (env.num_envs x steps_per_env)")
         if self.style_standardize and not self.centered_style_reward:
             raise ValueError("style_standardize: set centered_style_reward too (it scales D - c)")
+        if self.critic_condition == "label" and self.env.commands.mode != "reference":
+            raise ValueError("critic_condition: label needs env.commands.mode: reference (the "
+                             "commands must be drawn per motion label)")
         if self.centered_style_reward and self.loss == "lsgan":
             raise ValueError("centered_style_reward: the lsgan reward 1 - (D - 1)^2 / 4 peaks at "
                              "D = 1, so a shifted D would pay most below the reference; use it "

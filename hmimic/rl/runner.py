@@ -59,7 +59,7 @@ class Runner:
         cmd = env.command.copy()
         res = env.step(self.action_offset_q + self.action_scale_q * a)
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
-        r_style = alg.style_reward(self.hist.reshape(env.n, -1))
+        r_style = alg.style_reward(self.hist.reshape(env.n, -1), env.command_label)
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
         if learn:
             alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,

@@ -55,9 +55,10 @@ class CommandSampler:
                 command[sel] = 0.0
         return lab
 
-    def resample_due(self, rng: np.random.Generator, command: Array,
-                     steps: NDArray[np.int_]) -> None:
-        """New commands for the environments whose episode step is a multiple of the period."""
+    def resample_due(self, rng: np.random.Generator, command: Array, steps: NDArray[np.int_]
+                     ) -> tuple[NDArray[np.intp], NDArray[np.intp] | None]:
+        """New commands for the environments whose episode step is a multiple of the period;
+        returns their ids and, in reference mode, the label index drawn for each."""
         due = np.flatnonzero((steps % self.every == 0) & (steps > 0))
-        if len(due):
-            self.sample(rng, command, due)
+        labels = self.sample(rng, command, due) if len(due) else None
+        return due, labels

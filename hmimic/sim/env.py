@@ -151,6 +151,8 @@ class VecEnv:
         self.last_last_action = np.zeros((n, nu))
         self.last_dq = np.zeros((n, nu))
         self.command = np.zeros((n, 3))
+        # index into reference.labels of the label each command was drawn for (reference mode)
+        self.command_label = np.zeros(n, dtype=np.intp)
         self.steps = np.zeros(n, dtype=int)
         self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
         self.unstable_resets = 0
@@ -179,6 +181,8 @@ class VecEnv:
         self.air_time[ids] = 0.0
         if labels is None:
             self.commands.sample(self.rng, self.command, ids)
+        else:
+            self.command_label[ids] = labels
         self.pushes.schedule(self.rng, ids)
         return self.observe()
 
@@ -212,7 +216,9 @@ class VecEnv:
         timeout = self.steps >= self.max_steps
         done = fell | timeout | bad
         self.last_dq = self.qvel[:, 6:].copy()
-        self.commands.resample_due(self.rng, self.command, self.steps)
+        due, labels = self.commands.resample_due(self.rng, self.command, self.steps)
+        if labels is not None:
+            self.command_label[due] = labels
         info = {"unstable": int(bad.sum()), "fell": int(fell.sum())}
         self.unstable_resets += int(bad.sum())
         final_obs = self.observe()
@@ -270,7 +276,7 @@ class VecEnv:
         return air
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
-                   "last_dq", "command", "steps", "unstable_resets", "air_time")
+                   "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time")
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly: physics states, buffers, counters, RNG and

@@ -215,7 +215,10 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
 
     old_cfg = config_from(state["config"], src)
     same_loss = old_cfg.loss == runner.cfg.loss
-    keep_critic = same_loss and runner.cfg.warm_start_critic
+    # a critic conditioned on other labels (or none) reads another input: it cannot be taken
+    same_input = old_cfg.critic_condition == runner.cfg.critic_condition and \
+        state["critic"]["norm.mean"].shape[-1] == runner.alg.dim_x
+    keep_critic = same_loss and same_input and runner.cfg.warm_start_critic
     try:
         taken = W.take_over(runner.alg, state, critic=keep_critic)
     except ValueError as e:
@@ -229,8 +232,7 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
                         runner.action_offset_q)
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
     critic_note = "" if keep_critic else \
-        "; motion critic fresh (warm_start_critic=false)" if same_loss else \
-        f"; motion critic fresh (its output means another thing under {old_cfg.loss})"
+        f"; motion critic fresh ({_fresh_critic_why(old_cfg, same_loss, same_input)})"
     return {"checkpoint": str(src), "iteration": int(state["iteration"]),
             "samples": int(state.get("samples", 0)), "taken": taken,
             "actions_remapped": remapped, "critic_taken": keep_critic,
@@ -240,6 +242,14 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
                     f"{critic_note}"
                     f"; optimisers, counters and envs fresh; critic buffer refilled by {steps} "
                     "steps of that policy"}
+
+
+def _fresh_critic_why(old_cfg: TrainConfig, same_loss: bool, same_input: bool) -> str:
+    if not same_loss:
+        return f"its output means another thing under {old_cfg.loss}"
+    if not same_input:
+        return f"it read another input (critic_condition={old_cfg.critic_condition})"
+    return "warm_start_critic=false"
 
 
 class _StopOnInterrupt:

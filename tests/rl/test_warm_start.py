@@ -104,7 +104,8 @@ def test_init_from_refuses_other_network_sizes_and_resume(urdf, retargeted, tmp_
 
 def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retargeted, tmp_path):
     """A wgan-sb critic's scores are not bce logits: a loss comparison from one warm start
-    starts each other loss's critic afresh, and the lineage says so."""
+    starts each other loss's critic afresh, and the lineage says so; so does a critic that
+    reads another input (conditioned on the motion label)."""
     from hmimic.stages._sim import build_runner
     from hmimic.stages.train import resolve_config, warm_start
 
@@ -114,11 +115,13 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
     sets = {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
             "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000}
     got = {}
-    for loss, keep in (("wgan-sb", True), ("bce", True), ("wgan-sb", False)):
+    label = {"critic_condition": "label", "env": {"commands": {"mode": "reference"}}}
+    for loss, keep in (("wgan-sb", True), ("bce", True), ("wgan-sb", False), ("label", True)):
         torch.manual_seed(1)  # both fresh critics start from the same draw
+        extra = label if loss == "label" else {}
         runner = build_runner(resolve_config("demo", None, {"env": {"num_envs": 4},
-                                                            "loss": loss},
-                                             {**sets, "warm_start_critic": keep}),
+                                                            "loss": "wgan-sb" if extra else loss},
+                                             {**sets, "warm_start_critic": keep, **extra}),
                               None, retargeted)
         fresh = {k: v.clone() for k, v in runner.alg.critic.state_dict().items()}
         lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
@@ -128,7 +131,8 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
         got[loss, keep] = (lineage, same_as_src, unchanged)
     lin, same_as_src, _ = got["wgan-sb", True]
     assert lin["critic_taken"] and "critic" in lin["taken"] and same_as_src
-    for key, why in ((("bce", True), "under wgan-sb"), (("wgan-sb", False), "warm_start_critic")):
+    for key, why in ((("bce", True), "under wgan-sb"), (("wgan-sb", False), "warm_start_critic"),
+                     (("label", True), "another input")):  # a label-conditioned critic
         lin, same_as_src, unchanged = got[key]  # a fair loss comparison: every critic fresh
         assert not lin["critic_taken"] and "critic" not in lin["taken"]
         assert unchanged and not same_as_src and "motion critic fresh" in lin["note"]
