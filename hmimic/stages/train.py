@@ -18,6 +18,7 @@ from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
+from hmimic.stages._card import write_model_card  # noqa: F401  (its home before _card)
 from hmimic.stages._checkpoint import (
     check_fits_robot,
     checkpoint_of,
@@ -281,89 +282,3 @@ class _StopOnInterrupt:
 
         if self._old is not None:
             signal.signal(signal.SIGINT, self._old)
-
-
-def _robot_line(saved: dict[str, Any]) -> str:
-    ins = saved["meta"]["inputs"]
-    model = ins.get("robot_model", ins.get("urdf", {})).get("path", "?")
-    name = (saved.get("robot") or {}).get("spec", {}).get("name", "JAXON_JVRC")
-    return f"{name} (`{model}`)"
-
-
-def _lineage_lines(saved: dict[str, Any]) -> list[str]:
-    w = saved.get("init_from")
-    if not w:
-        return []
-    return [f"- warm start: from `{w['checkpoint']}` (its iteration {w['iteration']}, "
-            f"{w['samples']:,} samples; actor remapped: {w['actions_remapped']}); the "
-            "counts above start there"]
-
-
-def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
-                     notes: str | None = None) -> Path:
-    """MODEL_CARD.md and learning_curve.png for a run folder."""
-    import platform
-
-    import matplotlib.pyplot as plt
-
-    from hmimic.viz.curves import learning_curves
-
-    df = pd.read_parquet(run / "metrics.parquet")
-    saved = json.loads((run / "config.json").read_text())
-    cfg = saved["config"]
-    fig = learning_curves(df, f"{run.name}: loss {cfg['loss']}")
-    with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
-        fig.savefig(tmp, dpi=90)
-    plt.close(fig)
-    last = df.iloc[-20:].mean(numeric_only=True)
-    wall = float((df["collect_s"] + df["update_s"]).sum())
-    lines = [f"# Model card: {run.name}", "",
-             f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
-             f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
-             f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
-             f"(collect + update, excluding checkpoints)",
-             f"- machine: {platform.processor() or platform.machine()}, "
-             f"{__import__('os').cpu_count()} CPU cores, no GPU",
-             f"- data: `{saved['meta']['inputs']['index']['path']}` (sha256 "
-             f"{saved['meta']['inputs']['index']['sha256'][:12]}...), robot "
-             f"{_robot_line(saved)}",
-             f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
-             f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
-             f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",
-             *_lineage_lines(saved),
-             "", "## Final metrics (mean of the last 20 iterations)", "",
-             "| metric | value |", "|---|---|"]
-    for k in ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
-              "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean", "critic/critic_gap",
-              "samples_per_s"):
-        if k in last:
-            lines.append(f"| {k} | {last[k]:.4g} |")
-    if evaluation:
-        push = evaluation.get("pushes", {})
-        lines += ["", "## Evaluation (`hmimic evaluate`)", "",
-                  f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
-                  "deterministic actions, one 20 s episode each from the stand pose; pushes "
-                  f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
-                  f"per horizontal axis every {push.get('interval_s')} s.", "",
-                  "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
-        for k, v in evaluation.items():
-            if isinstance(v, dict) and "mean_episode_length_fraction" in v:
-                lines.append(f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
-                             f"{v['mean_speed_m_s']:.3f} |")
-    steps = saved.get("resumed_with", [])
-    if steps:
-        lines += ["", "## Curriculum steps (`--resume --set`, in order)", ""]
-        lines += [f"{i}. `{json.dumps(step)}`" for i, step in enumerate(steps, 1)]
-    branches = sorted((run / "history").glob("*.parquet")) if (run / "history").is_dir() else []
-    if branches:
-        lines += ["", "Abandoned branches (their metrics, for the record): " +
-                  ", ".join(f"`history/{b.name}`" for b in branches)]
-    if notes:
-        lines += ["", "## Notes", "", notes.strip()]
-    lines += ["", "![learning curve](learning_curve.png)", "",
-              "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
-              str(run) + "`."]
-    out = run / "MODEL_CARD.md"
-    with atomic_path(out) as tmp:
-        tmp.write_text("\n".join(lines) + "\n")
-    return out

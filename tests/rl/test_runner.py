@@ -129,7 +129,7 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
     assert cmp.exit_code == 0, cmp.output
     assert "wgan-sb" in (tmp_path / "cmp" / "compare.md").read_text()
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 5000
-    from hmimic.stages.train import write_model_card
+    from hmimic.stages._card import write_model_card
 
     card = write_model_card(out)
     text = card.read_text()

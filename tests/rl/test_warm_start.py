@@ -5,8 +5,10 @@ same spread in radians; counters restart; the lineage is recorded; sizes must ma
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 from typer.testing import CliRunner
 
@@ -137,3 +139,35 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
         assert not lin["critic_taken"] and "critic" not in lin["taken"]
         assert unchanged and not same_as_src and "motion critic fresh" in lin["note"]
         assert why in lin["note"] and "ac" in lin["taken"]  # the policy is still taken over
+
+
+def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_path, monkeypatch):
+    """Each run counts up to the iteration the next one took over (a source trained on after
+    the warm start does not inflate the budget); a source that is not here ends the chain."""
+    import pandas as pd
+
+    from hmimic.stages._card import _lineage_table, lineage_rows
+
+    def run(name: str, iterations: int, init_from: dict | None) -> None:
+        d = tmp_path / name
+        d.mkdir()
+        it = np.arange(1, iterations + 1)
+        pd.DataFrame({"iteration": it, "samples": it * 100, "collect_s": np.full(iterations, 30.0),
+                      "update_s": np.full(iterations, 6.0)}).to_parquet(d / "metrics.parquet")
+        (d / "config.json").write_text(json.dumps({"init_from": init_from} if init_from else {}))
+
+    monkeypatch.chdir(tmp_path)
+    run("scratch", 300, None)  # 300 iterations, of which the next run took 200
+    run("mid", 100, {"checkpoint": "scratch/checkpoint.pt", "iteration": 200, "samples": 20000})
+    run("top", 50, {"checkpoint": "mid/checkpoint.pt", "iteration": 100, "samples": 10000})
+    rows = lineage_rows(Path("top"), json.loads(Path("top/config.json").read_text()))
+    assert [(r["run"], r["iterations"], r["samples"]) for r in rows] == [
+        ("top", 50, 5000), ("mid", 100, 10000), ("scratch", 200, 20000)]
+    assert [r["training_h"] for r in rows] == pytest.approx([0.5, 1.0, 2.0])  # 36 s per iter
+    table = _lineage_table(Path("top"), json.loads(Path("top/config.json").read_text()))
+    assert table[-1] == "| total | | 35,000 | 3.50 |"
+    run("orphan", 10, {"checkpoint": "gone/checkpoint.pt", "iteration": 7, "samples": 700})
+    rows = lineage_rows(Path("orphan"), json.loads(Path("orphan/config.json").read_text()))
+    assert rows[-1]["missing"] and rows[-1]["samples"] == 700 and len(rows) == 2
+    table = _lineage_table(Path("orphan"), json.loads(Path("orphan/config.json").read_text()))
+    assert table[-1] == "| total | | 1,700 | 0.10 + the missing source's |"

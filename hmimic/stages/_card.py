@@ -1,0 +1,142 @@
+"""The model card of a run folder: MODEL_CARD.md and learning_curve.png, with the full lineage
+of warm starts (each source's samples and training time up to the iteration taken over)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from hmimic.io.artifacts import atomic_path
+
+
+def _robot_line(saved: dict[str, Any]) -> str:
+    ins = saved["meta"]["inputs"]
+    model = ins.get("robot_model", ins.get("urdf", {})).get("path", "?")
+    name = (saved.get("robot") or {}).get("spec", {}).get("name", "JAXON_JVRC")
+    return f"{name} (`{model}`)"
+
+
+def _lineage_lines(saved: dict[str, Any]) -> list[str]:
+    w = saved.get("init_from")
+    if not w:
+        return []
+    return [f"- warm start: from `{w['checkpoint']}` (its iteration {w['iteration']}, "
+            f"{w['samples']:,} samples; actor remapped: {w['actions_remapped']}); the "
+            "counts above start there"]
+
+
+def lineage_rows(run: Path, saved: dict[str, Any]) -> list[dict[str, Any]]:
+    """The chain of warm starts from `run` back to a run from scratch: per run (newest first)
+    the iterations, samples and training time (collect + update) it contributed, i.e. up to
+    the iteration the next run took over. Sources are read where `init_from` names them; where
+    one is not here the chain ends with its recorded counts and `missing: True`."""
+    rows: list[dict[str, Any]] = []
+    cur, cur_saved, upto = run, saved, None
+    for _ in range(64):  # a chain of warm starts, never a cycle
+        df = pd.read_parquet(cur / "metrics.parquet",
+                             columns=["iteration", "samples", "collect_s", "update_s"])
+        if upto is not None:
+            df = df[df["iteration"] <= upto]
+        rows.append({"run": str(cur), "iterations": int(df["iteration"].iloc[-1]),
+                     "samples": int(df["samples"].iloc[-1]),
+                     "training_h": float((df["collect_s"] + df["update_s"]).sum()) / 3600})
+        w = cur_saved.get("init_from")
+        if not w:
+            break
+        src = Path(w["checkpoint"]).parent
+        if not ((src / "config.json").is_file() and (src / "metrics.parquet").is_file()):
+            rows.append({"run": str(src), "iterations": int(w["iteration"]),
+                         "samples": int(w["samples"]), "training_h": float("nan"),
+                         "missing": True})
+            break
+        cur, cur_saved = src, json.loads((src / "config.json").read_text())
+        upto = int(w["iteration"])
+    return rows
+
+
+def _lineage_table(run: Path, saved: dict[str, Any]) -> list[str]:
+    if not saved.get("init_from"):
+        return []
+    rows = lineage_rows(run, saved)
+    lines = ["", "## Lineage (warm starts, newest first)", "",
+             "| run | iterations | samples | training time [h] |", "|---|---|---|---|"]
+    lines += [f"| `{r['run']}`{' (not here: counts as recorded)' if r.get('missing') else ''} "
+              f"| {r['iterations']} | {r['samples']:,} | {r['training_h']:.2f} |" for r in rows]
+    known_h = sum(r["training_h"] for r in rows if not r.get("missing"))
+    more = " + the missing source's" if any(r.get("missing") for r in rows) else ""
+    lines.append(f"| total | | {sum(r['samples'] for r in rows):,} | {known_h:.2f}{more} |")
+    return lines
+
+
+def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
+                     notes: str | None = None) -> Path:
+    """MODEL_CARD.md and learning_curve.png for a run folder."""
+    import platform
+
+    import matplotlib.pyplot as plt
+
+    from hmimic.viz.curves import learning_curves
+
+    df = pd.read_parquet(run / "metrics.parquet")
+    saved = json.loads((run / "config.json").read_text())
+    cfg = saved["config"]
+    fig = learning_curves(df, f"{run.name}: loss {cfg['loss']}")
+    with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=90)
+    plt.close(fig)
+    last = df.iloc[-20:].mean(numeric_only=True)
+    wall = float((df["collect_s"] + df["update_s"]).sum())
+    lines = [f"# Model card: {run.name}", "",
+             f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
+             f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
+             f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
+             f"(collect + update, excluding checkpoints)",
+             f"- machine: {platform.processor() or platform.machine()}, "
+             f"{__import__('os').cpu_count()} CPU cores, no GPU",
+             f"- data: `{saved['meta']['inputs']['index']['path']}` (sha256 "
+             f"{saved['meta']['inputs']['index']['sha256'][:12]}...), robot "
+             f"{_robot_line(saved)}",
+             f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
+             f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
+             f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",
+             *_lineage_lines(saved),
+             "", "## Final metrics (mean of the last 20 iterations)", "",
+             "| metric | value |", "|---|---|"]
+    for k in ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
+              "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean", "critic/critic_gap",
+              "samples_per_s"):
+        if k in last:
+            lines.append(f"| {k} | {last[k]:.4g} |")
+    lines += _lineage_table(run, saved)
+    if evaluation:
+        push = evaluation.get("pushes", {})
+        lines += ["", "## Evaluation (`hmimic evaluate`)", "",
+                  f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
+                  "deterministic actions, one 20 s episode each from the stand pose; pushes "
+                  f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
+                  f"per horizontal axis every {push.get('interval_s')} s.", "",
+                  "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
+        for k, v in evaluation.items():
+            if isinstance(v, dict) and "mean_episode_length_fraction" in v:
+                lines.append(f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
+                             f"{v['mean_speed_m_s']:.3f} |")
+    steps = saved.get("resumed_with", [])
+    if steps:
+        lines += ["", "## Curriculum steps (`--resume --set`, in order)", ""]
+        lines += [f"{i}. `{json.dumps(step)}`" for i, step in enumerate(steps, 1)]
+    branches = sorted((run / "history").glob("*.parquet")) if (run / "history").is_dir() else []
+    if branches:
+        lines += ["", "Abandoned branches (their metrics, for the record): " +
+                  ", ".join(f"`history/{b.name}`" for b in branches)]
+    if notes:
+        lines += ["", "## Notes", "", notes.strip()]
+    lines += ["", "![learning curve](learning_curve.png)", "",
+              "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
+              str(run) + "`."]
+    out = run / "MODEL_CARD.md"
+    with atomic_path(out) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    return out
