@@ -13,6 +13,9 @@ setup: $(STAMP)
 # Under a lock where flock exists: two targets started side by side (make ablation ARM=a &
 # make ablation ARM=b) must not build one .venv at the same time; the second finds it built.
 LOCK := $(if $(shell command -v flock 2>/dev/null),flock $(VENV).lock,)
+# The same for a dataset index two targets need at once (make -j2 losses): `hmimic retarget`
+# refuses a folder another retarget holds, so the second waits here and then finds it cached.
+DATA_LOCK := $(if $(LOCK),mkdir -p data/processed && flock data/processed/.retarget.lock,)
 
 $(STAMP): pyproject.toml
 	@$(LOCK) $(MAKE) --no-print-directory venv-build
@@ -81,7 +84,7 @@ data/processed/bindings/%.binding.json: $(DATA)/mocap/%.bvh | $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind $< -o $@
 
 data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml | $(STAMP)
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(CLIPS) --keep-flagged --summary data/processed/retarget/summary.json
+	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(CLIPS) --keep-flagged --summary data/processed/retarget/summary.json
 
 $(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss $(REPRO_LOSS) --preset $(if $(filter paper,$(SCALE)),paper,demo) \
@@ -169,7 +172,7 @@ G1_CONFIG ?= pipelines/configs/g1-effort.yaml
 G1_RUN    ?= runs/g1-effort
 G1_ITERS  ?= 3000
 $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
+	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --robot g1 --index $(G1_INDEX) --iterations $(G1_ITERS) \
 	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG))
