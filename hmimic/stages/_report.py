@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
+from hmimic.stages._checkpoint import config_from
 from hmimic.stages._files import save_fig
 
 
@@ -201,7 +202,8 @@ def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
         df = pd.read_parquet(r / "metrics.parquet")
         cfg = json.loads((r / "config.json").read_text())["config"]
         dfs[r.name] = df
-        cfgs.append(cfg)
+        # resolved in today's schema: a field newer than a run's config shows its default
+        cfgs.append(config_from(cfg, r / "config.json").model_dump(mode="json"))
         summary = _evaluation_summary(r)
         rows.append({"run": r.name, "loss": cfg["loss"]} | training_row(df)
                     | _w1_numbers(summary))
