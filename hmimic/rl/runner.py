@@ -56,10 +56,10 @@ class Runner:
         (the PPO step is dropped)."""
         cfg, env, alg = self.cfg, self.env, self.alg
         a = alg.act(self.obs, self.priv if cfg.privileged_critic else None)
-        cmd = env.command.copy()
+        cmd, label = env.command.copy(), env.command_label.copy()  # what this step obeyed
         res = env.step(self.action_offset_q + self.action_scale_q * a)
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
-        r_style = alg.style_reward(self.hist.reshape(env.n, -1), env.command_label)
+        r_style = alg.style_reward(self.hist.reshape(env.n, -1), label)
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
         if learn:
             alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,
