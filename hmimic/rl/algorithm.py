@@ -47,9 +47,6 @@ class TransitionSource(Protocol):
 
     labels: list[str]
 
-    def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
-        ...
-
     def sample_labelled_transitions(self, rng: np.random.Generator, n: int, steps: int
                                     ) -> tuple[np.ndarray, np.ndarray]:
         ...
@@ -185,9 +182,7 @@ class AmpPpo:
         for `labels` (read by a label-conditioned critic only); stores them for the critic."""
         xt = self.t(self.conditioned(x, labels))
         with torch.no_grad():
-            offset = self.style_offset()
-            scale = max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
-            r = style_reward(self.critic(xt), self.cp, offset, scale)
+            r = style_reward(self.critic(xt), self.cp, self.style_offset(), self.style_scale())
         self.buffer.add(xt)
         return r
 
@@ -196,6 +191,11 @@ class AmpPpo:
         if not self.cp.centered_reward:
             return 0.0
         return self.d_ref_mean if self.cp.center == "reference" else self.d_gen_mean
+
+    def style_scale(self) -> float:
+        """s of a standardised r^S = exp((D - c) / s): the running std of D on policy samples;
+        1 when r^S is not standardised."""
+        return max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
 
     def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
                      timeout: np.ndarray, final_obs: np.ndarray | None = None,

@@ -29,9 +29,6 @@ class TwoLabels:
         x = rng.normal(3.0 * lab[:, None], 0.1, size=(n, 2 * (steps + 1)))
         return x, lab
 
-    def sample_transitions(self, rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
-        return self.sample_labelled_transitions(rng, n, steps)[0]
-
 
 def _alg(condition: str) -> AmpPpo:
     cfg = TrainConfig(actor_hidden=(8,), critic_hidden=(8,), motion_critic_hidden=(16, 16),
