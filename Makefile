@@ -109,9 +109,10 @@ train-demo: $(STAMP) data
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
 # checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
-# and, from models/ablation-centred0, centred0-cont and centred0-airtime. Each arm is one core
-# (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a resume
-# counts iterations from where it stopped). 6,500 iterations = 10 M samples.
+# and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
+# models/wgan-sb-walk, mirror and ramp. Each arm is one core (about 1.1k samples/s); running
+# it again continues it for ABL_ITERS more iterations (a resume counts iterations from where
+# it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
@@ -131,6 +132,14 @@ ABL_FROM_centred0-cont    = models/ablation-centred0
 ABL_FROM_centred0-airtime = models/ablation-centred0
 ABL_SET_centred0-cont     = $(ABL_SET_centred0)
 ABL_SET_centred0-airtime  = $(ABL_SET_centred0) --set env.rewards.feet_air_time=2.0
+# Third stage, from the committed walking policy (models/wgan-sb-walk = centred0-airtime): the
+# reference clips with left-right mirrored copies (hypothesis 9: the SFU walk turns 27 deg/s).
+ABL_FROM_mirror           = models/wgan-sb-walk
+ABL_SET_mirror            = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true
+# ... and with half the forward-speed draws ramped (0.1-1 m/s^2, from rest after a reset in the
+# stand pose): the sweep's slow ramp left it standing up to 1.0 m/s.
+ABL_FROM_ramp             = models/wgan-sb-walk
+ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_prob=0.5
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
@@ -165,7 +174,8 @@ loss-job-%: $(STAMP) data/processed/retarget/index.json
 	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
 
 # Issue 14: Unitree G1 on its own walk clips (one core): make g1 [G1_CONFIG=...] [G1_RUN=...]
-# [G1_ITERS=N]; running it again resumes for G1_ITERS more. g1-effort.yaml: per-joint action scales.
+# [G1_ITERS=N] [G1_FROM=models/...]; running it again resumes for G1_ITERS more. g1-effort.yaml:
+# per-joint action scales; g1-push.yaml: pushes and walk commands, warm-started from g1-stand.
 G1_CLIPS  = $(addprefix $(DATA)/mocap/,cmu_02_01_walk.bvh sfu_0005_Walking001.bvh cmu_131_01_start_walk_stop.bvh)
 G1_INDEX  = data/processed/retarget-g1-walk/index.json
 G1_CONFIG ?= pipelines/configs/g1-effort.yaml
@@ -175,7 +185,8 @@ $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --robot g1 --index $(G1_INDEX) --iterations $(G1_ITERS) \
-	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG))
+	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
+	  $(if $(G1_FROM),--init-from $(G1_FROM)))
 
 # The arm's gait (with frames), sweep and push matrix on seed 12345 (not a training seed), then
 # the ablation table of every arm run so far beside the warm start.

@@ -4,7 +4,9 @@
 `max_lin_vel_x`), with a share `stand_prob` of zero commands. `mode: reference` first draws a
 motion label by the reference mix's probabilities and then a speed in that label's measured
 range (stand: zero), so the commands ask for what the references show; the env then starts
-reference-initialised episodes in a frame of the same label."""
+reference-initialised episodes in a frame of the same label. With `ramp_prob` > 0, CommandRamp
+lets a share of the forward speeds drawn rise (or fall) to their value at a limited rate, as a
+joystick or a planner would, instead of jumping there."""
 
 from __future__ import annotations
 
@@ -62,3 +64,33 @@ class CommandSampler:
         due = np.flatnonzero((steps % self.every == 0) & (steps > 0))
         labels = self.sample(rng, command, due) if len(due) else None
         return due, labels
+
+
+class CommandRamp:
+    """Forward-speed commands that approach their drawn value at a rate drawn per ramp in
+    `ramp_accel_m_s2`, for a share `ramp_prob` of the draws (the others jump to it)."""
+
+    def __init__(self, cfg: CommandConfig, n: int, dt_s: float):
+        self.cfg, self.dt = cfg, dt_s
+        self.target_m_s = np.zeros(n)  # the drawn forward speed each ramp heads for
+        self.rate_m_s2 = np.zeros(n)  # 0: no ramp under way
+
+    def start(self, rng: np.random.Generator, command: Array, ids: NDArray[np.intp],
+              from_m_s: Array) -> None:
+        """The forward speeds just drawn into `command[ids]` become targets; a share ramp_prob
+        of them restart from `from_m_s` (per id). Draws nothing when ramp_prob is 0."""
+        self.target_m_s[ids] = command[ids, 0]
+        self.rate_m_s2[ids] = 0.0
+        if self.cfg.ramp_prob <= 0.0 or len(ids) == 0:
+            return
+        pick = rng.random(len(ids)) < self.cfg.ramp_prob
+        sel = ids[pick]
+        self.rate_m_s2[sel] = rng.uniform(*self.cfg.ramp_accel_m_s2, size=len(sel))
+        command[sel, 0] = from_m_s[pick]
+
+    def advance(self, command: Array) -> None:
+        """One policy step of every ramp under way: command vx moves toward its target."""
+        if not self.rate_m_s2.any():
+            return
+        dv = self.rate_m_s2 * self.dt
+        command[:, 0] += np.clip(self.target_m_s - command[:, 0], -dv, dv)

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
 from hmimic.sim.backend import STATE_SPEC, make_backend
-from hmimic.sim.commands import CommandSampler
+from hmimic.sim.commands import CommandRamp, CommandSampler
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS, stand_qpos
 from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
@@ -153,6 +153,7 @@ class VecEnv:
         self.command = np.zeros((n, 3))
         # index into reference.labels of the label each command was drawn for (reference mode)
         self.command_label = np.zeros(n, dtype=np.intp)
+        self.ramp = CommandRamp(self.cfg.commands, n, self.dt)
         self.steps = np.zeros(n, dtype=int)
         self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
         self.unstable_resets = 0
@@ -183,6 +184,10 @@ class VecEnv:
             self.commands.sample(self.rng, self.command, ids)
         else:
             self.command_label[ids] = labels
+        # a ramp starts from 0 where the robot starts at rest (the stand pose), else from the
+        # drawn speed itself (no ramp: a reference-initialised robot already moves at it)
+        at_rest = np.all(qvel == 0.0, axis=1)
+        self.ramp.start(self.rng, self.command, ids, np.where(at_rest, 0.0, self.command[ids, 0]))
         self.pushes.schedule(self.rng, ids)
         return self.observe()
 
@@ -216,9 +221,7 @@ class VecEnv:
         timeout = self.steps >= self.max_steps
         done = fell | timeout | bad
         self.last_dq = self.qvel[:, 6:].copy()
-        due, labels = self.commands.resample_due(self.rng, self.command, self.steps)
-        if labels is not None:
-            self.command_label[due] = labels
+        self._next_commands()
         info = {"unstable": int(bad.sum()), "fell": int(fell.sum())}
         self.unstable_resets += int(bad.sum())
         final_obs = self.observe()
@@ -227,6 +230,17 @@ class VecEnv:
             self._end_episodes(np.flatnonzero(done))
             obs = self.observe()
         return StepResult(obs, style, reward, terms, done, timeout & ~fell, info, final_obs)
+
+    def _next_commands(self) -> None:
+        """The command of the next step: ramps under way advance, due resamples draw anew (a
+        ramp then starts from the command the robot was following)."""
+        self.ramp.advance(self.command)
+        before_m_s = self.command[:, 0].copy()
+        due, labels = self.commands.resample_due(self.rng, self.command, self.steps)
+        if labels is not None:
+            self.command_label[due] = labels
+        if len(due):
+            self.ramp.start(self.rng, self.command, due, before_m_s[due])
 
     def _end_episodes(self, ids: Ids) -> None:
         rc = self.cfg.randomization
@@ -283,6 +297,7 @@ class VecEnv:
         each environment's randomised physics."""
         out = {k: copy.deepcopy(getattr(self, k)) for k in self._STATE_KEYS}
         out["next_push"] = self.pushes.next_step.copy()
+        out["ramp"] = (self.ramp.target_m_s.copy(), self.ramp.rate_m_s2.copy())
         out["rng"] = self.rng.bit_generator.state
         if self.pool is not None:
             out["pool"] = self.pool.state()
@@ -296,6 +311,8 @@ class VecEnv:
             if k in s:  # states saved before a key existed keep its fresh value
                 setattr(self, k, copy.deepcopy(s[k]))
         self.pushes.next_step = s["next_push"].copy()
+        if "ramp" in s:  # states saved before command ramps existed: none under way
+            self.ramp.target_m_s, self.ramp.rate_m_s2 = (a.copy() for a in s["ramp"])
         self.rng.bit_generator.state = s["rng"]
         for m, phys in zip(self.models, s.get("physics") or [], strict=False):
             for k, v in phys.items():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from hmimic.sim.config import SimConfig
 
@@ -21,6 +21,18 @@ class CommandConfig(BaseModel):
         "uniform: vx uniform in lin_vel_x (stand_prob zeros); reference: a motion label by "
         "the reference mix, then vx in its measured speed range (stand: 0), and reference-"
         "initialised resets in a frame of that label"))
+    ramp_prob: float = Field(0.0, ge=0, le=1, description=(
+        "share of forward-speed draws approached at a limited rate instead of jumped to: "
+        "from 0 after a reset in the stand pose, from the old command at a resample"))
+    ramp_accel_m_s2: tuple[float, float] = Field((0.1, 1.0), description=(
+        "range of the ramps' rates [m/s^2], drawn uniformly per ramp"))
+
+    @field_validator("ramp_accel_m_s2")
+    @classmethod
+    def _positive_range(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not 0.0 < v[0] <= v[1]:
+            raise ValueError(f"needs 0 < low <= high, got {list(v)}")
+        return v
 
 
 class RewardConfig(BaseModel):

@@ -71,7 +71,7 @@ def evaluation_env(tp: TrainedPolicy, n: int, seed: int, model: mujoco.MjModel |
     e = tp.cfg.env
     rc = e.randomization.model_copy(update={"enabled": n > 1, "pushes": False,
                                             **(randomization or {})})
-    cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0,
+    cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0, "ramp_prob": 0.0,
                                         "mode": "uniform"})  # the protocol sets commands
     cfg = e.model_copy(update={"num_envs": n, "reference_init_prob": 0.0,
                                "episode_length_s": 1e4, "randomization": rc, "commands": cmd,
