@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-PROTOCOLS = ("sweep", "gait", "push", "stairs", "sim2sim")
+PROTOCOLS = ("sweep", "gait", "turn", "push", "stairs", "sim2sim")
 
 
 class EvaluateConfig(BaseModel):

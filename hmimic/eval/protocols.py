@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from hmimic.eval.gait import (
     DEFAULT_RULE,
     ContactRule,
+    base_yaw,
     classify_gait,
     gait_metrics,
     heading_speed,
@@ -224,6 +225,50 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
                          "survival": float(survived[ids].mean()),
                          "fell_before_push": int(pre_fall[ids].sum())})
     return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- yaw tracking
+def turn_tracking(env: VecEnv, policy: Policy, speeds_m_s: Array, yaw_rates_rad_s: Array,
+                  reps: int, hold_s: float = 2.0, accel: float = 0.5, settle_s: float = 2.0,
+                  window_s: float = 6.0) -> dict[str, Any]:
+    """Heading-rate tracking: every (forward speed, yaw rate) pair, reps envs each, from hold_s
+    of standing (forward speed ramped at `accel`, yaw rate stepped); the base's world yaw rate
+    over the last window_s. Per speed, a line fit of measured on commanded yaw rate: gain 1 and
+    bias 0 is perfect tracking. env must have len(speeds) * len(yaw_rates) * reps envs."""
+    grid = np.array([(v, w) for v in speeds_m_s for w in yaw_rates_rad_s], dtype=float)
+    cmd = np.repeat(grid, reps, axis=0)
+    assert env.n == len(cmd), (env.n, len(cmd))
+    start = int(round((hold_s + cmd[:, 0].max() / accel + settle_s) / env.dt))
+    steps = start + int(round(window_s / env.dt))
+
+    def schedule(t: int, s: float) -> Array:
+        on = s >= hold_s
+        v = np.minimum(cmd[:, 0], accel * max(s - hold_s, 0.0))
+        return np.stack([v, 0 * v, cmd[:, 1] * on], axis=1)
+    rec = record(env, policy, schedule, steps)
+    alive = rec.alive[-1]
+    yaw = base_yaw(rec.base_quat_wxyz[start:steps].transpose(1, 0, 2))  # (N, T)
+    rate = np.degrees((yaw[:, -1] - yaw[:, 0]) / ((steps - start - 1) * env.dt))
+    rows = []
+    for k, (v, w) in enumerate(grid):
+        ids = np.arange(reps) + k * reps
+        ok = ids[alive[ids]]
+        rows.append({"command_m_s": v, "command_yaw_deg_s": float(np.degrees(w)),
+                     "survived": f"{len(ok)}/{reps}",
+                     "yaw_rate_deg_s": float(rate[ok].mean()) if len(ok) else float("nan")})
+    table = pd.DataFrame(rows)
+    return {"table": table, "fit": _yaw_fit(table), "recording": rec, "window": (start, steps)}
+
+
+def _yaw_fit(table: pd.DataFrame) -> list[dict[str, float]]:
+    """Per forward speed: measured = gain * commanded + bias [deg/s] (least squares)."""
+    out = []
+    for v, g in table.dropna(subset=["yaw_rate_deg_s"]).groupby("command_m_s"):
+        x, y = g["command_yaw_deg_s"].to_numpy(), g["yaw_rate_deg_s"].to_numpy()
+        gain, bias = np.polyfit(x, y, 1) if len(np.unique(x)) > 1 else (float("nan"), y.mean())
+        out.append({"command_m_s": float(v), "gain": float(gain), "bias_deg_s": float(bias),
+                    "max_abs_error_deg_s": float(np.abs(y - x).max())})
+    return out
 
 
 # -------------------------------------------------------------------------------- stairs

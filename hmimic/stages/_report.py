@@ -116,6 +116,14 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
                   "![sweep](sweep.png)", ""]
     if "gait" in results:
         lines += _gait_section(results["gait"])
+    if "turn" in results:
+        fit = pd.DataFrame(results["turn"]["fit"])
+        lines += ["## Yaw-rate tracking (`turn`)", "",
+                  "From 2 s of standing: forward speed ramped at 0.5 m/s^2, yaw rate stepped; "
+                  "the base's world yaw rate over the last 6 s. Fit per speed: measured = gain "
+                  "x commanded + bias (gain 1, bias 0: perfect).", "",
+                  md_table(results["turn"]["table"]), "", md_table(fit), "",
+                  "![turn](turn.png)", ""]
     if "push" in results:
         lines += _push_section(results["push"])
     if "stairs" in results:

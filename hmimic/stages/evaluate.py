@@ -118,6 +118,21 @@ def _gait_frames(ctx: Context, res: dict[str, Any], clips: list[Any], out: Path)
     return files
 
 
+def run_turn(ctx: Context, out: Path, v_max: float | None, reps: int = 2) -> dict[str, Any]:
+    """Yaw-rate tracking standing and at 0.8 of the top speed, over the trained yaw range."""
+    from hmimic.viz.eval_plots import turn_figure
+
+    c = ctx.cfg.env.commands
+    top = v_max if v_max is not None else min(c.lin_vel_x[1], c.max_lin_vel_x, 1.0)
+    speeds = np.array([0.0, round(0.8 * top, 2)])
+    yaw = np.unique(np.round(np.linspace(c.yaw_rate[0], c.yaw_rate[1], 5), 4))
+    res = P.turn_tracking(ctx.env(len(speeds) * len(yaw) * reps), ctx.act, speeds, yaw, reps)
+    res["files"] = [_save_table(res["table"], out / "turn.parquet"),
+                    _save_fig(turn_figure(res["table"], f"{ctx.run.name}: yaw-rate tracking"),
+                              out / "turn.png")]
+    return res
+
+
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
     from hmimic.viz.eval_plots import push_heatmap
 
@@ -215,6 +230,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
         "sweep": lambda: run_sweep(ctx, out, envs, v_max, video),
         "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed,  # type: ignore
                                  video),
+        "turn": lambda: run_turn(ctx, out, v_max),
         "push": lambda: run_push(ctx, out, push_reps, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
         "sim2sim": lambda: run_sim2sim(ctx, out)}
@@ -254,6 +270,8 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
     if "gait" in results:
         s["gait"] = {"table": _records(results["gait"]["table"]),
                      "w1": _records(results["gait"]["w1"])}
+    if "turn" in results:
+        s["turn"] = {"table": _records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
     if "push" in results:
         s["push"] = {k: _records(v) for k, v in results["push"]["tables"].items()}
     if "stairs" in results:

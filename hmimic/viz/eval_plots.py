@@ -41,6 +41,21 @@ def sweep_figure(series: pd.DataFrame, table: pd.DataFrame, title: str) -> Figur
     return fig
 
 
+def turn_figure(table: pd.DataFrame, title: str) -> Figure:
+    """Measured against commanded yaw rate, one line per forward speed, identity dashed."""
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    lim = max(1.0, float(np.nanmax(np.abs(table[["command_yaw_deg_s", "yaw_rate_deg_s"]]))))
+    ax.plot([-lim, lim], [-lim, lim], "k--", lw=1, label="perfect tracking")
+    for v, g in table.groupby("command_m_s"):
+        ax.plot(g["command_yaw_deg_s"], g["yaw_rate_deg_s"], "o-", label=f"{v:g} m/s")
+    ax.set_xlabel("commanded yaw rate [deg/s]")
+    ax.set_ylabel("measured yaw rate [deg/s]")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def push_heatmap(table: pd.DataFrame, title: str) -> Figure:
     piv = table.pivot(index="direction", columns="magnitude_m_s", values="survival")
     order = [d for d in ("forward", "forward-left", "left", "back-left", "back", "back-right",
