@@ -110,7 +110,7 @@ train-demo: $(STAMP) data
 # checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
-# models/wgan-sb-walk, mirror and ramp. Each arm is one core (about 1.1k samples/s); running
+# models/wgan-sb-walk, mirror, ramp and yaw. Each arm is one core (about 1.1k samples/s); running
 # it again continues it for ABL_ITERS more iterations (a resume counts iterations from where
 # it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
@@ -140,6 +140,10 @@ ABL_SET_mirror            = $(ABL_SET_centred0-airtime) --set env.reference.mirr
 # stand pose): the sweep's slow ramp left it standing up to 1.0 m/s.
 ABL_FROM_ramp             = models/wgan-sb-walk
 ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_prob=0.5
+# ... and with the yaw-rate term's weight doubled (beta_yaw 1.0): it tracks yaw commands with
+# gain 0.32 and a +9.5 deg/s bias at 0.8 m/s (the turn protocol).
+ABL_FROM_yaw              = models/wgan-sb-walk
+ABL_SET_yaw               = $(ABL_SET_centred0-airtime) --set env.rewards.beta_yaw=1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
