@@ -35,7 +35,8 @@ def render_poses(model: mujoco.MjModel, qpos: Array, size: tuple[int, int] = (36
                  distance_m: float = 3.6) -> list[NDArray[np.uint8]]:
     """One side-view image per row of qpos (K, nq); the camera follows the base at a fixed
     height and looks at the left side of the rows' mean heading (not each frame's pelvis yaw,
-    which sways within a stride)."""
+    which sways within a stride). Every pose is drawn with its base moved over the origin, so
+    the scene's lights fall on a policy that has walked 20 m as on a clip near the start."""
     renderer = mujoco.Renderer(model, *size)
     d = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
@@ -44,10 +45,11 @@ def render_poses(model: mujoco.MjModel, qpos: Array, size: tuple[int, int] = (36
     yaw = yaw_of(qpos[:, 3:7])
     cam.azimuth = float(np.degrees(np.arctan2(np.sin(yaw).mean(), np.cos(yaw).mean()))) + 90.0
     images = []
+    cam.lookat[:] = [0.0, 0.0, 0.8]
     for row in qpos:
         d.qpos[:] = row
+        d.qpos[:2] = 0.0
         mujoco.mj_forward(model, d)
-        cam.lookat[:] = [row[0], row[1], 0.8]
         renderer.update_scene(d, cam)
         images.append(renderer.render().copy())
     renderer.close()
