@@ -196,7 +196,7 @@ g1: $(STAMP) $(G1_INDEX)
 # the ablation table of every arm run so far beside the warm start.
 ABL_EVAL_SEED ?= 12345
 ablation-eval: $(STAMP)
-	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,push \
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,turn,push \
 	  --video --max 1.25 --seed $(ABL_EVAL_SEED) -o reports/ablation-$(ARM)
 
 ablation-table: $(STAMP)
