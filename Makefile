@@ -192,8 +192,8 @@ g1: $(STAMP) $(G1_INDEX)
 	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
 	  $(if $(G1_FROM),--init-from $(G1_FROM)))
 
-# The arm's gait (with frames), sweep and push matrix on seed 12345 (not a training seed), then
-# the ablation table of every arm run so far beside the warm start.
+# The arm's gait (with frames), sweep, yaw tracking and push matrix on seed 12345 (not a
+# training seed), then the ablation table of every arm run so far beside the warm start.
 ABL_EVAL_SEED ?= 12345
 ablation-eval: $(STAMP)
 	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,turn,push \
