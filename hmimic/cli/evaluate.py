@@ -45,8 +45,10 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                              "(needs MUJOCO_GL=egl without a display)"),
              compare: bool = flag(False, "--compare",
                                           help="Compare the training metrics of several runs"),
-             index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
-                                        help="Dataset index (reference clips for `gait`)"),
+             index: Path = typer.Option(None, "--index",
+                                        help="Dataset index (reference clips for `gait`) "
+                                             "[default: the one the run trained on, else "
+                                             "data/processed/retarget/index.json]"),
              robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
              config: Path = typer.Option(None, "--config", help="Evaluate config YAML"),

@@ -27,14 +27,16 @@ from hmimic.io.artifacts import make_meta, write_json
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
+from hmimic.stages._checkpoint import run_config
 from hmimic.stages._files import locked_output
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
 from hmimic.stages._index import read_index
 from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
 from hmimic.stages._report import write_report
-from hmimic.stages._sim import load_reference, load_sim, write_video
+from hmimic.stages._sim import index_robot, load_reference, load_sim, write_video
 
+DEFAULT_INDEX = Path("data/processed/retarget/index.json")
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
 STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
 
@@ -212,17 +214,39 @@ def _push_video(ctx: Context, out: Path) -> str:
     return _video(ctx, rec, out / "push_stand_0.5mps.mp4")
 
 
+def _check_index_robot(index: Path, robot: ResolvedRobot) -> None:
+    """The gait protocol's clips must be retargeted to the robot the policy drives."""
+    made_for = index_robot(index)
+    if made_for is not None and not made_for.same_robot(robot.spec):
+        raise ConfigError(f"{index}: clips retargeted to robot {made_for.spec.name!r}, but the "
+                          f"policy drives {robot.spec.name!r}; give --index of that robot's "
+                          "clips (hmimic retarget --robot ...)")
+
+
+def gait_index(run: Path, index: Path | None) -> Path:
+    """The gait protocol's clips: `index` where given, else the dataset index the run trained
+    on (its config.json's inputs) where that file is here, else the default JAXON index."""
+    if index is not None:
+        return index
+    _, saved = run_config(run)
+    trained = saved.get("meta", {}).get("inputs", {}).get("index", {}).get("path")
+    return Path(trained) if trained and Path(trained).is_file() else DEFAULT_INDEX
+
+
 @locked_output("out", "evaluate")
 def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Path | None,
                  out: Path, cfg: EvaluateConfig,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     protocols, seed, envs, v_max = list(cfg.protocols), cfg.seed, cfg.envs, cfg.v_max
     video, push_reps = cfg.video, cfg.push_reps
-    if "gait" in protocols and (index is None or not index.is_file()):
-        raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
-    if "gait" in protocols and index is not None:
+    if "gait" in protocols:
+        index = gait_index(run, index)
+        if not index.is_file():
+            raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
         read_index(index)  # a malformed index fails now, before the policy is loaded
     ctx = Context(run, robot, seed)
+    if "gait" in protocols and index is not None:
+        _check_index_robot(index, ctx.tp.resolved)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}
     timing: dict[str, float] = {}
