@@ -10,6 +10,7 @@ from typing import Any
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path
+from hmimic.stages._checkpoint import read_run_json
 
 
 def _robot_line(saved: dict[str, Any]) -> str:
@@ -81,7 +82,7 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
     from hmimic.viz.curves import learning_curves
 
     df = pd.read_parquet(run / "metrics.parquet")
-    saved = json.loads((run / "config.json").read_text())
+    saved = read_run_json(run / "config.json")
     cfg = saved["config"]
     fig = learning_curves(df, f"{run.name}: loss {cfg['loss']}")
     with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:

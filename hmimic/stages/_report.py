@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
-from hmimic.stages._checkpoint import config_from
+from hmimic.stages._checkpoint import config_from, read_run_json
 from hmimic.stages._files import save_fig
 
 
@@ -208,7 +208,7 @@ def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
     cfgs: list[dict[str, Any]] = []
     for r in runs:
         df = pd.read_parquet(r / "metrics.parquet")
-        cfg = json.loads((r / "config.json").read_text())["config"]
+        cfg = read_run_json(r / "config.json")["config"]
         dfs[r.name] = df
         # resolved in today's schema: a field newer than a run's config shows its default
         cfgs.append(config_from(cfg, r / "config.json").model_dump(mode="json"))

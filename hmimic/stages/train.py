@@ -18,7 +18,6 @@ from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
-from hmimic.stages._card import write_model_card  # noqa: F401  (its home before _card)
 from hmimic.stages._checkpoint import (
     check_fits_robot,
     checkpoint_of,
