@@ -110,7 +110,8 @@ train-demo: $(STAMP) data
 # checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
-# models/wgan-sb-walk, mirror, ramp and yaw. Each arm is one core (about 1.1k samples/s); running
+# models/wgan-sb-walk, mirror, ramp and yaw, and combined (all three, from
+# models/ablation-centred0). Each arm is one core (about 1.1k samples/s); running
 # it again continues it for ABL_ITERS more iterations (a resume counts iterations from where
 # it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
@@ -144,6 +145,11 @@ ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_
 # gain 0.32 and a +9.5 deg/s bias at 0.8 m/s (the turn protocol).
 ABL_FROM_yaw              = models/wgan-sb-walk
 ABL_SET_yaw               = $(ABL_SET_centred0-airtime) --set env.rewards.beta_yaw=1.0
+# Fourth stage, the three kept together (mirror + ramp + yaw) from the parent of wgan-sb-walk
+# (models/ablation-centred0, 5.80 h of lineage), so that it matches wgan-sb-walk's 8 h budget.
+ABL_FROM_combined         = models/ablation-centred0
+ABL_SET_combined          = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true \
+  --set env.commands.ramp_prob=0.5 --set env.rewards.beta_yaw=1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
