@@ -53,7 +53,7 @@ def lineage_rows(run: Path, saved: dict[str, Any]) -> list[dict[str, Any]]:
                          "samples": int(w["samples"]), "training_h": float("nan"),
                          "missing": True})
             break
-        cur, cur_saved = src, json.loads((src / "config.json").read_text())
+        cur, cur_saved = src, read_run_json(src / "config.json")
         upto = int(w["iteration"])
     return rows
 
@@ -72,58 +72,64 @@ def _lineage_table(run: Path, saved: dict[str, Any]) -> list[str]:
     return lines
 
 
-def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
-                     notes: str | None = None) -> Path:
-    """MODEL_CARD.md and learning_curve.png for a run folder."""
+def _machine_line() -> str:
+    import os
     import platform
 
-    import matplotlib.pyplot as plt
+    import torch
 
-    from hmimic.viz.curves import learning_curves
+    gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else "no GPU"
+    cpu = platform.processor() or platform.machine()
+    return f"- machine: {cpu}, {os.cpu_count()} CPU cores, {gpu}"
 
-    df = pd.read_parquet(run / "metrics.parquet")
-    saved = read_run_json(run / "config.json")
-    cfg = saved["config"]
-    fig = learning_curves(df, f"{run.name}: loss {cfg['loss']}")
-    with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
-        fig.savefig(tmp, dpi=90)
-    plt.close(fig)
-    last = df.iloc[-20:].mean(numeric_only=True)
+
+def _header_lines(run: Path, df: pd.DataFrame, saved: dict[str, Any]) -> list[str]:
+    cfg, meta = saved["config"], saved["meta"]
     wall = float((df["collect_s"] + df["update_s"]).sum())
-    lines = [f"# Model card: {run.name}", "",
-             f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
-             f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
-             f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
-             f"(collect + update, excluding checkpoints)",
-             f"- machine: {platform.processor() or platform.machine()}, "
-             f"{__import__('os').cpu_count()} CPU cores, no GPU",
-             f"- data: `{saved['meta']['inputs']['index']['path']}` (sha256 "
-             f"{saved['meta']['inputs']['index']['sha256'][:12]}...), robot "
-             f"{_robot_line(saved)}",
-             f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
-             f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
-             f"- hmimic {saved['meta']['hmimic_version']} at commit {saved['meta']['git_commit']}",
-             *_lineage_lines(saved),
-             "", "## Final metrics (mean of the last 20 iterations)", "",
+    index = meta["inputs"]["index"]
+    return [f"# Model card: {run.name}", "",
+            f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
+            f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
+            f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
+            f"(collect + update, excluding checkpoints)",
+            _machine_line(),
+            f"- data: `{index['path']}` (sha256 {index['sha256'][:12]}...), robot "
+            f"{_robot_line(saved)}",
+            f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
+            f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
+            f"- hmimic {meta['hmimic_version']} at commit {meta['git_commit']}",
+            *_lineage_lines(saved)]
+
+
+_CARD_METRICS = ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
+                 "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean",
+                 "critic/critic_gap", "samples_per_s")
+
+
+def _metric_lines(df: pd.DataFrame) -> list[str]:
+    last = df.iloc[-20:].mean(numeric_only=True)
+    lines = ["", "## Final metrics (mean of the last 20 iterations)", "",
              "| metric | value |", "|---|---|"]
-    for k in ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
-              "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean", "critic/critic_gap",
-              "samples_per_s"):
-        if k in last:
-            lines.append(f"| {k} | {last[k]:.4g} |")
-    lines += _lineage_table(run, saved)
-    if evaluation:
-        push = evaluation.get("pushes", {})
-        lines += ["", "## Evaluation (`hmimic evaluate`)", "",
-                  f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
-                  "deterministic actions, one 20 s episode each from the stand pose; pushes "
-                  f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
-                  f"per horizontal axis every {push.get('interval_s')} s.", "",
-                  "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
-        for k, v in evaluation.items():
-            if isinstance(v, dict) and "mean_episode_length_fraction" in v:
-                lines.append(f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
-                             f"{v['mean_speed_m_s']:.3f} |")
+    return lines + [f"| {k} | {last[k]:.4g} |" for k in _CARD_METRICS if k in last]
+
+
+def _evaluation_lines(evaluation: dict[str, Any] | None) -> list[str]:
+    if not evaluation:
+        return []
+    push = evaluation.get("pushes", {})
+    lines = ["", "## Evaluation (`hmimic evaluate`)", "",
+             f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
+             "deterministic actions, one 20 s episode each from the stand pose; pushes "
+             f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
+             f"per horizontal axis every {push.get('interval_s')} s.", "",
+             "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
+    return lines + [f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
+                    f"{v['mean_speed_m_s']:.3f} |" for k, v in evaluation.items()
+                    if isinstance(v, dict) and "mean_episode_length_fraction" in v]
+
+
+def _tail_lines(run: Path, saved: dict[str, Any], notes: str | None) -> list[str]:
+    lines: list[str] = []
     steps = saved.get("resumed_with", [])
     if steps:
         lines += ["", "## Curriculum steps (`--resume --set`, in order)", ""]
@@ -134,9 +140,26 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
                   ", ".join(f"`history/{b.name}`" for b in branches)]
     if notes:
         lines += ["", "## Notes", "", notes.strip()]
-    lines += ["", "![learning curve](learning_curve.png)", "",
-              "Full configuration: `config.json`. Resume: `hmimic train --resume -o " +
-              str(run) + "`."]
+    return lines + ["", "![learning curve](learning_curve.png)", "",
+                    "Full configuration: `config.json`. Resume: `hmimic train --resume -o "
+                    f"{run}`."]
+
+
+def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
+                     notes: str | None = None) -> Path:
+    """MODEL_CARD.md and learning_curve.png for a run folder."""
+    import matplotlib.pyplot as plt
+
+    from hmimic.viz.curves import learning_curves
+
+    df = pd.read_parquet(run / "metrics.parquet")
+    saved = read_run_json(run / "config.json")
+    fig = learning_curves(df, f"{run.name}: loss {saved['config']['loss']}")
+    with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=90)
+    plt.close(fig)
+    lines = (_header_lines(run, df, saved) + _metric_lines(df) + _lineage_table(run, saved)
+             + _evaluation_lines(evaluation) + _tail_lines(run, saved, notes))
     out = run / "MODEL_CARD.md"
     with atomic_path(out) as tmp:
         tmp.write_text("\n".join(lines) + "\n")

@@ -13,6 +13,7 @@ import torch
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
+from hmimic.errors import InputFileError
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.warm_start import mapping_changed, remap_actions
 
@@ -154,7 +155,8 @@ def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_pat
         it = np.arange(1, iterations + 1)
         pd.DataFrame({"iteration": it, "samples": it * 100, "collect_s": np.full(iterations, 30.0),
                       "update_s": np.full(iterations, 6.0)}).to_parquet(d / "metrics.parquet")
-        (d / "config.json").write_text(json.dumps({"init_from": init_from} if init_from else {}))
+        (d / "config.json").write_text(json.dumps(
+            {"config": {}, **({"init_from": init_from} if init_from else {})}))
 
     monkeypatch.chdir(tmp_path)
     run("scratch", 300, None)  # 300 iterations, of which the next run took 200
@@ -171,3 +173,6 @@ def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_pat
     assert rows[-1]["missing"] and rows[-1]["samples"] == 700 and len(rows) == 2
     table = _lineage_table(Path("orphan"), json.loads(Path("orphan/config.json").read_text()))
     assert table[-1] == "| total | | 1,700 | 0.10 + the missing source's |"
+    (tmp_path / "mid" / "config.json").write_text("{not json")  # a damaged source: one line
+    with pytest.raises(InputFileError, match=r"mid.config\.json"):
+        lineage_rows(Path("top"), json.loads(Path("top/config.json").read_text()))
