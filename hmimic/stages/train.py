@@ -117,65 +117,66 @@ def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> Res
 
 
 @locked_output("out", "train")
-def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
-              index: Path, iterations: int, resume: bool,
-              on_iteration: Callable[[dict[str, Any]], None] | None = None,
-              resume_overrides: dict[str, Any] | None = None,
-              on_note: Callable[[str], None] | None = None,
-              init_from: Path | None = None) -> dict[str, Any]:
+def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
+                     index: Path, resume: bool, init_from: Path | None
+                     ) -> tuple[ResolvedRobot, dict[str, Any] | None]:
+    """The run's robot and the checkpoint state it starts from (its own on a resume, the
+    source's on a warm start, None from scratch), all checked before the simulator is built."""
     ckpt = out / "checkpoint.pt"
-    state = None
-    if resume and init_from is not None:
-        raise ConfigError("--init-from starts a new run; --resume continues one: give one")
     if resume:
-        cfg = _resumed_config(out, resume_overrides)
         saved_robot = read_run_json(out / "config.json").get("robot")
         recorded = robot_from_record(saved_robot, str(out / "config.json"))
         robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
             train_robot(index, robot_ref)
-        state = read_checkpoint(ckpt, cfg.device)  # checked before the simulator is built
+        state = read_checkpoint(ckpt, cfg.device)
         config_from(state["config"], ckpt)
         check_fits_robot(state, ckpt, robot)
-    else:
-        if ckpt.is_file():
-            raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
-                              "it; give another -o for a new run")
-        robot = train_robot(index, robot_ref)
-        if init_from is not None:
-            src_ckpt = checkpoint_of(init_from)
-            state = read_checkpoint(src_ckpt, cfg.device)  # checked before the simulator
-            check_fits_robot(state, src_ckpt, robot)
-    runner = build_runner(cfg, robot, index)
-    record = robot_record(load_model(robot))
-    notes: list[str] = []
-    lineage = None
-    if init_from is not None:
-        assert state is not None
-        lineage = warm_start(runner, src_ckpt, state)
-        notes.append(lineage["note"])
-    if resume:
-        if not load_checkpoint(runner, ckpt, state):
-            steps = runner.refill_buffer() if runner.alg.amp else 0
-            notes.append(f"no {ckpt.stem}.buffer.pt of iteration {runner.iteration} beside the "
-                         f"checkpoint: the critic's policy-transition buffer was refilled by "
-                         f"{steps} steps of the checkpoint's policy (no learning), so this "
-                         "resume is not exact")
-        # rows after the checkpoint's iteration (a run killed after writing them) are redone
-        history = read_metrics(out) or runner.metrics  # (old checkpoints held it inside)
-        runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]
-        if on_note:
-            for n in notes:
-                on_note(n)
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-        inputs: dict[str, str | Path] = {"robot_model": Path(robot.model_path), "index": index}
-        if lineage is not None:
-            inputs["init_from"] = src_ckpt
-        write_json(out / "config.json", {
-            "config": cfg.model_dump(mode="json"), "robot": record,
-            "meta": make_meta(cfg.model_dump(mode="json"), inputs),
-            **({"init_from": lineage} if lineage is not None else {})})
-    t0, samples0 = time.perf_counter(), runner.samples
+        return robot, state
+    if ckpt.is_file():
+        raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
+                          "it; give another -o for a new run")
+    robot = train_robot(index, robot_ref)
+    if init_from is None:
+        return robot, None
+    src_ckpt = checkpoint_of(init_from)
+    state = read_checkpoint(src_ckpt, cfg.device)
+    check_fits_robot(state, src_ckpt, robot)
+    return robot, state
+
+
+def _resume_runner(runner: Runner, out: Path, state: dict[str, Any] | None) -> list[str]:
+    """Load the run's checkpoint (and buffer, or refill it) and its metrics up to the
+    checkpoint's iteration; the notes say what was not exact."""
+    ckpt = out / "checkpoint.pt"
+    notes = []
+    if not load_checkpoint(runner, ckpt, state):
+        steps = runner.refill_buffer() if runner.alg.amp else 0
+        notes.append(f"no {ckpt.stem}.buffer.pt of iteration {runner.iteration} beside the "
+                     f"checkpoint: the critic's policy-transition buffer was refilled by "
+                     f"{steps} steps of the checkpoint's policy (no learning), so this "
+                     "resume is not exact")
+    # rows after the checkpoint's iteration (a run killed after writing them) are redone
+    history = read_metrics(out) or runner.metrics  # (old checkpoints held it inside)
+    runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]
+    return notes
+
+
+def _write_new_run(out: Path, cfg: TrainConfig, robot: ResolvedRobot, index: Path,
+                   record: dict[str, Any], lineage: dict[str, Any] | None,
+                   init_from: Path | None) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    inputs: dict[str, str | Path] = {"robot_model": Path(robot.model_path), "index": index}
+    if lineage is not None and init_from is not None:
+        inputs["init_from"] = checkpoint_of(init_from)
+    write_json(out / "config.json", {
+        "config": cfg.model_dump(mode="json"), "robot": record,
+        "meta": make_meta(cfg.model_dump(mode="json"), inputs),
+        **({"init_from": lineage} if lineage is not None else {})})
+
+
+def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
+           on_iteration: Callable[[dict[str, Any]], None] | None) -> bool:
+    """Train for `iterations` with TensorBoard and checkpoints; True if Ctrl-C stopped it."""
     tb = TensorBoardLog(out)
 
     def each(m: dict[str, Any]) -> None:
@@ -185,7 +186,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
 
     def checkpoint(r: Runner) -> None:  # metrics first: a kill leaves them ahead, never behind
         write_metrics(r, out)
-        save_checkpoint(r, ckpt, record)
+        save_checkpoint(r, out / "checkpoint.pt", record)
         tb.flush()
 
     stop = _StopOnInterrupt()
@@ -194,16 +195,48 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
             runner.learn(iterations, each, checkpoint, should_stop=stop.requested)
     finally:
         tb.close()
-    if stop.requested():
+    write_metrics(runner, out)
+    return stop.requested()
+
+
+def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
+              index: Path, iterations: int, resume: bool,
+              on_iteration: Callable[[dict[str, Any]], None] | None = None,
+              resume_overrides: dict[str, Any] | None = None,
+              on_note: Callable[[str], None] | None = None,
+              init_from: Path | None = None) -> dict[str, Any]:
+    if resume and init_from is not None:
+        raise ConfigError("--init-from starts a new run; --resume continues one: give one")
+    if resume:
+        cfg = _resumed_config(out, resume_overrides)
+    robot, state = _robot_and_state(out, cfg, robot_ref, index, resume, init_from)
+    runner = build_runner(cfg, robot, index)
+    record = robot_record(load_model(robot))
+    notes: list[str] = []
+    lineage = None
+    if init_from is not None:
+        assert state is not None
+        lineage = warm_start(runner, checkpoint_of(init_from), state)
+        notes.append(lineage["note"])
+    if resume:
+        notes += _resume_runner(runner, out, state)
+        if on_note:
+            for n in notes:
+                on_note(n)
+    else:
+        _write_new_run(out, cfg, robot, index, record, lineage, init_from)
+    t0, samples0 = time.perf_counter(), runner.samples
+    interrupted = _learn(runner, out, record, iterations, on_iteration)
+    if interrupted:
         notes.append(f"interrupted: stopped after iteration {runner.iteration}, which the "
                      "checkpoint holds (--resume continues from it)")
-    write_metrics(runner, out)
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
     return {"iterations": runner.iteration, "samples": runner.samples,
             "samples_per_s": (runner.samples - samples0) / wall,  # run now (interrupts stop early)
-            "wall_s": wall, "final": final, "checkpoint": str(ckpt), "run": str(out),
-            "robot": robot.spec.name, "notes": notes, "interrupted": stop.requested()}
+            "wall_s": wall, "final": final, "checkpoint": str(out / "checkpoint.pt"),
+            "run": str(out), "robot": robot.spec.name, "notes": notes,
+            "interrupted": interrupted}
 
 
 def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = True
