@@ -110,7 +110,7 @@ train-demo: $(STAMP) data
 # checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
-# models/wgan-sb-walk, mirror, ramp and yaw, and combined (all three, from
+# models/wgan-sb-walk, mirror, ramp, yaw and push, and combined (all three, from
 # models/ablation-centred0). Each arm is one core (about 1.1k samples/s); running
 # it again continues it for ABL_ITERS more iterations (a resume counts iterations from where
 # it stopped). 6,500 iterations = 10 M samples.
@@ -145,6 +145,10 @@ ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_
 # gain 0.32 and a +9.5 deg/s bias at 0.8 m/s (the turn protocol).
 ABL_FROM_yaw              = models/wgan-sb-walk
 ABL_SET_yaw               = $(ABL_SET_centred0-airtime) --set env.rewards.beta_yaw=1.0
+# ... and with training pushes twice as strong (up to 1 m/s per axis): standing, it does not
+# step after a 0.4 m/s forward push (it topples over 1.5-2 s with both feet loaded).
+ABL_FROM_push             = models/wgan-sb-walk
+ABL_SET_push              = $(ABL_SET_centred0-airtime) --set env.randomization.push_velocity_m_s=1.0
 # Fourth stage, the three kept together (mirror + ramp + yaw) from the parent of wgan-sb-walk
 # (models/ablation-centred0, 5.80 h of lineage), so that it matches wgan-sb-walk's 8 h budget.
 ABL_FROM_combined         = models/ablation-centred0
