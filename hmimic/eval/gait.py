@@ -39,7 +39,7 @@ class ContactRule:
 DEFAULT_RULE = ContactRule()
 
 
-def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, bool]]:
+def mask_runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, bool]]:
     """(start, end_exclusive, value) of the runs of equal values in a 1-d mask."""
     if len(mask) == 0:
         return []
@@ -60,7 +60,7 @@ def horizontal_speed(pos_world_m: Array, dt_s: float) -> Array:
 def fill_short_swings(contact: Mask, dt_s: float, min_swing_s: float) -> Mask:
     """Interior swings shorter than min_swing_s become contact (one foot, (T,))."""
     out = contact.copy()
-    for s, e, val in _runs(contact):
+    for s, e, val in mask_runs(contact):
         interior = s > 0 and e < len(contact)
         if not val and interior and (e - s) * dt_s < min_swing_s - 1e-9:
             out[s:e] = True
@@ -114,7 +114,7 @@ def _frequency(td: NDArray[np.int64], n_frames: int, dt_s: float) -> float:
 
 
 def _swing_peaks(c: Mask, h: Array) -> list[float]:
-    return [float(h[s:e].max()) for s, e, val in _runs(c) if not val and s > 0 and e < len(c)]
+    return [float(h[s:e].max()) for s, e, val in mask_runs(c) if not val and s > 0 and e < len(c)]
 
 
 def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,

@@ -21,6 +21,7 @@ from hmimic.eval.gait import (
     gait_metrics,
     heading_speed,
     kinematic_contact,
+    mask_runs,
     per_cycle_speed,
     yaw_of,
 )
@@ -198,6 +199,31 @@ DIRECTIONS = ("forward", "forward-left", "left", "back-left", "back", "back-righ
               "forward-right")
 
 
+SOLE_LOADED_N = 20.0  # a sole carries weight above this vertical force (the gait's rule)
+
+
+def push_response(sole_force_z_n: Array, alive: NDArray[np.bool_], fell_at: Array,
+                  push_step: int, dt_s: float, min_swing_s: float = 0.06) -> pd.DataFrame:
+    """What each robot did after a kick at `push_step`, from its sole force sensors: the
+    recovery steps (a sole lifted after the kick and set down again before the fall, at least
+    `min_swing_s` in the air), the delay to the first liftoff, and the time to the fall (NaN
+    where it stood)."""
+    rows = []
+    for i in range(sole_force_z_n.shape[1]):
+        end = int(fell_at[i]) if fell_at[i] >= 0 else len(alive)
+        lifts = []
+        for k in range(2):
+            loaded = sole_force_z_n[push_step:end, i, k] > SOLE_LOADED_N
+            lifts += [s for s, e, v in mask_runs(loaded) if not v and s > 0
+                      and e < len(loaded) and (e - s) * dt_s >= min_swing_s]
+        lifts.sort()
+        rows.append({"steps": len(lifts),
+                     "first_step_s": lifts[0] * dt_s if lifts else float("nan"),
+                     "fall_after_s": ((fell_at[i] - push_step) * dt_s if fell_at[i] >= push_step
+                                      else float("nan"))})
+    return pd.DataFrame(rows)
+
+
 def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_m_s: float,
                 push_at_s: float = 3.0, after_s: float = 5.0) -> pd.DataFrame:
     """Paper Fig. 6: one scripted velocity kick per episode, 8 directions relative to the
@@ -217,14 +243,24 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
     rec = record(env, policy, constant((walk_m_s, 0.0, 0.0), env.n), steps, (kick,))
     survived = rec.alive[-1]
     pre_fall = (rec.fell_at >= 0) & (rec.fell_at < push_step)
+    resp = push_response(rec.sole_force_z_n, rec.alive, rec.fell_at, push_step, env.dt)
     rows = []
     for d in range(nd):
         for m in range(nm):
             ids = np.arange(reps) + (d * nm + m) * reps
+            r = resp.iloc[ids]
             rows.append({"direction": DIRECTIONS[d], "magnitude_m_s": float(magnitudes[m]),
                          "survival": float(survived[ids].mean()),
-                         "fell_before_push": int(pre_fall[ids].sum())})
+                         "fell_before_push": int(pre_fall[ids].sum()),
+                         "stepped": float((r["steps"] > 0).mean()),
+                         "steps_mean": float(r["steps"].mean()),
+                         "first_step_s_median": _nanmedian(r["first_step_s"]),
+                         "fall_after_s_median": _nanmedian(r["fall_after_s"])})
     return pd.DataFrame(rows)
+
+
+def _nanmedian(x: pd.Series) -> float:
+    return float(x.median()) if x.notna().any() else float("nan")
 
 
 # --------------------------------------------------------------------------- yaw tracking

@@ -90,7 +90,23 @@ def _push_section(res: dict[str, Any]) -> list[str]:
         piv.columns = [f"{c:.1f}" for c in piv.columns]
         out += [f"### {name}", "", md_table(piv.reset_index(), digits=2), "",
                 f"![push {name}](push_{name}.png)", ""]
+        if name == "stand" and "first_step_s_median" in t:
+            out += _step_response(t)
     return out
+
+
+def _step_response(t: pd.DataFrame) -> list[str]:
+    """Standing: whether the robot stepped after the kick and how late (from the sole force
+    sensors; a robot that only leans shows no step)."""
+    cell = t.assign(response=[
+        f"{st:.0%} / {fs:.2f}" if np.isfinite(fs) else f"{st:.0%} / -"
+        for st, fs in zip(t["stepped"], t["first_step_s_median"], strict=True)])
+    piv = cell.pivot(index="direction", columns="magnitude_m_s", values="response")
+    piv = piv.loc[[d for d in t["direction"].unique()]]
+    piv.columns = [f"{c:.1f}" for c in piv.columns]
+    return ["Recovery steps while standing: episodes that took a step after the kick / median "
+            "delay from the kick to the first liftoff [s] (a sole lifted and set down again, "
+            "from the sole force sensors).", "", md_table(piv.reset_index()), ""]
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],
