@@ -31,6 +31,7 @@ from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ClipArrays, clip_style_features
 
 Array = NDArray[np.float64]
+SOLE_LOADED_N = 20.0  # a sole carries weight above this vertical force (its sensor)
 
 
 def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactRule,
@@ -43,7 +44,7 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
                                      w["base_quat_wxyz"], rec.dt_s, rule,
                                      w["ground_under_soles_m"])
-    force_contact = w["sole_force_z_n"] > 20.0
+    force_contact = w["sole_force_z_n"] > SOLE_LOADED_N
     m["duty_force"] = float(force_contact.mean())
     m["flight_force"] = float((~force_contact.any(axis=1)).mean())
     m["gait"] = classify_gait(m, rule)  # physics flight: a sliding foot is not a flight
@@ -199,18 +200,15 @@ DIRECTIONS = ("forward", "forward-left", "left", "back-left", "back", "back-righ
               "forward-right")
 
 
-SOLE_LOADED_N = 20.0  # a sole carries weight above this vertical force (the gait's rule)
-
-
-def push_response(sole_force_z_n: Array, alive: NDArray[np.bool_], fell_at: Array,
-                  push_step: int, dt_s: float, min_swing_s: float = 0.06) -> pd.DataFrame:
+def push_response(sole_force_z_n: Array, fell_at: Array, push_step: int, dt_s: float,
+                  min_swing_s: float = 0.06) -> pd.DataFrame:
     """What each robot did after a kick at `push_step`, from its sole force sensors: the
     recovery steps (a sole lifted after the kick and set down again before the fall, at least
     `min_swing_s` in the air), the delay to the first liftoff, and the time to the fall (NaN
     where it stood)."""
     rows = []
     for i in range(sole_force_z_n.shape[1]):
-        end = int(fell_at[i]) if fell_at[i] >= 0 else len(alive)
+        end = int(fell_at[i]) if fell_at[i] >= 0 else len(sole_force_z_n)
         lifts = []
         for k in range(2):
             loaded = sole_force_z_n[push_step:end, i, k] > SOLE_LOADED_N
@@ -243,7 +241,7 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
     rec = record(env, policy, constant((walk_m_s, 0.0, 0.0), env.n), steps, (kick,))
     survived = rec.alive[-1]
     pre_fall = (rec.fell_at >= 0) & (rec.fell_at < push_step)
-    resp = push_response(rec.sole_force_z_n, rec.alive, rec.fell_at, push_step, env.dt)
+    resp = push_response(rec.sole_force_z_n, rec.fell_at, push_step, env.dt)
     rows = []
     for d in range(nd):
         for m in range(nm):
@@ -254,13 +252,10 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
                          "fell_before_push": int(pre_fall[ids].sum()),
                          "stepped": float((r["steps"] > 0).mean()),
                          "steps_mean": float(r["steps"].mean()),
-                         "first_step_s_median": _nanmedian(r["first_step_s"]),
-                         "fall_after_s_median": _nanmedian(r["fall_after_s"])})
+                         "first_step_s_median": float(r["first_step_s"].median()),  # NaN-skipping
+                         "fall_after_s_median": float(r["fall_after_s"].median())})
     return pd.DataFrame(rows)
 
-
-def _nanmedian(x: pd.Series) -> float:
-    return float(x.median()) if x.notna().any() else float("nan")
 
 
 # --------------------------------------------------------------------------- yaw tracking

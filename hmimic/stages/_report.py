@@ -85,14 +85,20 @@ def _push_section(res: dict[str, Any]) -> list[str]:
            f"One velocity kick at t = 3 s per episode, relative to the robot's heading, "
            f"{res['reps']} episodes per cell; survival = no fall in the 5 s after.", ""]
     for name, t in res["tables"].items():
-        piv = t.pivot(index="direction", columns="magnitude_m_s", values="survival")
-        piv = piv.loc[[d for d in t["direction"].unique()]]  # the protocol's order
-        piv.columns = [f"{c:.1f}" for c in piv.columns]
-        out += [f"### {name}", "", md_table(piv.reset_index(), digits=2), "",
+        piv = _direction_pivot(t, "survival")
+        out += [f"### {name}", "", md_table(piv, digits=2), "",
                 f"![push {name}](push_{name}.png)", ""]
         if name == "stand" and "first_step_s_median" in t:
             out += _step_response(t)
     return out
+
+
+def _direction_pivot(t: pd.DataFrame, values: str) -> pd.DataFrame:
+    """A push table as direction rows (the protocol's order) x magnitude columns."""
+    piv = t.pivot(index="direction", columns="magnitude_m_s", values=values)
+    piv = piv.loc[list(t["direction"].unique())]
+    piv.columns = [f"{c:.1f}" for c in piv.columns]
+    return piv.reset_index()
 
 
 def _step_response(t: pd.DataFrame) -> list[str]:
@@ -101,12 +107,10 @@ def _step_response(t: pd.DataFrame) -> list[str]:
     cell = t.assign(response=[
         f"{st:.0%} / {fs:.2f}" if np.isfinite(fs) else f"{st:.0%} / -"
         for st, fs in zip(t["stepped"], t["first_step_s_median"], strict=True)])
-    piv = cell.pivot(index="direction", columns="magnitude_m_s", values="response")
-    piv = piv.loc[[d for d in t["direction"].unique()]]
-    piv.columns = [f"{c:.1f}" for c in piv.columns]
+    piv = _direction_pivot(cell, "response")
     return ["Recovery steps while standing: episodes that took a step after the kick / median "
             "delay from the kick to the first liftoff [s] (a sole lifted and set down again, "
-            "from the sole force sensors).", "", md_table(piv.reset_index()), ""]
+            "from the sole force sensors).", "", md_table(piv), ""]
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],

@@ -166,7 +166,7 @@ def _write_new_run(out: Path, cfg: TrainConfig, robot: ResolvedRobot, index: Pat
                    init_from: Path | None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     inputs: dict[str, str | Path] = {"robot_model": Path(robot.model_path), "index": index}
-    if lineage is not None and init_from is not None:
+    if init_from is not None:  # a warm start (its lineage below)
         inputs["init_from"] = checkpoint_of(init_from)
     write_json(out / "config.json", {
         "config": cfg.model_dump(mode="json"), "robot": record,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hmimic.eval.protocols import push_response
+from hmimic.eval.protocols import SOLE_LOADED_N, push_response
 
 DT = 0.02
 
@@ -23,9 +23,7 @@ def test_steps_delay_and_fall_are_counted_from_the_kick():
     f[10:25, 3, 0] = 0.0  # env 3: a swing begun before the kick is not a recovery step
     f[70:, 4, 0] = 0.0    # env 4: toppling unloads a sole and never sets it down: no step
     fell_at = np.array([-1, -1, -1, -1, 85])
-    alive = np.ones((100, 5), dtype=bool)
-    alive[85:, 4] = False
-    r = push_response(f, alive, fell_at, push, DT)
+    r = push_response(f, fell_at, push, DT)
     assert list(r["steps"]) == [0, 2, 0, 0, 0]
     assert r["first_step_s"][1] == pytest.approx(10 * DT)
     assert np.isnan(r["first_step_s"][[0, 2, 3, 4]]).all()
@@ -37,7 +35,7 @@ def test_a_step_before_the_fall_counts_and_one_after_it_does_not():
     f = _forces(100, 1)
     f[40:50, 0, 0] = 0.0   # a step, then a fall at 60
     f[65:75, 0, 1] = 0.0   # after the fall: not the first episode
-    r = push_response(f, np.arange(100)[:, None] < 60, np.array([60]), 30, DT)
+    r = push_response(f, np.array([60]), 30, DT)
     assert r["steps"][0] == 1 and r["first_step_s"][0] == pytest.approx(10 * DT)
 
 
@@ -64,12 +62,12 @@ def test_counted_steps_lift_the_sole_in_the_physics(data_dir):
 
     rec = record(env, ctx.act, constant((0.0, 0.0, 0.0), env.n), push + int(2.5 / env.dt),
                  (kick,))
-    r = push_response(rec.sole_force_z_n, rec.alive, rec.fell_at, push, rec.dt_s)
+    r = push_response(rec.sole_force_z_n, rec.fell_at, push, rec.dt_s)
     assert r["steps"][0] == 0 and np.isnan(r["fall_after_s"][0])
     assert (r["steps"][1:] >= 1).all()
     for i in (1, 2):
         lift = rec.sole_pos_world_m[:, i, :, 2] - rec.ground_under_soles_m[:, i]
-        unloaded = rec.sole_force_z_n[:, i] <= 20.0
+        unloaded = rec.sole_force_z_n[:, i] <= SOLE_LOADED_N
         first = push + int(round(r["first_step_s"][i] / rec.dt_s))
         foot = int(np.argmax(unloaded[first]))
         down = np.flatnonzero(~unloaded[first:, foot])[0] + first
