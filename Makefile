@@ -111,9 +111,9 @@ train-demo: $(STAMP) data
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
 # models/wgan-sb-walk, mirror, ramp, yaw and push, and combined (all three, from
-# models/ablation-centred0). Each arm is one core (about 1.1k samples/s); running
-# it again continues it for ABL_ITERS more iterations (a resume counts iterations from where
-# it stopped). 6,500 iterations = 10 M samples.
+# models/ablation-centred0) and straight (combined with straightened clips). Each arm is one
+# core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a
+# resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
@@ -154,6 +154,11 @@ ABL_SET_push              = $(ABL_SET_centred0-airtime) --set env.randomization.
 ABL_FROM_combined         = models/ablation-centred0
 ABL_SET_combined          = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true \
   --set env.commands.ramp_prob=0.5 --set env.rewards.beta_yaw=1.0
+# Fifth stage, the combined arm with every clip's mean turn taken out (env.reference.straighten;
+# the SFU walk turns 25 deg/s, the CMU one 6): combined drifts +9 deg/s at 1.05 m/s. From
+# models/ablation-centred0 as combined, so that the two differ in this alone.
+ABL_FROM_straight         = models/ablation-centred0
+ABL_SET_straight          = $(ABL_SET_combined) --set env.reference.straighten=true
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

@@ -101,6 +101,9 @@ class ReferenceConfig(BaseModel):
     stand_speed_m_s: float = Field(0.25, ge=0)
     mirror: bool = Field(False, description=(
         "add a left-right mirrored copy of every clip (joint map from the model's geometry)"))
+    straighten: bool = Field(False, description=(
+        "take each clip's mean yaw rate out (hmimic.sim.straighten): the critic then sees "
+        "curving walks as straight ones; base-frame features other than the turn unchanged"))
     label_probabilities: dict[str, float] | None = Field(None, description=(
         "the reference mix (label -> probability, renormalised; absent or 0: unused); None: "
         "the dataset index's"))

@@ -23,6 +23,7 @@ from hmimic.sim.mirror import mirror_clip, mirror_map
 from hmimic.sim.model import build_model, build_spec, to_mjcf
 from hmimic.sim.model_mjcf import build_mjcf_spec
 from hmimic.sim.reference import ClipArrays, ReferenceMotions
+from hmimic.sim.straighten import straighten_clip
 from hmimic.sim.terrain import add_rough, add_stairs
 from hmimic.stages._index import read_index, read_reference_clip
 from hmimic.stages._robot import as_robot, load_model, recorded_spec, robot_from_record
@@ -94,8 +95,9 @@ def index_robot(index_path: Path) -> ResolvedRobot | None:
 def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
                    rate_hz: float | None = None) -> ReferenceMotions:
     """All clips of a dataset index (retarget output) as reference motions, sampled as `cfg`
-    says (None: by clip with the index's label mix, as runs before issue 12); every clip must
-    be at `rate_hz` where given (an error names the clip's file)."""
+    says (None: by clip with the index's label mix, as runs before issue 12; `straighten`:
+    each clip's mean turn taken out); every clip must be at `rate_hz` where given (an error
+    names the clip's file)."""
     index = read_index(index_path)
     spec = recorded_spec(index.get("robot"), str(index_path))
     soles, joints = sole_names(spec), spec.actuated_joints if spec is not None else None
@@ -108,6 +110,8 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
                           "retarget walks or runs (--keep-flagged keeps flagged ones)")
     if cfg is None:
         return ReferenceMotions(clips, index["label_probabilities"])
+    if cfg.straighten:
+        clips = [straighten_clip(c) for c in clips]
     probs = cfg.label_probabilities or index["label_probabilities"]
     unknown = sorted(set(probs) - {c.label for c in clips} - {"stand"})
     if cfg.label_probabilities and unknown:
