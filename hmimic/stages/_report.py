@@ -113,8 +113,52 @@ def _step_response(t: pd.DataFrame) -> list[str]:
             "from the sole force sensors).", "", md_table(piv), ""]
 
 
+def _sweep_section(r: dict[str, Any]) -> list[str]:
+    return ["## Velocity sweep (`sweep`, paper Fig. 4)", "",
+            f"Forward command 0 -> {r['v_max']:g} m/s at 0.1 m/s^2 after 2 s of standing, "
+            "zero lateral and yaw command. Per 0.25 m/s command bin (mean over the "
+            "environments alive in it); `duty`/`flight` by the kinematic contact rule, "
+            "`duty_force`/`flight_force` by the sole force sensors (> 20 N); "
+            "`trunk_pitch_deg` is the base (pelvis) pitch, positive forward:", "",
+            md_table(r["table"], SWEEP_COLS), "",
+            f"Detected gait transitions: {r['transitions'] or 'none'}", "",
+            "![sweep](sweep.png)", ""]
+
+
+def _turn_section(r: dict[str, Any]) -> list[str]:
+    return ["## Yaw-rate tracking (`turn`)", "",
+            "From 2 s of standing: forward speed ramped at 0.5 m/s^2, yaw rate stepped; "
+            "the base's world yaw rate over the last 6 s. Fit per speed: measured = gain "
+            "x commanded + bias (gain 1, bias 0: perfect).", "",
+            md_table(r["table"]), "", md_table(pd.DataFrame(r["fit"])), "",
+            "![turn](turn.png)", ""]
+
+
+def _stairs_section(r: dict[str, Any]) -> list[str]:
+    return ["## Blind stairs (`stairs`)", "",
+            "Six steps up (0.3 m deep), a 0.6 m landing, six down, at a 0.5 m/s command; "
+            "success = past the last step without falling. Base height in the style "
+            "feature and the fall check = height above the ground under the base.", "",
+            md_table(r["table"]), ""]
+
+
+def _sim2sim_section(r: dict[str, Any]) -> list[str]:
+    return ["## Sim-to-sim (`sim2sim`)", "",
+            "`hmimic deploy`'s standalone runner (ONNX + policy.json + the MJCF; nothing "
+            "from the training env), 10 s episodes at 0, 0.5 and 1.0 m/s, one change "
+            "from the training physics per row; a fall is the base below "
+            f"{r.get('fall_height_m', 0.5):g} m (the robot's).", "",
+            md_table(r["table"]), "",
+            f"Training randomisation (for comparison): `{json.dumps(r['randomization'])}`", ""]
+
+
+SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_section,
+            "push": _push_section, "stairs": _stairs_section, "sim2sim": _sim2sim_section}
+
+
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],
                  cfg: Any) -> Path:
+    """report.md: a header, then one section per protocol run (in SECTIONS' order), videos."""
     meta = summary["meta"]
     lines = [f"# Evaluation of `{run_name}`", "",
              f"hmimic {meta['hmimic_version']} at commit {meta['git_commit']}; seed "
@@ -123,45 +167,9 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
              "outputs. Environment 0 of each batch has the nominal physics, the others draw "
              "theirs from the training randomisation ranges. Contact rule: "
              f"`{json.dumps(meta['config']['contact_rule'])}`.", ""]
-    if "sweep" in results:
-        r = results["sweep"]
-        lines += ["## Velocity sweep (`sweep`, paper Fig. 4)", "",
-                  f"Forward command 0 -> {r['v_max']:g} m/s at 0.1 m/s^2 after 2 s of standing, "
-                  "zero lateral and yaw command. Per 0.25 m/s command bin (mean over the "
-                  "environments alive in it); `duty`/`flight` by the kinematic contact rule, "
-                  "`duty_force`/`flight_force` by the sole force sensors (> 20 N); "
-                  "`trunk_pitch_deg` is the base (pelvis) pitch, positive forward:", "",
-                  md_table(r["table"], SWEEP_COLS), "",
-                  f"Detected gait transitions: {r['transitions'] or 'none'}", "",
-                  "![sweep](sweep.png)", ""]
-    if "gait" in results:
-        lines += _gait_section(results["gait"])
-    if "turn" in results:
-        fit = pd.DataFrame(results["turn"]["fit"])
-        lines += ["## Yaw-rate tracking (`turn`)", "",
-                  "From 2 s of standing: forward speed ramped at 0.5 m/s^2, yaw rate stepped; "
-                  "the base's world yaw rate over the last 6 s. Fit per speed: measured = gain "
-                  "x commanded + bias (gain 1, bias 0: perfect).", "",
-                  md_table(results["turn"]["table"]), "", md_table(fit), "",
-                  "![turn](turn.png)", ""]
-    if "push" in results:
-        lines += _push_section(results["push"])
-    if "stairs" in results:
-        lines += ["## Blind stairs (`stairs`)", "",
-                  "Six steps up (0.3 m deep), a 0.6 m landing, six down, at a 0.5 m/s command; "
-                  "success = past the last step without falling. Base height in the style "
-                  "feature and the fall check = height above the ground under the base.", "",
-                  md_table(results["stairs"]["table"]), ""]
-    if "sim2sim" in results:
-        r = results["sim2sim"]
-        lines += ["## Sim-to-sim (`sim2sim`)", "",
-                  "`hmimic deploy`'s standalone runner (ONNX + policy.json + the MJCF; nothing "
-                  "from the training env), 10 s episodes at 0, 0.5 and 1.0 m/s, one change "
-                  "from the training physics per row; a fall is the base below "
-                  f"{r.get('fall_height_m', 0.5):g} m (the robot's).", "",
-                  md_table(r["table"]), "",
-                  f"Training randomisation (for comparison): `{json.dumps(r['randomization'])}`",
-                  ""]
+    for name, section in SECTIONS.items():
+        if name in results:
+            lines += section(results[name])
     figs = [f for p in results.values() for f in p.get("files", []) if f.endswith(".mp4")]
     if figs:
         lines += ["## Videos", ""] + [f"- [{f}]({f})" for f in figs] + [""]
