@@ -43,6 +43,9 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                         help="MP4 of the sweep and a push sequence, and "
                                              "rendered gait frames beside each walk clip "
                                              "(needs MUJOCO_GL=egl without a display)"),
+             heading_hold: float = typer.Option(None, "--heading-hold", min=0.0,
+                                                help="gait: heading mode, yaw command = GAIN "
+                                                     "x heading error [1/s] (default: off)"),
              compare: bool = flag(False, "--compare",
                                           help="Compare the training metrics of several runs"),
              index: Path = typer.Option(None, "--index",
@@ -71,7 +74,8 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
               else [p.strip() for p in protocol.split(",")])
     cfg = resolve(EvaluateConfig, config_file=config, sets=parse_overrides(set_), flags={
         "protocols": protos, "seed": seed, "envs": envs, "push_reps": push_reps,
-        "v_max": v_max, "video": video}, source="--protocol/evaluate config")
+        "v_max": v_max, "video": video, "heading_hold_gain": heading_hold},
+        source="--protocol/evaluate config")
     res = run_evaluate(r, resolve_robot(robot, data_dir) if robot else None, index, out, cfg,
                        progress=lambda p: err_console.print(f"[dim]evaluate: {p} ...[/]"))
     _print(res)

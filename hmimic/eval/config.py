@@ -16,6 +16,9 @@ class EvaluateConfig(BaseModel):
     v_max: float | None = Field(None, gt=0, description=(
         "sweep top speed [m/s]; None: the run's commanded upper bound"))
     video: bool = False
+    heading_hold_gain: float | None = Field(None, gt=0, description=(
+        "gait: a joystick's heading mode, yaw-rate command = gain x heading error [1/s], capped "
+        "at 0.5 rad/s (hmimic.eval.rollout.heading_hold); None: open loop, yaw command 0"))
 
     @field_validator("protocols")
     @classmethod

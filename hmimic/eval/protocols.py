@@ -26,7 +26,7 @@ from hmimic.eval.gait import (
     yaw_of,
 )
 from hmimic.eval.posture import posture_metrics
-from hmimic.eval.rollout import Policy, Recording, constant, ramp, record
+from hmimic.eval.rollout import Hook, Policy, Recording, constant, ramp, record
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ClipArrays, clip_style_features
 
@@ -143,12 +143,13 @@ def reference_metrics(c: ClipArrays, rule: ContactRule, joint_names: list[str], 
 
 def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], reps: int,
                       joint_names: list[str], rule: ContactRule = DEFAULT_RULE,
-                      accel: float = 0.5, settle_s: float = 2.0, window_s: float = 8.0
-                      ) -> dict[str, Any]:
+                      accel: float = 0.5, settle_s: float = 2.0, window_s: float = 8.0,
+                      hooks: tuple[Hook, ...] = ()) -> dict[str, Any]:
     """Policy at each clip's measured speed (reps envs each) beside the clip itself.
 
-    env_for(n) builds an env of n environments. Returns the side-by-side table and, per clip,
-    the policy's style features of the analysed window (for the W-1 distance)."""
+    env_for(n) builds an env of n environments; `hooks` run before each step (e.g. the heading
+    hold of hmimic.eval.rollout). Returns the side-by-side table and, per clip, the policy's
+    style features of the analysed window (for the W-1 distance)."""
     speeds = np.array([clip_speed(c) for c in clips])
     n = len(clips) * reps
     env = env_for(n)
@@ -160,7 +161,7 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
     def schedule(t: int, s: float) -> Array:
         v = np.minimum(target, accel * s)
         return np.stack([v, 0 * v, 0 * v], axis=1)
-    rec = record(env, policy, schedule, steps)
+    rec = record(env, policy, schedule, steps, hooks)
     rows, feats = [], {}
     for k, c in enumerate(clips):
         ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi)

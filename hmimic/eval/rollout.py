@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from hmimic.eval.gait import yaw_of
 from hmimic.sim.env import VecEnv
 from hmimic.sim.spaces import quat_rotate
 from hmimic.sim.terrain import terrain_height
@@ -98,6 +99,26 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
             progress(t)
     arr = {k: np.stack(v) for k, v in frames.items()}
     return Recording(env.dt, alive=alive_t, fell_at=fell_at, **arr)
+
+
+def heading_hold(gain_per_s: float, max_rate_rad_s: float = 0.5) -> Hook:
+    """A joystick's heading mode, closed at the command level: each step the yaw-rate command
+    becomes the schedule's plus gain x (target heading - measured heading), capped at
+    +-max_rate_rad_s; the target starts at each robot's heading at step 0 and integrates the
+    schedule's yaw-rate commands. The heading is read from the simulated base; the policy still
+    sees only a yaw-rate command, as in training."""
+    state: dict[str, Array] = {}
+
+    def hook(env: VecEnv, t: int) -> None:
+        psi = yaw_of(env.qpos[:, 3:7])
+        if t == 0:
+            state["target"] = psi.copy()
+        err = np.angle(np.exp(1j * (state["target"] - psi)))  # wrapped to (-pi, pi]
+        scheduled = env.command[:, 2].copy()
+        env.command[:, 2] = scheduled + np.clip(gain_per_s * err, -max_rate_rad_s,
+                                                max_rate_rad_s)
+        state["target"] = state["target"] + scheduled * env.dt
+    return hook
 
 
 def constant(command: tuple[float, float, float], n: int) -> Schedule:

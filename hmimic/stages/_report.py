@@ -57,7 +57,12 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
         piv = w1.pivot_table(index="reference", columns="group", values="w1_mean", sort=False)
         floor = w1[w1["group"] == "all"][["reference", "floor_mean", "floor_std", "w1_std"]]
         w1_text = md_table(piv.reset_index().merge(floor, on="reference"))
-    return ["## Gait vs the human reference (`gait`)", "",
+    hold = res.get("heading_hold_gain")
+    mode = ("Yaw command 0 (open loop: the policy's own heading drift)." if not hold else
+            f"**Heading hold on**: yaw-rate command = {hold:g}/s x heading error (capped at "
+            "0.5 rad/s), from the simulated base heading, as a joystick's heading mode; the "
+            "open-loop drift is in a report without it.")
+    return ["## Gait vs the human reference (`gait`)", "", mode, "",
             "Policy at each clip's own measured speed (mean over its envs, 8 s window after the "
             "ramp and 2 s of settling) beside the retargeted clip, both by the same kinematic "
             "contact rule; `duty_force` and `flight_force` (policy only) use the sole contact "

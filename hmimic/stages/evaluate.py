@@ -75,13 +75,16 @@ def run_sweep(ctx: Context, out: Path, envs: int, v_max: float | None, video: bo
     return res
 
 
-def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: bool = False
-             ) -> dict[str, Any]:
+def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: bool = False,
+             heading_hold_gain: float | None = None) -> dict[str, Any]:
+    from hmimic.eval.rollout import heading_hold
     from hmimic.viz.eval_plots import gait_bars
 
     ref = load_reference(index)
     clips = [c for c in ref.clips if c.label != "stand"]
-    res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names)
+    hooks = (heading_hold(heading_hold_gain),) if heading_hold_gain else ()
+    res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names, hooks=hooks)
+    res["heading_hold_gain"] = heading_hold_gain
     labels = {c.name: c.label for c in clips}
     w1 = pd.DataFrame(distance_table(res["policy_features"], res["reference_features"], labels,
                                      len(ctx.names), seed=seed))
@@ -253,7 +256,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
     steps: dict[str, Callable[[], dict[str, Any]]] = {
         "sweep": lambda: run_sweep(ctx, out, envs, v_max, video),
         "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed,  # type: ignore
-                                 video),
+                                 video, cfg.heading_hold_gain),
         "turn": lambda: run_turn(ctx, out, v_max),
         "push": lambda: run_push(ctx, out, push_reps, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
