@@ -17,11 +17,12 @@ LOCK := $(if $(shell command -v flock 2>/dev/null),flock $(VENV).lock,)
 # refuses a folder another retarget holds, so the second waits here and then finds it cached.
 DATA_LOCK := $(if $(LOCK),mkdir -p data/processed && flock data/processed/.retarget.lock,)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	@$(LOCK) $(MAKE) --no-print-directory venv-build
 
 venv-build:
-	@if [ -f $(STAMP) ] && [ $(STAMP) -nt pyproject.toml ]; then exit 0; fi; \
+	@if [ -f $(STAMP) ] && [ $(STAMP) -nt pyproject.toml ] && [ $(STAMP) -nt constraints.txt ]; then \
+	  exit 0; fi; \
 	$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
 	  { echo "hmimic needs Python 3.11 ($(PYTHON) is $$($(PYTHON) -V 2>&1)); make setup PYTHON=python3.11"; exit 2; }; \
 	: a .venv left by a failed setup with another Python is replaced, not reused; \
@@ -29,7 +30,7 @@ venv-build:
 	set -ex; \
 	$(PYTHON) -m venv $(VENV); \
 	$(BIN)/pip install -q --upgrade pip; \
-	$(BIN)/pip install -q -e '.[dev]'; \
+	$(BIN)/pip install -q -e '.[dev]' -c constraints.txt; \
 	touch $(STAMP)
 
 test: $(STAMP)

@@ -65,11 +65,32 @@ def git_commit() -> str | None:
     return out + ("-dirty" if dirty else "")
 
 
+#: the numerical packages whose versions an artifact records (outputs can move between versions)
+RECORDED_PACKAGES = ("numpy", "scipy", "casadi", "pin", "mujoco", "torch", "pot", "onnxruntime")
+
+
+def package_versions() -> dict[str, str | None]:
+    """Python's and each RECORDED_PACKAGES' installed version (None where not installed)."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    out: dict[str, str | None] = {"python": platform.python_version(),
+                                  "machine": platform.machine()}
+    for name in RECORDED_PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
 def make_meta(config: dict[str, Any], inputs: dict[str, str | Path]) -> dict[str, Any]:
-    """Metadata block; `created` is the only field that varies between identical runs."""
+    """Metadata block; `created` is the only field that varies between identical runs on one
+    machine (`packages` records the numerical libraries that made it)."""
     return {
         "hmimic_version": __version__,
         "git_commit": git_commit(),
+        "packages": package_versions(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "config": config,
         "inputs": {k: {"path": portable_path(p), "sha256": sha256_file(p)}
