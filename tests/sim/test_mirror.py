@@ -3,12 +3,11 @@ simulator give the mirrored feet (left sole where the right one was, reflected).
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from hmimic.sim.mirror import mirror_clip, mirror_map
-from hmimic.sim.reference import clip_mujoco_state
 from hmimic.stages._sim import load_reference, with_mirrored
+from tests.sim.poses import sole_error_m
 
 
 def test_jaxon_mirror_map(sim_model):
@@ -31,16 +30,7 @@ def test_mirrored_clip_puts_the_feet_where_the_mirror_says(sim_model, retargeted
     twice = mirror_clip(mir, perm, sign)
     np.testing.assert_allclose(twice.q, clip.q)
     np.testing.assert_allclose(twice.root_quat_wxyz, clip.root_quat_wxyz)
-    qpos, _ = clip_mujoco_state(mir)
-    soles = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in ("L_SOLE", "R_SOLE")]
-    d = mujoco.MjData(model)
-    err = []
-    for t in range(0, len(qpos), 7):
-        d.qpos[:] = qpos[t]
-        mujoco.mj_kinematics(model, d)
-        got = np.stack([d.site_xpos[s] for s in soles])
-        err.append(np.abs(got - mir.feet_pos_world_m[t]).max())
-    assert max(err) < 1e-6, max(err)
+    assert sole_error_m(model, mir) < 1e-6
     lo, hi = model.jnt_range[1:, 0], model.jnt_range[1:, 1]
     assert np.all((mir.q >= lo - 1e-9) & (mir.q <= hi + 1e-9))  # JAXON's limits are symmetric
 

@@ -4,13 +4,13 @@ where the straightened clip says, and only the angular-velocity features change.
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
-from hmimic.sim.reference import ClipArrays, clip_mujoco_state, clip_style_features
+from hmimic.sim.reference import ClipArrays, clip_style_features
 from hmimic.sim.spaces import quat_rotate, quat_rotate_inverse
 from hmimic.sim.straighten import heading_rad, mean_yaw_rate, straighten_clip
 from hmimic.skeleton.rotations import quat_mul
+from tests.sim.poses import sole_error_m
 
 ANG_VEL_COLS = [4, 5, 6]  # the base angular velocity in the 78-d style feature
 
@@ -88,20 +88,5 @@ def test_straightened_walk_in_the_simulator(sim_model, retargeted):
     yaw_in_base = quat_rotate_inverse(s.root_quat_wxyz, np.tile([0.0, 0.0, w], (len(s.q), 1)))
     np.testing.assert_allclose(fa[:, ANG_VEL_COLS] - fb[:, ANG_VEL_COLS], yaw_in_base,
                                atol=1e-9)
-    qpos, _ = clip_mujoco_state(s)
-    soles = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n) for n in ("L_SOLE", "R_SOLE")]
-    d = mujoco.MjData(model)
-    err = []
-    for t in range(0, len(qpos), 7):
-        d.qpos[:] = qpos[t]
-        mujoco.mj_kinematics(model, d)
-        err.append(np.abs(np.stack([d.site_xpos[i] for i in soles]) - s.feet_pos_world_m[t]).max())
-    # the retargeted soles sit where the clip's kinematics put them, to the clip's precision
-    base_err = []
-    qpos0, _ = clip_mujoco_state(clip)
-    for t in range(0, len(qpos0), 7):
-        d.qpos[:] = qpos0[t]
-        mujoco.mj_kinematics(model, d)
-        base_err.append(np.abs(np.stack([d.site_xpos[i] for i in soles])
-                               - clip.feet_pos_world_m[t]).max())
-    assert max(err) < max(base_err) + 1e-6, (max(err), max(base_err))
+    # the soles sit where the straightened states put them, as closely as in the original clip
+    assert sole_error_m(model, s) < sole_error_m(model, clip) + 1e-6
