@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim.spaces import projected_gravity
+from hmimic.skeleton.rotations import base_yaw, yaw_of  # noqa: F401  (re-exported)
 
 Array = NDArray[np.float64]
 Mask = NDArray[np.bool_]
@@ -74,17 +75,6 @@ def kinematic_contact(sole_pos_world_m: Array, dt_s: float, rule: ContactRule = 
     raw = (h < rule.max_height_m) & (horizontal_speed(sole_pos_world_m, dt_s) < rule.max_speed_m_s)
     return np.stack([fill_short_swings(raw[:, f], dt_s, rule.min_swing_s) for f in range(2)],
                     axis=1)
-
-
-def yaw_of(quat_wxyz: Array) -> Array:
-    """Heading angle [rad] of the x axis projected on the ground, in (-pi, pi], (...,)."""
-    w, x, y, z = (quat_wxyz[..., i] for i in range(4))
-    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
-def base_yaw(base_quat_wxyz: Array) -> Array:
-    """Heading of a base trajectory (T, 4), unwrapped over time, (T,)."""
-    return np.unwrap(yaw_of(base_quat_wxyz))
 
 
 def trunk_pitch(base_quat_wxyz: Array) -> Array:

@@ -17,20 +17,14 @@ from numpy.typing import NDArray
 
 from hmimic.sim.reference import ClipArrays
 from hmimic.sim.spaces import quat_rotate
-from hmimic.skeleton.rotations import quat_mul
+from hmimic.skeleton.rotations import base_yaw, quat_mul
 
 Array = NDArray[np.float64]
 
 
-def heading_rad(quat_wxyz: Array) -> Array:
-    """(T,) unwrapped heading of the base's x axis in the world's horizontal plane [rad]."""
-    x_axis = quat_rotate(quat_wxyz, np.broadcast_to([1.0, 0.0, 0.0], quat_wxyz.shape[:-1] + (3,)))
-    return np.unwrap(np.arctan2(x_axis[..., 1], x_axis[..., 0]))
-
-
 def mean_yaw_rate(c: ClipArrays) -> float:
     """The clip's heading change over its duration [rad/s] (0 for a single frame)."""
-    psi = heading_rad(c.root_quat_wxyz)
+    psi = base_yaw(c.root_quat_wxyz)
     return 0.0 if len(psi) < 2 else float((psi[-1] - psi[0]) * c.fps / (len(psi) - 1))
 
 

@@ -120,6 +120,17 @@ def quat_mul(a: Array, b: Array) -> Array:
                      aw * bz + ax * by - ay * bx + az * bw], axis=-1)
 
 
+def yaw_of(quat_wxyz: Array) -> Array:
+    """Heading angle [rad] of the x axis projected on the ground, in (-pi, pi], (...,)."""
+    w, x, y, z = (quat_wxyz[..., i] for i in range(4))
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def base_yaw(base_quat_wxyz: Array) -> Array:
+    """Heading of a base trajectory (T, 4), unwrapped over time, (T,)."""
+    return np.unwrap(yaw_of(base_quat_wxyz))
+
+
 def quat_conj(q: Array) -> Array:
     """Conjugate (inverse of a unit quaternion), (w, x, y, z)."""
     return np.asarray(q, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])

@@ -8,8 +8,8 @@ import numpy as np
 
 from hmimic.sim.reference import ClipArrays, clip_style_features
 from hmimic.sim.spaces import quat_rotate, quat_rotate_inverse
-from hmimic.sim.straighten import heading_rad, mean_yaw_rate, straighten_clip
-from hmimic.skeleton.rotations import quat_mul
+from hmimic.sim.straighten import mean_yaw_rate, straighten_clip
+from hmimic.skeleton.rotations import base_yaw, quat_mul
 from tests.sim.poses import sole_error_m
 
 ANG_VEL_COLS = [4, 5, 6]  # the base angular velocity in the 78-d style feature
@@ -44,7 +44,7 @@ def test_a_circle_becomes_a_line_with_the_same_base_frame_motion():
     assert np.isclose(mean_yaw_rate(c), 1.0 / 3.0)
     s = straighten_clip(c)
     assert abs(mean_yaw_rate(s)) < 1e-12
-    np.testing.assert_allclose(heading_rad(s.root_quat_wxyz), 0.4, atol=1e-12)
+    np.testing.assert_allclose(base_yaw(s.root_quat_wxyz), 0.4, atol=1e-12)
     # the path: a straight line along the first heading, at the walking speed (a chord per
     # frame of the circle, hence the tolerance)
     d = s.root_pos_m[:, :2] - s.root_pos_m[0, :2]
