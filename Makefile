@@ -84,7 +84,7 @@ BINDINGS     = $(patsubst $(DATA)/mocap/%.bvh,data/processed/bindings/%.binding.
 data/processed/bindings/%.binding.json: $(DATA)/mocap/%.bvh | $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic bind $< -o $@
 
-data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml | $(STAMP)
+data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml hmimic/data/robots/jaxon.yaml | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(CLIPS) --keep-flagged --summary data/processed/retarget/summary.json
 
 $(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json
@@ -112,7 +112,8 @@ train-demo: $(STAMP) data
 # velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
 # models/wgan-sb-walk, mirror, ramp, yaw and push, and combined (all three, from
-# models/ablation-centred0) and straight (combined with straightened clips). Each arm is one
+# models/ablation-centred0), straight (combined with straightened clips) and arms (straight on
+# the clips retargeted with elbows that only flex). Each arm is one
 # core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a
 # resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
@@ -160,6 +161,11 @@ ABL_SET_combined          = $(ABL_SET_centred0-airtime) --set env.reference.mirr
 # models/ablation-centred0 as combined, so that the two differ in this alone.
 ABL_FROM_straight         = models/ablation-centred0
 ABL_SET_straight          = $(ABL_SET_combined) --set env.reference.straighten=true
+# Sixth stage, straight on the clips retargeted with elbows that only flex (the robot spec's
+# retarget_q_limits): the CMU walk's left arm had been retargeted into a backward-bent elbow
+# with a +2.19 rad upper-arm roll, the largest per-joint gap between policy and reference.
+ABL_FROM_arms             = models/ablation-centred0
+ABL_SET_arms              = $(ABL_SET_straight)
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from hmimic.errors import InputFileError, UnknownNameError
+from hmimic.errors import ConfigError, InputFileError, UnknownNameError
 from hmimic.robot.spec import RobotSpec
 from hmimic.skeleton.rotations import rpy_to_matrix, wxyz_to_xyzw
 
@@ -43,6 +43,15 @@ class RobotModel:
         for name, val in self.config.stand_q.items():
             q[self.actuated_joints.index(name)] = val
         return np.clip(q, self.q_lower, self.q_upper)
+
+    def retarget_limits(self) -> tuple[Array, Array]:
+        """Joint bounds of the retargeting IK [rad]: the model's, narrowed by the spec's
+        retarget_q_limits (checked on load to lie inside them)."""
+        lo, hi = self.q_lower.copy(), self.q_upper.copy()
+        for name, (a, b) in self.config.retarget_q_limits.items():
+            i = self.actuated_joints.index(name)
+            lo[i], hi[i] = a, b
+        return lo, hi
 
     @property
     def spec(self) -> RobotSpec:
@@ -132,6 +141,17 @@ def load_robot(config: RobotSpec, full: pin.Model, urdf_path: str | Path) -> Rob
     return _finish(config, str(urdf_path), full, model, where)
 
 
+def _check_retarget_limits(config: RobotSpec, joints: tuple[str, ...], lo: Array, hi: Array,
+                           where: str) -> None:
+    for jn, (a, b) in config.retarget_q_limits.items():
+        if jn not in joints:
+            raise UnknownNameError("actuated joint", jn, joints, f"{where}: retarget_q_limits")
+        i = joints.index(jn)
+        if not lo[i] <= a < b <= hi[i]:
+            raise ConfigError(f"{where}: field 'retarget_q_limits.{jn}': [{a}, {b}] is not an "
+                              f"interval inside the model's limits [{lo[i]:.4g}, {hi[i]:.4g}]")
+
+
 def _finish(config: RobotSpec, urdf: str, full: pin.Model, model: pin.Model,
             where: str) -> RobotModel:
     joints = tuple(model.names[2:])
@@ -150,6 +170,7 @@ def _finish(config: RobotSpec, urdf: str, full: pin.Model, model: pin.Model,
     for jn in config.stand_q:
         if jn not in joints:
             raise UnknownNameError("actuated joint", jn, joints, f"{where}: stand_q")
+    _check_retarget_limits(config, joints, lo, hi, where)
     for role, frame in {**config.roles, **config.end_effectors}.items():
         if not model.existFrame(frame):
             raise UnknownNameError("robot frame", frame, [f.name for f in model.frames],

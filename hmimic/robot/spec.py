@@ -85,6 +85,9 @@ class RobotSpec(BaseModel):
     end_effectors: dict[str, str] = Field(default_factory=dict)
     feet: Feet | None = None
     stand_q: dict[str, float] = Field(default_factory=dict, description="stand pose [rad]")
+    retarget_q_limits: dict[str, tuple[float, float]] = Field(default_factory=dict, description=(
+        "[lower, upper] per joint [rad] for the retargeting IK only, inside the model's limits: "
+        "a human's range where the robot's is wider (an elbow that bends one way)"))
     actuators: tuple[ActuatorGroup, ...] = ()
     termination_height_m: float = Field(0.5, gt=0, description="a base lower than this fell")
 

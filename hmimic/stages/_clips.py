@@ -127,7 +127,8 @@ def prepare_clip(job: ClipJob) -> PreparedClip:
                    [e.robot_frame for e in binding.end_effectors])
     robot, prob = _problem(job.robot.model_dump_json(), frames, len(binding.key_joints) - 1,
                            job.config.jit, 6 if job.config.root == "refine" else 0)
-    lim = RobotLimits(robot.q_lower, robot.q_upper, robot.v_max, robot.nominal_q,
+    lo, hi = robot.retarget_limits()
+    lim = RobotLimits(lo, hi, robot.v_max, np.clip(robot.nominal_q, lo, hi),
                       robot.actuated_joints)
     return PreparedClip(clip, skel, motion, binding, robot, prob, lim,
                         sole_corners(robot), frames_to_skip(clip, job.config))

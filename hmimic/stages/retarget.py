@@ -41,6 +41,11 @@ def _config_hash(cfg: RetargetConfig) -> str:
     return hashlib.sha256(cfg.model_dump_json().encode()).hexdigest()[:16]
 
 
+def _spec_fields(spec: dict[str, Any]) -> dict[str, Any]:
+    """A robot spec as a retarget depends on it (the resolved joint list is derived)."""
+    return {k: v for k, v in spec.items() if k != "actuated_joints"}
+
+
 def _up_to_date(job: ClipJob) -> dict[str, Any] | None:
     if job.force or not job.out.is_file():
         return None
@@ -51,7 +56,8 @@ def _up_to_date(job: ClipJob) -> dict[str, Any] | None:
     ins = info["meta"]["inputs"]
     same = (ins.get("bvh", {}).get("sha256") == sha256_file(job.bvh)
             and ins.get("robot_model", {}).get("sha256") == sha256_file(Path(job.robot.model_path))
-            and info.get("robot", {}).get("spec", {}).get("name") == job.robot.spec.name
+            and _spec_fields(info.get("robot", {}).get("spec", {})) ==
+            _spec_fields(job.robot.spec.model_dump(mode="json"))
             and info.get("config_hash") == _config_hash(job.config))
     return info["quality"] | {"skipped": True} if same else None
 

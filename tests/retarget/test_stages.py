@@ -76,3 +76,14 @@ def test_a_binding_s_unit_and_up_axis_are_used_by_retarget(data_dir, tmp_path):
     assert _bvh_units(job) == ("m", "y")
     auto = run_bind(clip, None, tmp_path / "a.binding.json", BindConfig(plot=False))
     assert auto.unit.unit == "cmu" and b.binding.leg_ratio < 0.2 * auto.binding.leg_ratio
+
+
+def test_elbows_flex_and_the_arms_mirror_in_the_walk(retargeted):
+    """JAXON's elbow also bends 60 deg backwards; the IK once took that branch for the CMU walk's
+    left arm, the upper-arm roll turned +2.19 rad to compensate (mean elbow +0.72 rad). With the
+    spec's retarget limits both elbows flex and the two upper-arm rolls are near mirror images."""
+    df, _ = read_clip(retargeted.parent / "cmu_02_01_walk.parquet")
+    assert df["q_LARM_JOINT4_rad"].max() <= 1e-9 and df["q_RARM_JOINT4_rad"].max() <= 1e-9
+    assert df["q_LARM_JOINT4_rad"].mean() < -0.2 and df["q_RARM_JOINT4_rad"].mean() < -0.2
+    roll_l, roll_r = df["q_LARM_JOINT3_rad"].mean(), df["q_RARM_JOINT3_rad"].mean()
+    assert abs(roll_l + roll_r) < 0.5 and abs(roll_l) < 1.5, (roll_l, roll_r)

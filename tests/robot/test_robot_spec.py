@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
-from hmimic.errors import ConfigError
+from hmimic.errors import ConfigError, UnknownNameError
 from hmimic.robot.spec import observation_dim, style_dim
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
 from hmimic.stages._robot import bundled_names, bundled_spec, load_model, resolve_robot
@@ -117,3 +117,25 @@ def test_spec_yaml_errors_name_the_field(tmp_path):
     bad.write_text("name: x\nmodel: robots/x.urdf\nbase_link: B\nfeet: {left: {sole: S}}\n")
     with pytest.raises(ConfigError, match=r"field 'feet.left.link'"):
         resolve_robot(bad)
+
+
+def test_retarget_limits_narrow_the_ik_range_and_are_checked(data_dir):
+    from hmimic.io.robot_files import read_pinocchio_model
+    from hmimic.robot.model import load_robot
+
+    jaxon = resolve_robot(None, data_dir)
+    model = load_model(jaxon)
+    lo, hi = model.retarget_limits()
+    i = model.actuated_joints.index("LARM_JOINT4")
+    assert model.q_upper[i] > 1.0 and hi[i] == 0.0  # the URDF lets the elbow bend backwards
+    assert lo[i] == pytest.approx(model.q_lower[i], abs=1e-5)
+    same = np.ones(len(lo), bool)
+    same[[i, model.actuated_joints.index("RARM_JOINT4")]] = False
+    assert np.array_equal(hi[same], model.q_upper[same])  # every other joint keeps the model's
+    full = read_pinocchio_model(jaxon.spec.model_format, jaxon.model_path)
+    for bad, msg in [({"LARM_JOINT9": (-1.0, 0.0)}, "LARM_JOINT9"),
+                     ({"LARM_JOINT4": (-3.0, 0.0)}, r"retarget_q_limits.LARM_JOINT4.*inside"),
+                     ({"LARM_JOINT4": (0.0, -1.0)}, r"retarget_q_limits.LARM_JOINT4")]:
+        spec = jaxon.spec.model_copy(update={"retarget_q_limits": bad})
+        with pytest.raises((ConfigError, UnknownNameError), match=msg):
+            load_robot(spec, full, jaxon.model_path)

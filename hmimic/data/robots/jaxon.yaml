@@ -68,6 +68,14 @@ stand_q:
   RLEG_JOINT2: -0.265
   RLEG_JOINT3: 0.70
   RLEG_JOINT4: -0.435
+# Retargeting ranges [rad], inside the URDF's: JAXON's elbows (JOINT4) also bend 60 deg the
+# wrong way (upper limit +1.047), and from the straight nominal arm the IK took that branch for
+# the CMU 02_01 walk's left arm, with the upper-arm roll at +2.19 rad to compensate (the same
+# hand position; measured: mean elbow +0.72 rad there, -0.4 to -2.1 in every other clip). A
+# human elbow flexes only. The simulator keeps the URDF's limits.
+retarget_q_limits:
+  LARM_JOINT4: [-2.19006, 0.0]
+  RARM_JOINT4: [-2.19006, 0.0]
 # Feet: the sole frame, the link carrying the foot's collision box (fitted to the link's hull).
 feet:
   left: {sole: L_SOLE, link: LLEG_LINK5}
