@@ -113,7 +113,8 @@ train-demo: $(STAMP) data
 # and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
 # models/wgan-sb-walk, mirror, ramp, yaw and push, and combined (all three, from
 # models/ablation-centred0), straight (combined with straightened clips) and arms (straight on
-# the clips retargeted with elbows that only flex). Each arm is one
+# the clips retargeted with elbows that only flex) and yaw-filter (arms with a low-passed heading
+# term). Each arm is one
 # core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a
 # resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
 ABL_FROM   ?= models/pilot-walk
@@ -166,6 +167,11 @@ ABL_SET_straight          = $(ABL_SET_combined) --set env.reference.straighten=t
 # with a +2.19 rad upper-arm roll, the largest per-joint gap between policy and reference.
 ABL_FROM_arms             = models/ablation-centred0
 ABL_SET_arms              = $(ABL_SET_straight)
+# ... and with r^V's heading term on the yaw rate low-passed over 1 s (rewards.yaw_rate_filter_s):
+# the instantaneous term scores the human walk's own pelvis yaw 0.14 (filtered: 0.60), and the
+# policies hold their hips' yaw 3-6x stiller than the reference.
+ABL_FROM_yaw-filter       = models/ablation-centred0
+ABL_SET_yaw-filter        = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

@@ -27,6 +27,11 @@ def near_limit_fraction(q: Array, q_lo: Array, q_hi: Array,
     return near.mean(axis=0)
 
 
+def swing_amplitude(q: Array) -> Array:
+    """Per joint, half the 5-95 percentile range [rad] (robust to a stray frame)."""
+    return (np.percentile(q, 95, axis=0) - np.percentile(q, 5, axis=0)) / 2
+
+
 def posture_metrics(q: Array, names: list[str] | tuple[str, ...], q_lo: Array, q_hi: Array
                     ) -> dict[str, float]:
     """Per group: range (max - min, mean over its joints) and swing amplitude ((p95 - p5) / 2,
@@ -34,7 +39,7 @@ def posture_metrics(q: Array, names: list[str] | tuple[str, ...], q_lo: Array, q
     near = near_limit_fraction(q, q_lo, q_hi)
     out: dict[str, float] = {"near_limit_max": float(near.max()),
                              "joints_near_limit_over_20pct": float((near > 0.2).sum())}
-    amp = (np.percentile(q, 95, axis=0) - np.percentile(q, 5, axis=0)) / 2
+    amp = swing_amplitude(q)
     rng = q.max(axis=0) - q.min(axis=0)
     for g, idx in joint_groups(names).items():
         out[f"range_rad_{g}"] = float(rng[idx].mean())
@@ -49,3 +54,20 @@ def joints_near_limit(q: Array, names: list[str] | tuple[str, ...], q_lo: Array,
     """The joints that sit within NEAR_LIMIT_RAD of a limit more than `over` of the time."""
     near = near_limit_fraction(q, q_lo, q_hi)
     return {names[i]: float(near[i]) for i in np.flatnonzero(near > over)}
+
+
+def joint_gaps(q_policy: Array, q_ref: Array, names: list[str] | tuple[str, ...],
+               std_floor_rad: float = 0.05, top: int | None = None) -> list[dict[str, float | str]]:
+    """Per joint, how far the policy's posture sits from the reference's, largest first.
+
+    `z` is the mean difference in units of the reference's spread (its std, at least
+    std_floor_rad so that a joint the reference holds still does not blow up); amplitudes as
+    in posture_metrics. A defect in one clip's retargeting or a joint the policy never uses
+    shows up here as one large |z|."""
+    mp, mr = q_policy.mean(axis=0), q_ref.mean(axis=0)
+    z = (mp - mr) / np.maximum(q_ref.std(axis=0), std_floor_rad)
+    ap, ar = swing_amplitude(q_policy), swing_amplitude(q_ref)
+    order = np.argsort(-np.abs(z))[:top]
+    return [{"joint": names[i], "mean_rad_policy": float(mp[i]), "mean_rad_ref": float(mr[i]),
+             "amplitude_rad_policy": float(ap[i]), "amplitude_rad_ref": float(ar[i]),
+             "z": float(z[i])} for i in order]

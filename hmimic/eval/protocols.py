@@ -25,7 +25,7 @@ from hmimic.eval.gait import (
     per_cycle_speed,
     yaw_of,
 )
-from hmimic.eval.posture import posture_metrics
+from hmimic.eval.posture import joint_gaps, posture_metrics
 from hmimic.eval.rollout import Hook, Policy, Recording, constant, ramp, record
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ClipArrays, clip_style_features
@@ -162,7 +162,7 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
         v = np.minimum(target, accel * s)
         return np.stack([v, 0 * v, 0 * v], axis=1)
     rec = record(env, policy, schedule, steps, hooks)
-    rows, feats = [], {}
+    rows, feats, gaps = [], {}, []
     for k, c in enumerate(clips):
         ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi)
         ids = range(k * reps, (k + 1) * reps)
@@ -171,7 +171,13 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
         alive = [m for m in pol if m is not None]
         rows.append(_pair_row(c, ref, alive, reps))
         feats[c.name] = np.concatenate([rec.env(i, start, steps)["style"] for i in ids])
+        q_pol = [rec.env(i, start, steps)["q"]
+                 for i, m in zip(ids, pol, strict=True) if m is not None]
+        if q_pol:
+            gaps += [{"clip": c.name, **g}
+                     for g in joint_gaps(np.concatenate(q_pol), c.q, joint_names)]
     return {"table": pd.DataFrame(rows), "policy_features": feats,
+            "joint_gaps": pd.DataFrame(gaps),
             "reference_features": {c.name: clip_style_features(c) for c in clips},
             "recording": rec, "window": (start, steps), "reps": reps}
 

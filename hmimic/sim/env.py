@@ -156,6 +156,7 @@ class VecEnv:
         self.ramp = CommandRamp(self.cfg.commands, n, self.dt)
         self.steps = np.zeros(n, dtype=int)
         self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
+        self.yaw_rate_filtered = np.zeros(n)  # what r^V's heading term tracks [rad/s]
         self.unstable_resets = 0
 
     def randomize(self, ids: Ids) -> None:
@@ -256,7 +257,8 @@ class VecEnv:
         w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
         quat = qp[:, 3:7]
         lin_local = s[:, self.sens["base_lin_vel_local"]]
-        yaw_rate = quat_rotate(quat, qv[:, 3:6])[:, 2]
+        yaw_rate = self._tracked_yaw_rate(quat_rotate(quat, qv[:, 3:6])[:, 2],
+                                          w.yaw_rate_filter_s)
         lin, yaw = R.velocity_tracking(self.command[:, :2], lin_local[:, :2], self.command[:, 2],
                                        yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
                                        w.lambda_yaw, w.min_command)
@@ -278,6 +280,14 @@ class VecEnv:
                  "termination": fell.astype(np.float64), "feet_air_time": air}
         return terms, fell
 
+    def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:
+        """(N,) the yaw rate r^V scores: low-passed with time constant tau_s, the filter
+        starting from the first step of each episode."""
+        first = self.steps == 1
+        self.yaw_rate_filtered[first] = yaw_rate[first]
+        self.yaw_rate_filtered = R.low_pass(self.yaw_rate_filtered, yaw_rate, self.dt, tau_s)
+        return self.yaw_rate_filtered
+
     def _advance_air_time(self, contact: NDArray[np.bool_], min_command: float,
                           target_s: float) -> Array:
         """The feet-air-time term of this step; advances each sole's swing clock (reset to 0
@@ -290,7 +300,8 @@ class VecEnv:
         return air
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
-                   "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time")
+                   "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time",
+                   "yaw_rate_filtered")
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly: physics states, buffers, counters, RNG and

@@ -45,6 +45,12 @@ class RewardConfig(BaseModel):
     lambda_lin: float = 0.25
     lambda_yaw: float = 0.25
     min_command: float = 0.1
+    yaw_rate_filter_s: float = Field(0.0, ge=0.0, description=(
+        "time constant [s] of a first-order filter on the base yaw rate that r^V's heading "
+        "term tracks; 0: the instantaneous rate. A human's pelvis turns back and forth within "
+        "each stride (the walk clips: yaw rate std 0.3-0.5 rad/s), which the instantaneous "
+        "term scores 0.14-0.22 at a zero yaw command (1 s: 0.60-0.77); the paper tracks the "
+        "velocity over a gait cycle"))
     velocity: float = Field(0.5, description="mu_1: weight of r^V (both terms)")
     style: float = Field(0.5, description="mu_2: weight of the motion critic's r^S = exp(D)")
     action_rate: float = -0.005

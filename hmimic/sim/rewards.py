@@ -28,6 +28,14 @@ def velocity_tracking(cmd_xy: Array, vel_xy: Array, cmd_yaw: Array, yaw_rate: Ar
             beta_yaw * np.exp(-err_yaw / (lambda_yaw * yaw_norm)))
 
 
+def low_pass(filtered: Array, x: Array, dt_s: float, tau_s: float) -> Array:
+    """One step of a first-order filter with time constant tau_s (0: x itself), exact for an
+    input held over the step."""
+    if tau_s <= 0.0:
+        return x.copy()
+    return filtered + (1.0 - np.exp(-dt_s / tau_s)) * (x - filtered)
+
+
 def action_rate(action: Array, last_action: Array) -> Array:
     return np.sum((action - last_action) ** 2, axis=-1)
 

@@ -39,6 +39,16 @@ GAIT_KEYS = ["step_freq_hz", "stride_m", "duty", "double_support", "flight", "du
              "near_limit_max", "joints_near_limit_over_20pct"]
 
 
+def _joint_gap_text(gaps: pd.DataFrame | None, top: int = 5) -> list[str]:
+    """The joints whose posture differs most from each clip's (hmimic.eval.posture.joint_gaps)."""
+    if gaps is None or gaps.empty:
+        return []
+    head = gaps.groupby("clip", sort=False).head(top)
+    return ["The joints farthest from the reference posture, per clip (`z`: mean difference "
+            "in reference standard deviations, at least 0.05 rad; all joints in "
+            "`joint_gaps.parquet`):", "", md_table(head), ""]
+
+
 def _gait_section(res: dict[str, Any]) -> list[str]:
     t = res["table"]
     rows = []
@@ -76,7 +86,7 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
             "W-1 between policy and reference style features (single frames, normalised by "
             "the reference's mean and std, exact EMD on up to 1000 vs 1000 frames, 5 repeats; "
             "`floor_mean`: the same between the two time halves of the reference):", "",
-            w1_text, "", "![gait](gait.png)", ""] + [
+            w1_text, "", *_joint_gap_text(res.get("joint_gaps")), "![gait](gait.png)", ""] + [
             f"![{f}]({f})" for f in res.get("files", []) if f.startswith("gait_frames_")] + [""]
 
 

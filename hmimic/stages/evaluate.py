@@ -92,6 +92,7 @@ def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: 
     res["w1"] = w1
     res["files"] = [_save_table(res["table"], out / "gait.parquet"),
                     _save_table(w1, out / "w1.parquet"),
+                    _save_table(res["joint_gaps"], out / "joint_gaps.parquet"),
                     _save_fig(gait_bars(res["table"], keys, f"{ctx.run.name}: gait vs reference"),
                               out / "gait.png")]
     if video:
@@ -296,7 +297,8 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
                       "v_max": results["sweep"]["v_max"]}
     if "gait" in results:
         s["gait"] = {"table": _records(results["gait"]["table"]),
-                     "w1": _records(results["gait"]["w1"])}
+                     "w1": _records(results["gait"]["w1"]),
+                     "joint_gaps": _records(results["gait"]["joint_gaps"])}
     if "turn" in results:
         s["turn"] = {"table": _records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
     if "push" in results:

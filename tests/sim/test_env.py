@@ -192,3 +192,38 @@ def test_feet_air_time_counts_swings_and_pays_at_touchdown(sim_model):
     np.testing.assert_allclose(res.terms["feet_air_time"], [0.5 + dt - 0.4, 0.0])
     assert (env.air_time == 0.0).all()  # both soles in contact: the swings are over
     assert env.weights["feet_air_time"] == 1.0
+
+
+def test_heading_term_tracks_the_low_passed_yaw_rate(sim_model):
+    """With rewards.yaw_rate_filter_s the heading term scores the yaw rate filtered from each
+    episode's first step: checked against the same filter run offline on the simulated rates."""
+    from hmimic.sim.rewards import velocity_tracking
+    from hmimic.sim.spaces import quat_rotate
+
+    robot, m = sim_model
+    cfg = EnvConfig(num_envs=2, nthread=0, rewards={"yaw_rate_filter_s": 0.5},
+                    episode_length_s=0.5)
+    env = VecEnv(m, cfg, robot.stand_q(), None, seed=0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    w, ep = cfg.rewards, int(round(0.5 / env.dt))
+    rates, terms, cmds = [], [], []
+    for _ in range(ep - 1):  # the episode's steps before its reset
+        q = np.tile(robot.stand_q(), (2, 1)) + rng.normal(0, 0.2, (2, m.nu))
+        cmds.append(env.command.copy())
+        res = env.step(q)
+        assert not res.done.any()
+        terms.append(res.terms["vel_yaw"])
+        rates.append(quat_rotate(env.qpos[:, 3:7], env.qvel[:, 3:6])[:, 2])
+    a, f, filtered = 1.0 - np.exp(-env.dt / 0.5), rates[0].copy(), []
+    for t, r in enumerate(rates):
+        f = f + a * (r - f) if t else f
+        filtered.append(f)
+        _, yaw = velocity_tracking(cmds[t][:, :2], np.zeros((2, 2)), cmds[t][:, 2], f,
+                                   w.beta_lin, w.beta_yaw, w.lambda_lin, w.lambda_yaw,
+                                   w.min_command)
+        np.testing.assert_allclose(terms[t], yaw, rtol=1e-9, atol=1e-12)
+    assert np.abs(rates).max() > 0.05  # the random targets make it turn
+    assert np.std(filtered) < 0.8 * np.std(rates)
+    res = env.step(np.tile(robot.stand_q(), (2, 1)))  # the last step: both reset after it
+    assert res.done.all() and (env.steps == 0).all()

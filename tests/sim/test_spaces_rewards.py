@@ -102,3 +102,12 @@ def test_feet_air_time_pays_air_time_minus_target_at_touchdowns_under_moving_com
     moving = np.array([True, True, False])
     np.testing.assert_allclose(R.feet_air_time(air, touchdown, 0.4, moving),
                                [(0.6 - 0.4) + (0.1 - 0.4), 0.6 - 0.4, 0.0])
+
+
+def test_low_pass_is_a_first_order_filter():
+    x = np.ones(3)
+    np.testing.assert_array_equal(R.low_pass(np.zeros(3), x, 0.02, 0.0), x)  # off: x itself
+    f = np.zeros(3)
+    for _ in range(50):  # a unit step held for one time constant (1 s at 50 Hz)
+        f = R.low_pass(f, x, 0.02, 1.0)
+    np.testing.assert_allclose(f, 1.0 - np.exp(-1.0), rtol=1e-12)
