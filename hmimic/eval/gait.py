@@ -127,6 +127,18 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
     return out
 
 
+def _heading_drift_and_sway(yaw: Array, dt_s: float, duration_s: float) -> tuple[float, float]:
+    """The heading's drift (slope of a line fit, robust to the pelvis' sway) [deg/s] and its
+    sway about that line (half the 5-95 percentile range) [deg]: a human pelvis turns a few
+    degrees each way within a stride."""
+    if duration_s <= 0.1:
+        return 0.0, 0.0
+    t = np.arange(len(yaw)) * dt_s
+    slope, icpt = np.polyfit(t, yaw, 1)
+    res = np.degrees(yaw - (slope * t + icpt))
+    return float(np.degrees(slope)), float((np.percentile(res, 95) - np.percentile(res, 5)) / 2)
+
+
 def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Array,
                  dt_s: float, rule: ContactRule = ContactRule(),
                  ground_height_m: Array | float = 0.0,
@@ -145,9 +157,7 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
     m["speed_heading_m_s"] = float(along.mean())
     m["speed_world_x_m_s"] = float(world_x.mean())
-    t = np.arange(len(yaw)) * dt_s  # slope of a line fit: robust to the pelvis' yaw sway
-    m["yaw_rate_deg_s"] = float(np.degrees(np.polyfit(t, yaw, 1)[0])) if duration > 0.1 \
-        else 0.0
+    m["yaw_rate_deg_s"], m["yaw_sway_deg"] = _heading_drift_and_sway(yaw, dt_s, duration)
     m["base_height_m"] = float(np.mean(base_pos_m[:, 2] - np.mean(ground_height_m)))
     m["trunk_pitch_deg"] = float(np.degrees(trunk_pitch(base_quat_wxyz)).mean())
     m["gait"] = classify_gait(m, rule)  # type: ignore[assignment]

@@ -101,6 +101,12 @@ def test_heading_speed_on_a_circle():
     feet = np.repeat(pos[:, None], 2, axis=1) * [1, 1, 0]
     m = gait_metrics(feet, pos, quat, dt)
     assert m["yaw_rate_deg_s"] == pytest.approx(np.degrees(v / r), rel=1e-2)
+    assert m["yaw_sway_deg"] < 0.01  # a steady turn does not sway
+    sway = np.radians(5.0) * np.sin(2 * np.pi * 1.0 * t)  # +-5 deg at 1 Hz on top of the turn
+    q2 = np.stack([np.cos((yaw + sway) / 2), 0 * t, 0 * t, np.sin((yaw + sway) / 2)], axis=1)
+    m2 = gait_metrics(feet, pos, q2, dt)
+    assert m2["yaw_sway_deg"] == pytest.approx(5.0 * np.sin(0.45 * np.pi), rel=0.02)
+    assert m2["yaw_rate_deg_s"] == pytest.approx(m["yaw_rate_deg_s"], abs=0.05)
 
 
 def test_per_cycle_speed():
