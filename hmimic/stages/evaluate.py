@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import torch
 
 from hmimic.errors import ConfigError, HmimicError
 from hmimic.eval import protocols as P
@@ -45,6 +46,10 @@ class Context:
     """The policy, its config and an env factory shared by the protocols."""
 
     def __init__(self, run: Path, robot: ResolvedRobot | str | Path | None, seed: int):
+        # One intra-op thread: the policy's batches of a few envs gain nothing from more, more
+        # contend with the simulation (an evaluation beside two training runs on 2 cores took
+        # over 30 min instead of 2.6), and one fixed count keeps results the same on any machine.
+        torch.set_num_threads(1)
         self.run, self.seed = run, seed
         self.tp = load_policy(run, robot)
         self.pol, self.cfg, self.robot = self.tp.policy, self.tp.cfg, self.tp.robot

@@ -3,11 +3,14 @@ wrap on a stand-in env, and in the physics on the committed walker that drifts o
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
 from hmimic.eval.rollout import heading_hold
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _yaw_quat(psi):
@@ -49,13 +52,11 @@ def test_the_target_follows_the_scheduled_yaw_rate():
 def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
     """models/ablation-combined drifts +5 to +9 deg/s at 1 m/s open loop (its card); with the
     heading closed at the command level its heading stays put."""
-    from pathlib import Path
-
     from hmimic.eval.gait import base_yaw
     from hmimic.eval.rollout import ramp, record
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(Path(__file__).resolve().parents[2] / "models/ablation-combined", None, 12345)
+    ctx = Context(ROOT / "models/ablation-combined", None, 12345)
     rates, cmds = [], []
     for hooks in ((), (heading_hold(1.0),)):
         env = ctx.env(1)
@@ -70,3 +71,18 @@ def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
     assert abs(rates[0]) > 2.0, rates  # open loop it turns
     assert abs(rates[1]) < 0.5, rates  # held, it does not
     assert np.abs(cmds[0]).max() == 0.0 and 0 < np.abs(cmds[1]).max() <= 0.5
+
+
+def test_evaluation_runs_the_policy_on_one_thread():
+    """Results must not depend on the machine's core count (nor contend with the physics)."""
+    import torch
+
+    from hmimic.stages.evaluate import Context
+
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        Context(ROOT / "models/ablation-combined", None, 0)
+        assert torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)
