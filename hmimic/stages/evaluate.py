@@ -46,9 +46,9 @@ class Context:
     """The policy, its config and an env factory shared by the protocols."""
 
     def __init__(self, run: Path, robot: ResolvedRobot | str | Path | None, seed: int):
-        # One intra-op thread: the policy's batches of a few envs gain nothing from more, more
-        # contend with the simulation (an evaluation beside two training runs on 2 cores took
-        # over 30 min instead of 2.6), and one fixed count keeps results the same on any machine.
+        # One intra-op thread: the policy's batches of a few envs gain nothing from more, and
+        # more contend with the simulation (an evaluation beside two training runs on 2 cores
+        # took over 30 min instead of 2.6; its gait table came out identical with 1 and 2).
         torch.set_num_threads(1)
         self.run, self.seed = run, seed
         self.tp = load_policy(run, robot)

@@ -74,7 +74,7 @@ def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
 
 
 def test_evaluation_runs_the_policy_on_one_thread():
-    """Results must not depend on the machine's core count (nor contend with the physics)."""
+    """The policy's small batches run on one thread, which cannot contend with the physics."""
     import torch
 
     from hmimic.stages.evaluate import Context
