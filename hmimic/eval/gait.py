@@ -127,11 +127,11 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
     return out
 
 
-def _heading_drift_and_sway(yaw: Array, dt_s: float, duration_s: float) -> tuple[float, float]:
+def _heading_drift_and_sway(yaw: Array, dt_s: float) -> tuple[float, float]:
     """The heading's drift (slope of a line fit, robust to the pelvis' sway) [deg/s] and its
     sway about that line (half the 5-95 percentile range) [deg]: a human pelvis turns a few
     degrees each way within a stride."""
-    if duration_s <= 0.1:
+    if (len(yaw) - 1) * dt_s <= 0.1:
         return 0.0, 0.0
     t = np.arange(len(yaw)) * dt_s
     slope, icpt = np.polyfit(t, yaw, 1)
@@ -149,7 +149,6 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     m = foot_metrics(c, sole_pos_world_m, dt_s, ground_height_m)
     along, world_x = heading_speed(base_pos_m, base_quat_wxyz, dt_s)
     yaw = base_yaw(base_quat_wxyz)
-    duration = max((len(yaw) - 1) * dt_s, 1e-9)
     for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty"):
         pair = [v for v in (m[f"{k}_l"], m[f"{k}_r"]) if np.isfinite(v)]  # mean of both feet
         m[k] = float(np.mean(pair)) if pair else float("nan")
@@ -157,7 +156,7 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
     m["speed_heading_m_s"] = float(along.mean())
     m["speed_world_x_m_s"] = float(world_x.mean())
-    m["yaw_rate_deg_s"], m["yaw_sway_deg"] = _heading_drift_and_sway(yaw, dt_s, duration)
+    m["yaw_rate_deg_s"], m["yaw_sway_deg"] = _heading_drift_and_sway(yaw, dt_s)
     m["base_height_m"] = float(np.mean(base_pos_m[:, 2] - np.mean(ground_height_m)))
     m["trunk_pitch_deg"] = float(np.degrees(trunk_pitch(base_quat_wxyz)).mean())
     m["gait"] = classify_gait(m, rule)  # type: ignore[assignment]

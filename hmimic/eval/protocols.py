@@ -170,9 +170,9 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
                for i in ids]
         alive = [m for m in pol if m is not None]
         rows.append(_pair_row(c, ref, alive, reps))
-        feats[c.name] = np.concatenate([rec.env(i, start, steps)["style"] for i in ids])
-        q_pol = [rec.env(i, start, steps)["q"]
-                 for i, m in zip(ids, pol, strict=True) if m is not None]
+        wins = [rec.env(i, start, steps) for i in ids]
+        feats[c.name] = np.concatenate([w["style"] for w in wins])
+        q_pol = [w["q"] for w, m in zip(wins, pol, strict=True) if m is not None]
         if q_pol:
             gaps += [{"clip": c.name, **g}
                      for g in joint_gaps(np.concatenate(q_pol), c.q, joint_names)]
