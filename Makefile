@@ -172,6 +172,13 @@ ABL_SET_arms              = $(ABL_SET_straight)
 # policies hold their hips' yaw 3-6x stiller than the reference.
 ABL_FROM_yaw-filter       = models/ablation-centred0
 ABL_SET_yaw-filter        = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=1.0
+# Seventh stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): arms
+# with training pushes up to 1 m/s per horizontal axis instead of 0.5 (the stand push matrix
+# fails at 0.4-0.5 m/s), and the same with a stance foot-slip penalty (the CMU walk slips 6.8 cm/s).
+ABL_FROM_arms-push        = models/ablation-arms
+ABL_SET_arms-push         = $(ABL_SET_arms) --set env.randomization.push_velocity_m_s=1.0
+ABL_FROM_arms-push-slip   = models/ablation-arms
+ABL_SET_arms-push-slip    = $(ABL_SET_arms-push) --set env.rewards.feet_slip=-1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

@@ -107,9 +107,26 @@ def _swing_peaks(c: Mask, h: Array) -> list[float]:
     return [float(h[s:e].max()) for s, e, val in mask_runs(c) if not val and s > 0 and e < len(c)]
 
 
+STANCE_PARTS = ("early", "mid", "late")
+
+
+def stance_phase_slip(contact: Mask, speed: Array, parts: int = len(STANCE_PARTS)) -> Array:
+    """(parts,) one foot's mean horizontal speed over equal parts of its stances (interior
+    contact runs of at least `parts` frames): where in stance it slides (a skid at touchdown,
+    a drag mid-stance, a spin at push-off). NaN where no stance qualifies."""
+    sums, counts = np.zeros(parts), np.zeros(parts)
+    for s, e, val in mask_runs(contact):
+        if val and s > 0 and e < len(contact) and e - s >= parts:
+            part = np.arange(e - s) * parts // (e - s)
+            np.add.at(sums, part, speed[s:e])
+            np.add.at(counts, part, 1)
+    return np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+
+
 def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
                  ground_height_m: Array | float = 0.0) -> dict[str, float]:
-    """Per-foot step frequency [Hz], stride [m], peak swing clearance [m], stance slip [m/s]."""
+    """Per-foot step frequency [Hz], stride [m], peak swing clearance [m], stance slip [m/s]
+    (over all contact frames, and by third of the interior stances)."""
     out: dict[str, float] = {}
     h_all = sole_pos_world_m[..., 2] - ground_height_m
     speed = horizontal_speed(sole_pos_world_m, dt_s)
@@ -122,6 +139,8 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
         out[f"stride_m_{side}"] = float(np.mean(strides)) if len(strides) else float("nan")
         out[f"clearance_m_{side}"] = float(np.mean(peaks)) if peaks else 0.0
         out[f"slip_m_s_{side}"] = float(speed[c, f].mean()) if c.any() else float("nan")
+        for part, v in zip(STANCE_PARTS, stance_phase_slip(c, speed[:, f]), strict=True):
+            out[f"slip_{part}_m_s_{side}"] = float(v)
         out[f"duty_{side}"] = float(c.mean())
         out[f"steps_{side}"] = float(len(td))
     return out
@@ -149,7 +168,8 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     m = foot_metrics(c, sole_pos_world_m, dt_s, ground_height_m)
     along, world_x = heading_speed(base_pos_m, base_quat_wxyz, dt_s)
     yaw = base_yaw(base_quat_wxyz)
-    for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty"):
+    for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty",
+              *(f"slip_{part}_m_s" for part in STANCE_PARTS)):
         pair = [v for v in (m[f"{k}_l"], m[f"{k}_r"]) if np.isfinite(v)]  # mean of both feet
         m[k] = float(np.mean(pair)) if pair else float("nan")
     m["double_support"] = float((c[:, 0] & c[:, 1]).mean())

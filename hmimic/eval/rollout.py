@@ -15,7 +15,6 @@ from numpy.typing import NDArray
 
 from hmimic.eval.gait import yaw_of
 from hmimic.sim.env import VecEnv
-from hmimic.sim.spaces import quat_rotate
 from hmimic.sim.terrain import terrain_height
 
 Array = NDArray[np.float64]
@@ -55,16 +54,9 @@ class Recording:
             "sole_force_z_n", "q", "style", "command")}
 
 
-def _soles_world(env: VecEnv) -> Array:
-    s, qp = env.sensordata, env.qpos
-    rel = np.stack([s[:, env.sens["l_sole_pos_base"]], s[:, env.sens["r_sole_pos_base"]]], 1)
-    quat = np.repeat(qp[:, None, 3:7], 2, axis=1)
-    return qp[:, None, :3] + quat_rotate(quat, rel)
-
-
 def _snapshot(env: VecEnv) -> dict[str, Array]:
     s = env.sensordata
-    soles = _soles_world(env)
+    soles = env.sole_pos_world()
     return {"base_pos_m": env.qpos[:, :3].copy(), "base_quat_wxyz": env.qpos[:, 3:7].copy(),
             "sole_pos_world_m": soles,
             "ground_under_soles_m": terrain_height(env.terrain_boxes, soles[..., :2]),

@@ -157,6 +157,7 @@ class VecEnv:
         self.steps = np.zeros(n, dtype=int)
         self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
         self.yaw_rate_filtered = np.zeros(n)  # what r^V's heading term tracks [rad/s]
+        self.last_sole_xy = np.zeros((n, 2, 2))  # world x, y of each sole at the last step [m]
         self.unstable_resets = 0
 
     def randomize(self, ids: Ids) -> None:
@@ -181,6 +182,7 @@ class VecEnv:
         self.last_dq[ids] = qvel[:, 6:]
         self.steps[ids] = 0
         self.air_time[ids] = 0.0
+        self.last_sole_xy[ids] = self.sole_pos_world()[ids, :, :2]
         if labels is None:
             self.commands.sample(self.rng, self.command, ids)
         else:
@@ -205,6 +207,13 @@ class VecEnv:
                                s[:, self.sens["r_sole_pos_base"]]], axis=1)
         return style_features(self.base_height(), s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
                               projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:], feet)
+
+    def sole_pos_world(self) -> Array:
+        """(N, 2, 3) world position of the left and right sole sites [m], at the sensors'
+        time (as the sole contacts)."""
+        s = self.sensordata
+        return np.stack([s[:, self.sens[f"{side}_sole_pos_world"]] for side in ("l", "r")],
+                        axis=1)
 
     def step(self, action: Array) -> StepResult:
         """Apply target joint positions (clipped to the joint limits) for one policy step."""
@@ -271,13 +280,17 @@ class VecEnv:
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
         air = self._advance_air_time(soles > 0, w.min_command, w.feet_air_time_target_s)
+        sole_xy = self.sole_pos_world()[:, :, :2]
+        slip = R.feet_slip((sole_xy - self.last_sole_xy) / self.dt, soles > 0) * ~bad
+        self.last_sole_xy = sole_xy
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
                                               self.last_last_action),
                  "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
                                                                             self.last_dq, self.dt),
-                 "termination": fell.astype(np.float64), "feet_air_time": air}
+                 "termination": fell.astype(np.float64), "feet_air_time": air,
+                 "feet_slip": slip}
         return terms, fell
 
     def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:
@@ -301,7 +314,7 @@ class VecEnv:
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
                    "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time",
-                   "yaw_rate_filtered")
+                   "yaw_rate_filtered", "last_sole_xy")
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly: physics states, buffers, counters, RNG and

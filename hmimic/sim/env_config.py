@@ -62,6 +62,9 @@ class RewardConfig(BaseModel):
         "weight of the feet-air-time regulariser (sum of air time - target at touchdowns, "
         "moving commands only); 0: off, the paper relies on the critic"))
     feet_air_time_target_s: float = Field(0.4, gt=0.0)
+    feet_slip: float = Field(0.0, le=0.0, description=(
+        "weight of the stance foot-slip penalty (sum of the horizontal speed [m/s] of the "
+        "soles in contact, from their world positions over the step); 0: off"))
 
     def weights(self, with_style: bool) -> dict[str, float]:
         """Term name -> weight, in summation order (style only where a critic gives it)."""
@@ -70,7 +73,8 @@ class RewardConfig(BaseModel):
             w["style"] = self.style
         return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
                     "torque": self.torque, "joint_acc": self.joint_acceleration,
-                    "termination": self.termination, "feet_air_time": self.feet_air_time}
+                    "termination": self.termination, "feet_air_time": self.feet_air_time,
+                    "feet_slip": self.feet_slip}
 
 
 class RandomizationConfig(BaseModel):

@@ -128,13 +128,16 @@ def add_sites(spec: mujoco.MjSpec, config: RobotSpec) -> None:
     imu.name = "base_imu"
 
 
-#: Sensor layout: name -> width. Foot positions are in the base frame; contact "found" counts
+#: Sensor layout: name -> width. Foot positions are in the base frame (`_base`) or the world
+#: (`_world`); like every sensor they are of the state before a step's last substep (MuJoCo
+#: evaluates sensors before integrating), so the world ones are the soles' consistent positions
+#: (the base's qpos is a substep later). Contact "found" counts
 #: contacts with the terrain body (floor and terrain geoms; all robot bodies, and each sole),
 #: "force" is the net contact force.
 SENSORS: tuple[tuple[str, int], ...] = (
     ("l_sole_pos_base", 3), ("r_sole_pos_base", 3), ("base_lin_vel_local", 3),
     ("base_ang_vel_local", 3), ("floor_contacts_all", 1), ("l_sole_contact", 4),
-    ("r_sole_contact", 4))
+    ("r_sole_contact", 4), ("l_sole_pos_world", 3), ("r_sole_pos_world", 3))
 
 
 def sensor_xml(config: RobotSpec, feet: tuple[str, str], soles: tuple[str, str]) -> str:
@@ -153,6 +156,8 @@ def sensor_xml(config: RobotSpec, feet: tuple[str, str], soles: tuple[str, str])
              data="found force" reduce="netforce"/>
     <contact name="r_sole_contact" {feet[1]} body2="{TERRAIN_BODY}"
              data="found force" reduce="netforce"/>
+    <framepos name="l_sole_pos_world" objtype="site" objname="{soles[0]}"/>
+    <framepos name="r_sole_pos_world" objtype="site" objname="{soles[1]}"/>
   </sensor>"""
 
 

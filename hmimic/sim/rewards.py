@@ -62,6 +62,12 @@ def feet_air_time(air_time_s: Array, touchdown: NDArray[np.bool_], target_s: flo
     return np.where(moving, np.sum((air_time_s - target_s) * touchdown, axis=-1), 0.0)
 
 
+def feet_slip(sole_vel_world_xy: Array, contact: NDArray[np.bool_]) -> Array:
+    """Sum over the soles in contact of their horizontal speed [m/s] (the gait metric's
+    stance slip, per step). `sole_vel_world_xy` (N, feet, 2); `contact` (N, feet)."""
+    return np.sum(np.linalg.norm(sole_vel_world_xy, axis=-1) * contact, axis=-1)
+
+
 def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: Array) -> Array:
     """tau = kp (q* - q) - kd dq, clipped at the effort limits (target velocity 0)."""
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)

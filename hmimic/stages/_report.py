@@ -34,7 +34,8 @@ SWEEP_COLS = ["bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "tracking
               "slip_m_s", "base_height_m", "trunk_pitch_deg"]
 GAIT_KEYS = ["step_freq_hz", "stride_m", "duty", "double_support", "flight", "duty_force",
              "flight_force", "clearance_m",
-             "slip_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg", "base_height_m",
+             "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s",
+             "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg", "base_height_m",
              "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_LLEG", "amplitude_rad_CHEST",
              "near_limit_max", "joints_near_limit_over_20pct"]
 

@@ -21,7 +21,7 @@ def test_export_writes_a_loadable_mjcf(urdf, tmp_path):
     res = runner.invoke(app, ["robot", "export", str(urdf), "-o", str(out)])
     assert res.exit_code == 0, res.output
     m = mujoco.MjModel.from_xml_path(str(out))
-    assert m.nu == 31 and m.nsensordata == 21
+    assert m.nu == 31 and m.nsensordata == 27  # hmimic.sim.model.SENSORS
 
 
 def test_replay_kinematic_and_physics(urdf, retargeted, tmp_path):

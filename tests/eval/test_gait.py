@@ -10,6 +10,7 @@ from hmimic.eval.gait import (
     heading_speed,
     kinematic_contact,
     per_cycle_speed,
+    stance_phase_slip,
 )
 from hmimic.eval.posture import near_limit_fraction, posture_metrics
 
@@ -48,6 +49,35 @@ def test_walk_at_0_9_hz():
     assert m["slip_m_s"] < 0.3
     assert m["speed_heading_m_s"] == pytest.approx(1.08, rel=0.01)
     assert m["gait"] == "walk"
+
+
+def test_stance_phase_slip_locates_a_skid_at_touchdown():
+    """Two stances of 6 frames: the first two frames of each skid at 0.2 m/s, the rest stand;
+    a stance touching the window's edge and one too short to split do not count."""
+    c = np.array([1, 1, 0, 1, 1, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1, 0, 1], bool)
+    v = np.zeros(len(c))
+    v[[0, 1]] = 9.0  # the edge stance: ignored
+    v[[3, 4, 11, 12]] = 0.2
+    v[18] = 9.0  # a one-frame stance: ignored
+    np.testing.assert_allclose(stance_phase_slip(c, v), [0.2, 0.0, 0.0])
+    assert np.isnan(stance_phase_slip(np.ones(5, bool), v[:5])).all()  # no interior stance
+
+
+def test_a_skid_at_touchdown_shows_in_the_early_stance_slip():
+    feet, base, quat, dt = synthetic_gait(0.9, 0.62, 1.2, 0.15)
+    slid = feet.copy()
+    for f in range(2):  # each foot slides 2 cm forward over its first 0.1 s of stance (0.2 m/s)
+        on = (slid[:, f, 2] == 0.0)
+        starts = np.flatnonzero(on[1:] & ~on[:-1]) + 1
+        for s0 in starts:
+            n = int(0.1 / dt)
+            slid[s0:s0 + n, f, 0] -= np.linspace(0.02, 0.0, n)
+    m0, m1 = gait_metrics(feet, base, quat, dt), gait_metrics(slid, base, quat, dt)
+    assert m0["slip_early_m_s"] < 0.02 and m0["slip_late_m_s"] < 0.02
+    # the first third of a 0.69 s stance holds the 0.1 s skid: about 0.2 * 0.1 / 0.23
+    assert m1["slip_early_m_s"] == pytest.approx(0.087, abs=0.02)
+    assert m1["slip_mid_m_s"] < 0.02
+    assert m1["slip_late_m_s"] == pytest.approx(m0["slip_late_m_s"], abs=0.01)
 
 
 def test_shuffle_at_9_hz_with_low_lift():

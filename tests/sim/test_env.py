@@ -194,6 +194,55 @@ def test_feet_air_time_counts_swings_and_pays_at_touchdown(sim_model):
     assert env.weights["feet_air_time"] == 1.0
 
 
+def _sensor_time_site_xpos(m, state, ctrl, substeps, sites):
+    """World positions of `sites` by MuJoCo's own kinematics, at the time the env's sensors
+    read after a step from `state`: before its last substep (sensors precede integration)."""
+    import mujoco
+
+    from hmimic.sim.backend import STATE_SPEC
+    d = mujoco.MjData(m)
+    mujoco.mj_setState(m, d, state, STATE_SPEC)
+    d.ctrl[:] = ctrl
+    for _ in range(substeps - 1):
+        mujoco.mj_step(m, d)
+    mujoco.mj_kinematics(m, d)
+    return np.stack([d.site_xpos[i] for i in sites])
+
+
+def test_feet_slip_is_the_stance_soles_speed_from_their_world_positions(sim_model):
+    """The slip term against MuJoCo's site positions, differenced over each step offline,
+    through a sideways kick that makes the standing robot's feet slide."""
+    import mujoco
+    robot, m = sim_model
+    cfg = EnvConfig(num_envs=2, nthread=0, rewards={"feet_slip": -1.0})
+    env = VecEnv(m, cfg, robot.stand_q(), None, seed=0)
+    env.reset()
+    sites = [int(m.sensor_objid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)])
+             for n in ("l_sole_pos_base", "r_sole_pos_base")]
+    stand = np.tile(robot.stand_q(), (2, 1))
+    for _ in range(10):
+        env.step(stand)
+    env.kick(np.array([0]), np.array([[0.0, 1.5]]))
+    dt, sub = cfg.sim.timestep_s * cfg.sim.substeps, cfg.sim.substeps
+    seen, last = [], env.sole_pos_world()[:, :, :2]
+    for _ in range(5):
+        start = env.state.copy()
+        res = env.step(stand)
+        contact = np.stack([env.sensordata[:, env.sens[f"{k}_sole_contact"]][:, 0] > 0
+                            for k in ("l", "r")], axis=1)
+        for i in range(2):
+            p = _sensor_time_site_xpos(m, start[i], env.action[i], sub, sites)
+            np.testing.assert_allclose(env.sole_pos_world()[i], p, atol=1e-6)
+            v = (p[:, :2] - last[i]) / dt
+            want = np.sum(np.linalg.norm(v, axis=1) * contact[i])
+            np.testing.assert_allclose(res.terms["feet_slip"][i], want, atol=1e-4)
+        last = env.sole_pos_world()[:, :, :2]
+        seen.append(res.terms["feet_slip"])
+    seen = np.array(seen)
+    assert seen[:, 0].max() > 0.05 and seen[:, 1].max() < 0.01  # the kicked robot's feet slide
+    assert env.weights["feet_slip"] == -1.0
+
+
 def test_heading_term_tracks_the_low_passed_yaw_rate(sim_model):
     """With rewards.yaw_rate_filter_s the heading term scores the yaw rate filtered from each
     episode's first step: checked against the same filter run offline on the simulated rates."""

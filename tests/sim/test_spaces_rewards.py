@@ -104,6 +104,12 @@ def test_feet_air_time_pays_air_time_minus_target_at_touchdowns_under_moving_com
                                [(0.6 - 0.4) + (0.1 - 0.4), 0.6 - 0.4, 0.0])
 
 
+def test_feet_slip_sums_the_horizontal_speed_of_the_soles_in_contact():
+    vel = np.array([[[0.03, 0.04], [1.0, 0.0]], [[0.0, 0.2], [0.6, 0.8]]])  # (N, feet, xy)
+    contact = np.array([[True, False], [True, True]])
+    np.testing.assert_allclose(R.feet_slip(vel, contact), [0.05, 0.2 + 1.0])
+
+
 def test_low_pass_is_a_first_order_filter():
     x = np.ones(3)
     np.testing.assert_array_equal(R.low_pass(np.zeros(3), x, 0.02, 0.0), x)  # off: x itself
