@@ -146,6 +146,26 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
     return out
 
 
+def contact_slip_metrics(contact_speed_m_s: Array, sole_pos_world_m: Array, dt_s: float,
+                         rule: ContactRule = DEFAULT_RULE,
+                         ground_height_m: Array | float = 0.0) -> dict[str, float]:
+    """The simulated feet's contact-point speed (T, 2) (hmimic.sim.contacts; NaN: no contact)
+    over the stance frames of the same kinematic rule as `slip_m_s`, overall and over the last
+    third of the stances (push-off), both feet averaged."""
+    c = kinematic_contact(sole_pos_world_m, dt_s, rule, ground_height_m)
+    overall, late = [], []
+    for f in range(2):
+        v = contact_speed_m_s[:, f]
+        on = c[:, f] & np.isfinite(v)
+        if on.any():
+            overall.append(float(v[on].mean()))
+        part = stance_phase_slip(on, np.nan_to_num(v))[-1]
+        if np.isfinite(part):
+            late.append(float(part))
+    return {"contact_slip_m_s": float(np.mean(overall)) if overall else float("nan"),
+            "contact_slip_late_m_s": float(np.mean(late)) if late else float("nan")}
+
+
 def _heading_drift_and_sway(yaw: Array, dt_s: float) -> tuple[float, float]:
     """The heading's drift (slope of a line fit, robust to the pelvis' sway) [deg/s] and its
     sway about that line (half the 5-95 percentile range) [deg]: a human pelvis turns a few

@@ -18,6 +18,7 @@ from hmimic.eval.gait import (
     ContactRule,
     base_yaw,
     classify_gait,
+    contact_slip_metrics,
     gait_metrics,
     heading_speed,
     kinematic_contact,
@@ -44,6 +45,9 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
                                      w["base_quat_wxyz"], rec.dt_s, rule,
                                      w["ground_under_soles_m"])
+    if "contact_slip_m_s" in w:
+        m |= contact_slip_metrics(w["contact_slip_m_s"], w["sole_pos_world_m"], rec.dt_s, rule,
+                                  w["ground_under_soles_m"])
     force_contact = w["sole_force_z_n"] > SOLE_LOADED_N
     m["duty_force"] = float(force_contact.mean())
     m["flight_force"] = float((~force_contact.any(axis=1)).mean())
@@ -161,7 +165,7 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
     def schedule(t: int, s: float) -> Array:
         v = np.minimum(target, accel * s)
         return np.stack([v, 0 * v, 0 * v], axis=1)
-    rec = record(env, policy, schedule, steps, hooks)
+    rec = record(env, policy, schedule, steps, hooks, contact_slip=True)
     rows, feats, gaps = [], {}, []
     for k, c in enumerate(clips):
         ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi)
@@ -183,10 +187,11 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
 
 
 PAIR_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight", "clearance_m",
-             "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s",
-             "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg", "base_height_m",
-             "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_RARM", "amplitude_rad_LLEG",
-             "amplitude_rad_CHEST", "near_limit_max", "joints_near_limit_over_20pct")
+             "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s", "contact_slip_m_s",
+             "contact_slip_late_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg",
+             "base_height_m", "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_RARM",
+             "amplitude_rad_LLEG", "amplitude_rad_CHEST", "near_limit_max",
+             "joints_near_limit_over_20pct")
 
 
 def _pair_row(c: ClipArrays, ref: dict[str, Any], alive: list[dict[str, Any]], reps: int

@@ -10,11 +10,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.eval.gait import yaw_of
+from hmimic.sim.contacts import feet_contact_slip
 from hmimic.sim.env import VecEnv
+from hmimic.sim.model import sole_geoms
 from hmimic.sim.terrain import terrain_height
 
 Array = NDArray[np.float64]
@@ -40,6 +43,9 @@ class Recording:
     command: Array  # (T, N, 3) the command each step ran under
     alive: NDArray[np.bool_]  # (T, N): step t belongs to the first episode
     fell_at: Array = field(default_factory=lambda: np.zeros(0))  # (N,) step of the fall or -1
+    # (T, N, 2) contact-point speed of each foot (hmimic.sim.contacts; NaN: no contact), when
+    # recorded with contact_slip=True
+    contact_slip_m_s: Array | None = None
 
     @property
     def steps(self) -> int:
@@ -49,9 +55,11 @@ class Recording:
         """One environment's arrays over [start, stop) (its living steps only)."""
         stop = self.steps if stop is None else stop
         live = np.flatnonzero(self.alive[start:stop, i]) + start
-        return {k: getattr(self, k)[live, i] for k in (
-            "base_pos_m", "base_quat_wxyz", "sole_pos_world_m", "ground_under_soles_m",
-            "sole_force_z_n", "q", "style", "command")}
+        keys = ["base_pos_m", "base_quat_wxyz", "sole_pos_world_m", "ground_under_soles_m",
+                "sole_force_z_n", "q", "style", "command"]
+        if self.contact_slip_m_s is not None:
+            keys.append("contact_slip_m_s")
+        return {k: getattr(self, k)[live, i] for k in keys}
 
 
 def _snapshot(env: VecEnv) -> dict[str, Array]:
@@ -66,10 +74,12 @@ def _snapshot(env: VecEnv) -> dict[str, Array]:
 
 
 def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
-           hooks: tuple[Hook, ...] = (), progress: Callable[[int], None] | None = None
-           ) -> Recording:
-    """Reset all environments to the stand pose, then step `steps` times under `schedule`."""
+           hooks: tuple[Hook, ...] = (), progress: Callable[[int], None] | None = None,
+           contact_slip: bool = False) -> Recording:
+    """Reset all environments to the stand pose, then step `steps` times under `schedule`
+    (`contact_slip`: also each foot's contact-point speed, about 0.2 ms per env and step)."""
     env.reset()
+    feet, scratch = sole_geoms(env.model), mujoco.MjData(env.model)
     frames: dict[str, list[Array]] = {}
     alive = np.ones(env.n, dtype=bool)
     alive_t = np.zeros((steps, env.n), dtype=bool)
@@ -87,6 +97,9 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
         alive_t[t] = alive
         for k, v in _snapshot(env).items():
             frames.setdefault(k, []).append(v)
+        if contact_slip:
+            frames.setdefault("contact_slip_m_s", []).append(
+                feet_contact_slip(env.models, env.state, feet, scratch))
         if progress:
             progress(t)
     arr = {k: np.stack(v) for k, v in frames.items()}

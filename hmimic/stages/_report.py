@@ -34,10 +34,10 @@ SWEEP_COLS = ["bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "tracking
               "slip_m_s", "base_height_m", "trunk_pitch_deg"]
 GAIT_KEYS = ["step_freq_hz", "stride_m", "duty", "double_support", "flight", "duty_force",
              "flight_force", "clearance_m",
-             "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s",
-             "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg", "base_height_m",
-             "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_LLEG", "amplitude_rad_CHEST",
-             "near_limit_max", "joints_near_limit_over_20pct"]
+             "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s", "contact_slip_m_s",
+             "contact_slip_late_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg",
+             "base_height_m", "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_LLEG",
+             "amplitude_rad_CHEST", "near_limit_max", "joints_near_limit_over_20pct"]
 
 
 def _joint_gap_text(gaps: pd.DataFrame | None, top: int = 5) -> list[str]:
@@ -78,7 +78,11 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
             "ramp and 2 s of settling) beside the retargeted clip, both by the same kinematic "
             "contact rule; `duty_force` and `flight_force` (policy only) use the sole contact "
             "sensors instead (> 20 N): a kinematic 'flight' with force contact is a sliding "
-            "foot. `trunk_pitch_deg` is the base (pelvis) pitch, positive leaning forward.",
+            "foot. `slip_m_s` is the sole site's speed in stance (by third of the stance: "
+            "`slip_early/mid/late`); `contact_slip_m_s` (policy only, from the physics) the "
+            "speed of the foot's material points at its MuJoCo contacts, which a foot rolling "
+            "over its toe edge at push-off does not have. `trunk_pitch_deg` is the base "
+            "(pelvis) pitch, positive leaning forward.",
             "", md_table(side), "",
             "Walking targets on the walk clips (policy / reference; step frequency and stride "
             "within 30 %, clearance >= 5 cm, slip <= 5 cm/s, duty within 0.15, heading drift "

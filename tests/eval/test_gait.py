@@ -5,6 +5,7 @@ import pytest
 
 from hmimic.eval.gait import (
     ContactRule,
+    contact_slip_metrics,
     fill_short_swings,
     gait_metrics,
     heading_speed,
@@ -78,6 +79,17 @@ def test_a_skid_at_touchdown_shows_in_the_early_stance_slip():
     assert m1["slip_early_m_s"] == pytest.approx(0.087, abs=0.02)
     assert m1["slip_mid_m_s"] < 0.02
     assert m1["slip_late_m_s"] == pytest.approx(m0["slip_late_m_s"], abs=0.01)
+
+
+def test_contact_slip_is_averaged_over_the_stance_frames_of_the_kinematic_rule():
+    feet, base, quat, dt = synthetic_gait(0.9, 0.62, 1.2, 0.15)
+    on = feet[..., 2] == 0.0  # the synthetic feet touch exactly while flat on the floor
+    speed = np.where(on, 0.01, np.nan)  # 1 cm/s at every contact, none in the air
+    speed[:, 1] = np.where(on[:, 1], 0.03, np.nan)
+    m = contact_slip_metrics(speed, feet, dt)
+    # the rule's stance edges (about a frame) hold no contact: they are left out, not zeros
+    assert m["contact_slip_m_s"] == pytest.approx(0.02, abs=1e-9)
+    assert m["contact_slip_late_m_s"] == pytest.approx(0.02, abs=1e-9)
 
 
 def test_shuffle_at_9_hz_with_low_lift():
