@@ -79,7 +79,8 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
     """Reset all environments to the stand pose, then step `steps` times under `schedule`
     (`contact_slip`: also each foot's contact-point speed, about 0.2 ms per env and step)."""
     env.reset()
-    feet, scratch = sole_geoms(env.model), mujoco.MjData(env.model)
+    feet, scratch = (sole_geoms(env.model), mujoco.MjData(env.model)) if contact_slip else \
+        (([], []), None)
     frames: dict[str, list[Array]] = {}
     alive = np.ones(env.n, dtype=bool)
     alive_t = np.zeros((steps, env.n), dtype=bool)

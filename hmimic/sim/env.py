@@ -281,7 +281,9 @@ class VecEnv:
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
         air = self._advance_air_time(soles > 0, w.min_command, w.feet_air_time_target_s)
         sole_xy = self.sole_pos_world()[:, :, :2]
-        slip = R.feet_slip((sole_xy - self.last_sole_xy) / self.dt, soles > 0) * ~bad
+        # an unstable state's sensors may be non-finite: its slip is 0, not NaN * 0
+        slip = np.where(bad, 0.0, R.feet_slip((sole_xy - self.last_sole_xy) / self.dt,
+                                              soles > 0))
         self.last_sole_xy = sole_xy
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),

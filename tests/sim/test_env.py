@@ -115,6 +115,8 @@ def test_unstable_environment_is_reset_and_counted(sim_model):
     res = env.step(np.tile(robot.stand_q(), (3, 1)))
     assert res.done[1] and not res.done[0] and res.info["unstable"] == 1
     assert np.isfinite(env.state).all() and env.unstable_resets == 1
+    assert np.isfinite(res.reward).all()  # the unstable step scores finite terms throughout
+    assert all(np.isfinite(v).all() for v in res.terms.values())
 
 
 def test_randomization_ranges_and_pushes(sim_model):
