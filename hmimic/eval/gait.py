@@ -146,13 +146,10 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
     return out
 
 
-def contact_slip_metrics(contact_speed_m_s: Array, sole_pos_world_m: Array, dt_s: float,
-                         rule: ContactRule = DEFAULT_RULE,
-                         ground_height_m: Array | float = 0.0) -> dict[str, float]:
+def contact_slip_metrics(contact_speed_m_s: Array, c: Mask) -> dict[str, float]:
     """The simulated feet's contact-point speed (T, 2) (hmimic.sim.contacts; NaN: no contact)
-    over the stance frames of the same kinematic rule as `slip_m_s`, overall and over the last
-    third of the stances (push-off), both feet averaged."""
-    c = kinematic_contact(sole_pos_world_m, dt_s, rule, ground_height_m)
+    over the stance frames `c` (T, 2) of the kinematic rule that `slip_m_s` uses, overall and
+    over the last third of the stances (push-off), both feet averaged."""
     overall, late = [], []
     for f in range(2):
         v = contact_speed_m_s[:, f]

@@ -42,12 +42,12 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     w = rec.env(i, start, stop)
     if len(w["base_pos_m"]) < max(0.5 * (stop - start), 10):
         return None
+    c = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, w["ground_under_soles_m"])
     m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
                                      w["base_quat_wxyz"], rec.dt_s, rule,
-                                     w["ground_under_soles_m"])
+                                     w["ground_under_soles_m"], contact=c)
     if "contact_slip_m_s" in w:
-        m |= contact_slip_metrics(w["contact_slip_m_s"], w["sole_pos_world_m"], rec.dt_s, rule,
-                                  w["ground_under_soles_m"])
+        m |= contact_slip_metrics(w["contact_slip_m_s"], c)
     force_contact = w["sole_force_z_n"] > SOLE_LOADED_N
     m["duty_force"] = float(force_contact.mean())
     m["flight_force"] = float((~force_contact.any(axis=1)).mean())

@@ -79,8 +79,7 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
     """Reset all environments to the stand pose, then step `steps` times under `schedule`
     (`contact_slip`: also each foot's contact-point speed, about 0.2 ms per env and step)."""
     env.reset()
-    feet, scratch = (sole_geoms(env.model), mujoco.MjData(env.model)) if contact_slip else \
-        (([], []), None)
+    slip_args = (sole_geoms(env.model), mujoco.MjData(env.model)) if contact_slip else None
     frames: dict[str, list[Array]] = {}
     alive = np.ones(env.n, dtype=bool)
     alive_t = np.zeros((steps, env.n), dtype=bool)
@@ -98,9 +97,9 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
         alive_t[t] = alive
         for k, v in _snapshot(env).items():
             frames.setdefault(k, []).append(v)
-        if contact_slip:
+        if slip_args is not None:
             frames.setdefault("contact_slip_m_s", []).append(
-                feet_contact_slip(env.models, env.state, feet, scratch))
+                feet_contact_slip(env.models, env.state, *slip_args))
         if progress:
             progress(t)
     arr = {k: np.stack(v) for k, v in frames.items()}

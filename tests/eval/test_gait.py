@@ -86,7 +86,7 @@ def test_contact_slip_is_averaged_over_the_stance_frames_of_the_kinematic_rule()
     on = feet[..., 2] == 0.0  # the synthetic feet touch exactly while flat on the floor
     speed = np.where(on, 0.01, np.nan)  # 1 cm/s at every contact, none in the air
     speed[:, 1] = np.where(on[:, 1], 0.03, np.nan)
-    m = contact_slip_metrics(speed, feet, dt)
+    m = contact_slip_metrics(speed, kinematic_contact(feet, dt))
     # the rule's stance edges (about a frame) hold no contact: they are left out, not zeros
     assert m["contact_slip_m_s"] == pytest.approx(0.02, abs=1e-9)
     assert m["contact_slip_late_m_s"] == pytest.approx(0.02, abs=1e-9)
