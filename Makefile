@@ -179,6 +179,15 @@ ABL_FROM_arms-push        = models/ablation-arms
 ABL_SET_arms-push         = $(ABL_SET_arms) --set env.randomization.push_velocity_m_s=1.0
 ABL_FROM_arms-push-slip   = models/ablation-arms
 ABL_SET_arms-push-slip    = $(ABL_SET_arms-push) --set env.rewards.feet_slip=-1.0
+# Eighth stage, from models/ablation-centred0 at arms' sample count (ABL_ITERS=5107): arms with
+# the actor's left-right symmetry loss (hmimic.rl.symmetry; arms answers a mirrored state with
+# an action 0.4 units RMS off the mirrored one and drifts -0.7 to -2.6 deg/s), and the same
+# with arms-push-slip's training pushes and stance-slip penalty from the start.
+ABL_FROM_arms-sym            = models/ablation-centred0
+ABL_SET_arms-sym             = $(ABL_SET_arms) --set symmetry_loss=1.0
+ABL_FROM_arms-sym-push-slip  = models/ablation-centred0
+ABL_SET_arms-sym-push-slip   = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0 \
+  --set env.rewards.feet_slip=-1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

@@ -40,6 +40,7 @@ from hmimic.rl.critic import (
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
+from hmimic.rl.symmetry import MirrorMaps, symmetry_loss
 
 
 class TransitionSource(Protocol):
@@ -94,8 +95,12 @@ class AmpPpo:
     def __init__(self, cfg: TrainConfig, obs_dim: int, act_dim: int, num_envs: int,
                  priv_dim: int = 0, style_dim: int = 0,
                  reference: TransitionSource | None = None,
-                 style_groups: dict[str, slice] | None = None):
+                 style_groups: dict[str, slice] | None = None,
+                 mirror: MirrorMaps | None = None):
         self.cfg, self.device = cfg, torch.device(cfg.device)
+        if cfg.symmetry_loss > 0 and mirror is None:
+            raise ValueError("symmetry_loss > 0 needs the robot's mirror maps")
+        self.mirror = mirror  # left-right maps of observations and actions (symmetry loss)
         self.priv_dim = priv_dim
         self.amp = style_dim > 0 and reference is not None
         self.reference = reference
@@ -127,7 +132,8 @@ class AmpPpo:
         self.np_rng = np.random.default_rng(cfg.seed)
         self.ppo = PpoParams(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
                              minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
-                             lr_min=cfg.lr_min, value_clip=cfg.value_clip, kl_per=cfg.kl_per)
+                             lr_min=cfg.lr_min, value_clip=cfg.value_clip, kl_per=cfg.kl_per,
+                             symmetry_coef=cfg.symmetry_loss)
         self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
         self.compiled = cfg.compile and _can_compile()
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
@@ -232,11 +238,16 @@ class AmpPpo:
     # ------------------------------------------------------------------ learning
     def update(self) -> dict[str, float]:
         """PPO epochs, then the motion critic's minibatches; raises on a non-finite loss."""
-        ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss)
+        ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss,
+                         self._symmetry if self.mirror is not None else None)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
         out = {f"ppo/{k}": v for k, v in ppo.items()}
         return out | (self._update_critic() if self.amp else {})
+
+    def _symmetry(self, o: torch.Tensor) -> torch.Tensor:
+        assert self.mirror is not None
+        return symmetry_loss(self.ac, o, self.obs_norm, self.mirror)
 
     def _update_critic(self) -> dict[str, float]:
         cfg, stats = self.cfg, dict[str, float]()

@@ -57,6 +57,9 @@ class TrainConfig(BaseModel):
         "a time-out bootstraps with gamma V of the current observation or of the final one"))
     init: Literal["default", "orthogonal"] = Field("orthogonal", description=(
         "network initialisation: torch's default or orthogonal (gain sqrt 2, outputs 0.01/1)"))
+    symmetry_loss: float = Field(0.0, ge=0, description=(
+        "weight of the actor's left-right symmetry loss, mean ||pi(mirrored s) - mirrored "
+        "pi(s)||^2 in action units (hmimic.rl.symmetry); 0: off"))
     eta: float = 0.3
     gp_weight: float = 10.0
     style_max_logit: float = Field(10.0, description="r^S = exp(min(D, this)) (Wasserstein)")

@@ -24,6 +24,7 @@ class PpoParams:
     lr_max: float = 1e-2
     value_clip: float | None = 0.2  # None: unclipped value loss
     kl_per: str = "minibatch"  # where KL drives the adaptive rate: "minibatch" or "epoch"
+    symmetry_coef: float = 0.0  # weight of the actor's symmetry loss (hmimic.rl.symmetry)
 
 
 def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float,
@@ -51,13 +52,19 @@ def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_
 
 
 LossFn = Callable[..., tuple[torch.Tensor, ...]]
+SymmetryFn = Callable[[torch.Tensor], torch.Tensor]  # normalised observations -> L_sym
 
 
 def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStorage,
-               p: PpoParams, generator: torch.Generator, loss_fn: LossFn = ppo_loss
-               ) -> dict[str, float]:
-    """Epochs x minibatches of clipped-surrogate steps; loss_fn may be a compiled ppo_loss."""
+               p: PpoParams, generator: torch.Generator, loss_fn: LossFn = ppo_loss,
+               symmetry: SymmetryFn | None = None) -> dict[str, float]:
+    """Epochs x minibatches of clipped-surrogate steps; loss_fn may be a compiled ppo_loss.
+    With `symmetry` and p.symmetry_coef > 0 each step also descends p.symmetry_coef * L_sym
+    of the minibatch's observations (logged unweighted as "symmetry")."""
     stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
+    use_sym = symmetry is not None and p.symmetry_coef > 0
+    if use_sym:
+        stats["symmetry"] = 0.0
     n = 0
     for _ in range(p.epochs):
         kls = []
@@ -67,6 +74,11 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
             if p.desired_kl is not None and p.kl_per == "minibatch":
                 _adapt_lr(opt, float(kl), p)
             kls.append(float(kl))
+            if use_sym:
+                assert symmetry is not None
+                sym = symmetry(b.obs)
+                loss = loss + p.symmetry_coef * sym
+                stats["symmetry"] += float(sym.detach())
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(ac.parameters(), p.max_grad_norm)

@@ -18,6 +18,7 @@ import torch
 from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.algorithm import AmpPpo
 from hmimic.rl.config import TrainConfig
+from hmimic.rl.symmetry import MirrorMaps
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ReferenceMotions
 from hmimic.sim.rewards import compose
@@ -28,7 +29,7 @@ Metrics = dict[str, Any]
 class Runner:
     def __init__(self, env: VecEnv, reference: ReferenceMotions, cfg: TrainConfig,
                  stand_q: np.ndarray, action_offset_q: np.ndarray | None = None,
-                 action_scale_q: np.ndarray | None = None):
+                 action_scale_q: np.ndarray | None = None, mirror: MirrorMaps | None = None):
         torch.set_num_threads(cfg.torch_threads)
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
@@ -40,7 +41,8 @@ class Runner:
         style_dim = env.style_spec.size
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
-                          style_dim if cfg.privileged_critic else 0, style_dim, reference, groups)
+                          style_dim if cfg.privileged_critic else 0, style_dim, reference, groups,
+                          mirror)
         self.weights = cfg.env.rewards.weights(with_style=True)
         self.iteration, self.samples = 0, 0
         self.metrics: list[Metrics] = []
@@ -169,6 +171,9 @@ class Runner:
         self.priv = s["priv"] if "priv" in s else self.env.style()
         self.action_offset_q = s.get("action_offset_q", self.stand_q)
         self.action_scale_q = saved_scale_q(s, self.cfg.action_scale, self.env.nu)
+        if self.alg.mirror is not None:  # the action map follows the checkpoint's mapping
+            self.alg.mirror = self.alg.mirror.with_actions(self.action_offset_q,
+                                                           self.action_scale_q)
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
 
     def snapshot(self) -> dict[str, Any]:

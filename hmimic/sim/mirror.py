@@ -5,7 +5,10 @@ joint's mirror is the joint whose anchor is its reflection (itself on the mid-pl
 about axis a by q, reflected, is a rotation about M a by -q (M = diag(1, -1, 1)); so the mirror
 joint's angle is -q where its axis equals M a (roll, yaw) and +q where it equals -M a (pitch).
 The base: position and linear velocity have y negated, the quaternion (w, x, y, z) becomes
-(w, -x, y, -z), the angular velocity (a pseudo-vector) (-wx, wy, -wz); the feet swap sides."""
+(w, -x, y, -z), the angular velocity (a pseudo-vector) (-wx, wy, -wz); the feet swap sides.
+
+The same reflection of the policy's observation and action (`observation_mirror`,
+`action_mirror`) serves the actor's symmetry loss (hmimic.rl.symmetry)."""
 
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim.reference import ClipArrays
+from hmimic.sim.spaces import ObservationSpec
 
 Array = NDArray[np.float64]
 M = np.array([1.0, -1.0, 1.0])
@@ -54,3 +58,42 @@ def mirror_clip(c: ClipArrays, perm: NDArray[np.intp], sign: Array) -> ClipArray
         root_ang_vel_world=-c.root_ang_vel_world * M,
         q=c.q[:, perm] * sign, dq=c.dq[:, perm] * sign,
         feet_pos_world_m=c.feet_pos_world_m[:, ::-1] * M)
+
+
+# How each policy-observation term reflects (hmimic.sim.spaces.policy_spec): a per-component
+# sign for the base vectors, the joint map for the joint terms.
+_VECTOR_SIGNS = {
+    "base_ang_vel_base_rad_s": (-1.0, 1.0, -1.0),  # a pseudo-vector: (-wx, wy, -wz)
+    "command_vx_vy_m_s_yaw_rad_s": (1.0, -1.0, -1.0),  # (vx, -vy, -yaw rate)
+    "projected_gravity_base": (1.0, -1.0, 1.0),
+}
+_JOINT_TERMS = ("joint_pos_rad", "joint_vel_rad_s", "last_action_rad")
+
+
+def observation_mirror(spec: ObservationSpec, perm: NDArray[np.intp], sign: Array
+                       ) -> tuple[NDArray[np.intp], Array]:
+    """(index, sign) over a policy observation laid out by `spec`: the observation of the
+    mirrored state is sign * obs[index]. Raises on a term whose reflection is not known."""
+    index, out_sign = np.arange(spec.size), np.ones(spec.size)
+    for name, sl in spec.slices().items():
+        if name in _VECTOR_SIGNS:
+            out_sign[sl] = _VECTOR_SIGNS[name]
+        elif name in _JOINT_TERMS:
+            if sl.stop - sl.start != len(perm):
+                raise ValueError(f"observation term {name}: {sl.stop - sl.start} entries for "
+                                 f"{len(perm)} joints")
+            index[sl], out_sign[sl] = sl.start + perm, sign
+        else:
+            raise ValueError(f"observation term {name}: no known left-right reflection")
+    return index, out_sign
+
+
+def action_mirror(perm: NDArray[np.intp], sign: Array, offset_q: Array, scale_q: Array
+                  ) -> tuple[NDArray[np.intp], Array, Array]:
+    """(index, gain, bias) over policy actions (target = offset + scale * a): the action whose
+    joint targets mirror those of a is gain * a[index] + bias (exact for any offset and
+    per-joint scale, also when the a = 0 pose is itself not symmetric)."""
+    offset_q, scale_q = np.asarray(offset_q, dtype=float), np.asarray(scale_q, dtype=float)
+    gain = sign * scale_q[perm] / scale_q
+    bias = (sign * offset_q[perm] - offset_q) / scale_q
+    return perm, gain, bias

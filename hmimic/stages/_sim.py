@@ -14,12 +14,13 @@ from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geom
 from hmimic.rl.actions import action_scale_q
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.runner import Runner
+from hmimic.rl.symmetry import MirrorMaps
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot, RobotSpec
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
-from hmimic.sim.mirror import mirror_clip, mirror_map
+from hmimic.sim.mirror import mirror_clip, mirror_map, observation_mirror
 from hmimic.sim.model import build_model, build_spec, to_mjcf
 from hmimic.sim.model_mjcf import build_mjcf_spec
 from hmimic.sim.reference import ClipArrays, ReferenceMotions
@@ -162,7 +163,20 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
                                model.actuator_gainprm[:, 0], model.actuator_forcerange[:, 1])
     except ValueError as e:
         raise ConfigError(f"train config: {e}") from None
-    return Runner(env, reference, cfg, rm.stand_q(), offset, scale)
+    mirror = symmetry_maps(model, env, rm.stand_q() if offset is None else offset, scale,
+                           cfg.device) if cfg.symmetry_loss > 0 else None
+    return Runner(env, reference, cfg, rm.stand_q(), offset, scale, mirror)
+
+
+def symmetry_maps(model: mujoco.MjModel, env: VecEnv, offset_q: np.ndarray,
+                  scale_q: np.ndarray, device: str) -> MirrorMaps:
+    """The left-right maps of the env's observations and the policy's actions."""
+    try:
+        perm, sign = mirror_map(model)
+        obs_index, obs_sign = observation_mirror(env.obs_spec, perm, sign)
+    except ValueError as e:
+        raise ConfigError(f"train config: symmetry_loss: {e}") from None
+    return MirrorMaps.build(obs_index, obs_sign, perm, sign, offset_q, scale_q, device)
 
 
 def policy_rate_hz(env: EnvConfig) -> float:
