@@ -163,6 +163,33 @@ def contact_slip_metrics(contact_speed_m_s: Array, c: Mask) -> dict[str, float]:
             "contact_slip_late_m_s": float(np.mean(late)) if late else float("nan")}
 
 
+def step_asymmetry(contact: Mask, sole_pos_world_m: Array, yaw: Array, dt_s: float
+                   ) -> tuple[float, float]:
+    """Left-right asymmetry of the steps, |L - R| / mean(L, R), of the step times and of the
+    step lengths (0: symmetric; a limp reads > 0). A left step ends at a left touchdown and
+    begins at the right touchdown before it; its length is the left sole's lead over the right
+    one along the base heading at touchdown. NaN with fewer than two steps on a side."""
+    td = sorted([(int(t), 0) for t in _touchdowns(contact[:, 0])] +
+                [(int(t), 1) for t in _touchdowns(contact[:, 1])])
+    times: tuple[list[float], list[float]] = ([], [])
+    lengths: tuple[list[float], list[float]] = ([], [])
+    for (t0, f0), (t1, f1) in zip(td, td[1:], strict=False):
+        if f0 == f1:  # two touchdowns of one foot: no alternating step between them
+            continue
+        heading = np.array([np.cos(yaw[t1]), np.sin(yaw[t1])])
+        times[f1].append((t1 - t0) * dt_s)
+        lengths[f1].append(float((sole_pos_world_m[t1, f1, :2] -
+                                  sole_pos_world_m[t1, f0, :2]) @ heading))
+    return _symmetry_index(times), _symmetry_index(lengths)
+
+
+def _symmetry_index(per_side: tuple[list[float], list[float]]) -> float:
+    if min(len(per_side[0]), len(per_side[1])) < 2:
+        return float("nan")
+    a, b = float(np.mean(per_side[0])), float(np.mean(per_side[1]))
+    return abs(a - b) / max(0.5 * abs(a + b), 1e-9)
+
+
 def _heading_drift_and_sway(yaw: Array, dt_s: float) -> tuple[float, float]:
     """The heading's drift (slope of a line fit, robust to the pelvis' sway) [deg/s] and its
     sway about that line (half the 5-95 percentile range) [deg]: a human pelvis turns a few
@@ -194,6 +221,7 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
     m["speed_heading_m_s"] = float(along.mean())
     m["speed_world_x_m_s"] = float(world_x.mean())
     m["yaw_rate_deg_s"], m["yaw_sway_deg"] = _heading_drift_and_sway(yaw, dt_s)
+    m["step_time_asym"], m["step_length_asym"] = step_asymmetry(c, sole_pos_world_m, yaw, dt_s)
     m["base_height_m"] = float(np.mean(base_pos_m[:, 2] - np.mean(ground_height_m)))
     m["trunk_pitch_deg"] = float(np.degrees(trunk_pitch(base_quat_wxyz)).mean())
     m["gait"] = classify_gait(m, rule)  # type: ignore[assignment]

@@ -36,7 +36,8 @@ GAIT_KEYS = ["step_freq_hz", "stride_m", "duty", "double_support", "flight", "du
              "flight_force", "clearance_m",
              "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s", "contact_slip_m_s",
              "contact_slip_late_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg",
-             "base_height_m", "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_LLEG",
+             "step_time_asym", "step_length_asym", "base_height_m", "trunk_pitch_deg",
+             "amplitude_rad_LARM", "amplitude_rad_RARM", "amplitude_rad_LLEG",
              "amplitude_rad_CHEST", "near_limit_max", "joints_near_limit_over_20pct"]
 
 

@@ -168,3 +168,42 @@ def test_posture_near_limits_and_amplitude():
     m = posture_metrics(q, ["LARM_JOINT0", "CHEST_JOINT0", "LARM_JOINT1"], lo, hi)
     assert m["near_limit_CHEST"] == 1.0 and m["joints_near_limit_over_20pct"] == 1
     assert m["amplitude_max_rad_LARM"] == pytest.approx(0.3, rel=0.03)
+
+
+def _limp(left_step_s, right_step_s, speed_m_s=1.0, dt=0.01, cycles=6, yaw=0.0):
+    """Alternating touchdowns (the right one right_step_s after the left) with each foot
+    planted 0.65 of a cycle where it lands, the body moving at speed_m_s along heading yaw."""
+    from hmimic.eval.gait import step_asymmetry
+
+    period = left_step_s + right_step_s
+    n = int(round(cycles * period / dt))
+    t = np.arange(n) * dt
+    heading = np.array([np.cos(yaw), np.sin(yaw)])
+    c = np.zeros((n, 2), dtype=bool)
+    pos = np.zeros((n, 2, 3))
+    for f, first in ((0, 0.0), (1, right_step_s)):  # right touches down right_step_s later
+        for k in range(cycles + 1):
+            t0 = first + k * period
+            on = (t >= t0) & (t < t0 + 0.65 * period)
+            c[on, f] = True
+            pos[on, f, :2] = (speed_m_s * t0 + 0.3) * heading  # planted where it landed
+            swing = (t >= t0 + 0.65 * period) & (t < t0 + period)
+            pos[swing, f, :2] = (speed_m_s * t[swing, None] + 0.3) * heading
+            pos[swing, f, 2] = 0.1
+    return step_asymmetry(c, pos, np.full(n, yaw), dt)
+
+
+def test_step_asymmetry_reads_a_hand_built_limp():
+    """A limp of 0.4 s left steps and 0.6 s right steps at 1 m/s: both symmetry indices are
+    |0.4 - 0.6| / 0.5 = 0.4 (the step lengths follow the times); an even gait reads 0, whatever
+    its heading; a stand has no steps (NaN)."""
+    from hmimic.eval.gait import step_asymmetry
+
+    time_si, length_si = _limp(0.4, 0.6)
+    assert time_si == pytest.approx(0.4, abs=0.03)
+    assert length_si == pytest.approx(0.4, abs=0.03)
+    even = _limp(0.5, 0.5, yaw=1.0)
+    assert even[0] == pytest.approx(0.0, abs=0.03) and even[1] == pytest.approx(0.0, abs=0.03)
+    stand = step_asymmetry(np.ones((100, 2), dtype=bool), np.zeros((100, 2, 3)),
+                           np.zeros(100), 0.01)
+    assert np.isnan(stand[0]) and np.isnan(stand[1])
