@@ -168,9 +168,10 @@ def step_asymmetry(contact: Mask, sole_pos_world_m: Array, yaw: Array, dt_s: flo
     """Left-right asymmetry of the steps, |L - R| / mean(L, R), of the step times and of the
     step lengths (0: symmetric; a limp reads > 0). A left step ends at a left touchdown and
     begins at the right touchdown before it; its length is the left sole's lead over the right
-    one along the base heading at touchdown. NaN with fewer than two steps on a side."""
-    td = sorted([(int(t), 0) for t in _touchdowns(contact[:, 0])] +
-                [(int(t), 1) for t in _touchdowns(contact[:, 1])])
+    one along the base heading at touchdown. A touchdown that ends a swing the window began
+    in does not count. NaN with fewer than two steps on a side."""
+    td = sorted((int(t), f) for f in (0, 1) for t in _touchdowns(contact[:, f])
+                if contact[:t, f].any())  # a swing seen from its start: not the window's edge
     times: tuple[list[float], list[float]] = ([], [])
     lengths: tuple[list[float], list[float]] = ([], [])
     for (t0, f0), (t1, f1) in zip(td, td[1:], strict=False):

@@ -170,7 +170,8 @@ def test_posture_near_limits_and_amplitude():
     assert m["amplitude_max_rad_LARM"] == pytest.approx(0.3, rel=0.03)
 
 
-def _limp(left_step_s, right_step_s, speed_m_s=1.0, dt=0.01, cycles=6, yaw=0.0):
+def _limp(left_step_s, right_step_s, speed_m_s=1.0, dt=0.01, cycles=6, yaw=0.0,
+          first_frame_swing=False):
     """Alternating touchdowns (the right one right_step_s after the left) with each foot
     planted 0.65 of a cycle where it lands, the body moving at speed_m_s along heading yaw."""
     from hmimic.eval.gait import step_asymmetry
@@ -190,6 +191,8 @@ def _limp(left_step_s, right_step_s, speed_m_s=1.0, dt=0.01, cycles=6, yaw=0.0):
             swing = (t >= t0 + 0.65 * period) & (t < t0 + period)
             pos[swing, f, :2] = (speed_m_s * t[swing, None] + 0.3) * heading
             pos[swing, f, 2] = 0.1
+    if first_frame_swing:  # both feet read as touching down at frame 1
+        c[0], c[1:4, 1] = False, True
     return step_asymmetry(c, pos, np.full(n, yaw), dt)
 
 
@@ -204,6 +207,10 @@ def test_step_asymmetry_reads_a_hand_built_limp():
     assert length_si == pytest.approx(0.4, abs=0.03)
     even = _limp(0.5, 0.5, yaw=1.0)
     assert even[0] == pytest.approx(0.0, abs=0.03) and even[1] == pytest.approx(0.0, abs=0.03)
+    # a clip whose first frame reads as swing for both feet (the sole speed's edge) has two
+    # touchdowns at frame 1: not a step of 0 s
+    edge = _limp(0.5, 0.5, first_frame_swing=True)
+    assert edge[0] == pytest.approx(0.0, abs=0.03) and edge[1] == pytest.approx(0.0, abs=0.03)
     stand = step_asymmetry(np.ones((100, 2), dtype=bool), np.zeros((100, 2, 3)),
                            np.zeros(100), 0.01)
     assert np.isnan(stand[0]) and np.isnan(stand[1])
