@@ -188,6 +188,13 @@ ABL_SET_arms-sym             = $(ABL_SET_arms) --set symmetry_loss=1.0
 ABL_FROM_arms-sym-push-slip  = models/ablation-centred0
 ABL_SET_arms-sym-push-slip   = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0 \
   --set env.rewards.feet_slip=-1.0
+# ... and from models/ablation-arms-sym (7.21 h of lineage, so at most 0.79 h on top): which of
+# the two removes its limp and turn (arms-sym-push-slip steps evenly): the pushes or the slip
+# penalty, one each.
+ABL_FROM_arms-sym-push       = models/ablation-arms-sym
+ABL_SET_arms-sym-push        = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0
+ABL_FROM_arms-sym-slip       = models/ablation-arms-sym
+ABL_SET_arms-sym-slip        = $(ABL_SET_arms-sym) --set env.rewards.feet_slip=-1.0
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
