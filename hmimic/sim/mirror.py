@@ -63,9 +63,9 @@ def mirror_clip(c: ClipArrays, perm: NDArray[np.intp], sign: Array) -> ClipArray
 # How each policy-observation term reflects (hmimic.sim.spaces.policy_spec): a per-component
 # sign for the base vectors, the joint map for the joint terms.
 _VECTOR_SIGNS = {
-    "base_ang_vel_base_rad_s": (-1.0, 1.0, -1.0),  # a pseudo-vector: (-wx, wy, -wz)
-    "command_vx_vy_m_s_yaw_rad_s": (1.0, -1.0, -1.0),  # (vx, -vy, -yaw rate)
-    "projected_gravity_base": (1.0, -1.0, 1.0),
+    "base_ang_vel_base_rad_s": -M,  # a pseudo-vector, as in mirror_clip: (-wx, wy, -wz)
+    "command_vx_vy_m_s_yaw_rad_s": np.array([1.0, -1.0, -1.0]),  # (vx, -vy, -yaw rate)
+    "projected_gravity_base": M,
 }
 _JOINT_TERMS = ("joint_pos_rad", "joint_vel_rad_s", "last_action_rad")
 
