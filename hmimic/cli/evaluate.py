@@ -57,7 +57,8 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
              config: Path = typer.Option(None, "--config", help="Evaluate config YAML"),
              set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
-    """Velocity sweep, gait vs reference (with W-1), push matrix, stairs, sim-to-sim."""
+    """Velocity sweep, gait vs reference (with W-1), push matrix, standing under pushes,
+    stairs, sim-to-sim."""
     if compare:
         out = output or Path("reports") / ("compare_" + "_".join(r.name for r in run))
         res = compare_runs(run, out)
@@ -95,6 +96,10 @@ def _print(res: dict) -> None:
             t.add_row(*[f"{row[c]:.2f}" if isinstance(row[c], float) else str(row[c])
                         for c in cols])
         console.print(t)
+    if "stand" in res:
+        st = res["stand"]
+        console.print(f"stand {st['seconds']:g} s under pushes: survival {st['survival']:.2f} "
+                      f"of {st['episodes']} episodes")
     if "push" in res:
         for name, rows in res["push"].items():
             worst = min(rows, key=lambda x: (x["survival"], x["magnitude_m_s"]))

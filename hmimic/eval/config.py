@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-PROTOCOLS = ("sweep", "gait", "turn", "push", "stairs", "sim2sim")
+PROTOCOLS = ("sweep", "gait", "turn", "push", "stand", "stairs", "sim2sim")
 
 
 class EvaluateConfig(BaseModel):
@@ -13,6 +13,8 @@ class EvaluateConfig(BaseModel):
     seed: int = 12345
     envs: int = Field(8, ge=1, description="environments per batch")
     push_reps: int = Field(2, ge=1, description="episodes per push-matrix cell")
+    stand_episodes: int = Field(32, ge=1, description=(
+        "stand: 20 s episodes standing under the standard random pushes"))
     v_max: float | None = Field(None, gt=0, description=(
         "sweep top speed [m/s]; None: the run's commanded upper bound"))
     video: bool = False

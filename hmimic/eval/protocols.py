@@ -272,6 +272,40 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
 
 
 
+# ------------------------------------------------------------------ standing under pushes
+# The standard pushes (the training default, sim.env_config.RandomizationConfig): a kick every
+# 4-8 s changing the base velocity by up to 0.5 m/s per horizontal axis, uniformly drawn.
+STANDARD_PUSHES = {"pushes": True, "push_interval_s": (4.0, 8.0), "push_velocity_m_s": 0.5}
+
+
+def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> dict[str, Any]:
+    """Stand (zero command) for `seconds` from the stand pose under the env's own random pushes
+    (build env with them on, e.g. STANDARD_PUSHES); survival = no fall in the episode. Per
+    environment: the pushes it took before any fall, and for a fall its time and the time since
+    the push before it."""
+    push_steps: list[list[int]] = [[] for _ in range(env.n)]
+    last: list[Array] = []
+
+    def watch(e: VecEnv, t: int) -> None:  # a push in step t-1 reschedules the next one
+        nxt = e.pushes.next_step.copy()
+        if last:
+            for i in np.flatnonzero(nxt != last[0]):
+                push_steps[i].append(t - 1)
+        last[:] = [nxt]
+    rec = record(env, policy, constant((0.0, 0.0, 0.0), env.n), int(round(seconds / env.dt)),
+                 (watch,))
+    rows = []
+    for i, fell in enumerate(rec.fell_at):
+        p = [s for s in push_steps[i] if fell < 0 or s < fell]  # a fall's reset reschedules too
+        rows.append({"env": i, "physics": "nominal" if i == 0 else "randomised",
+                     "pushes": len(p), "fell_s": fell * env.dt if fell >= 0 else float("nan"),
+                     "since_push_s": ((fell - p[-1]) * env.dt if fell >= 0 and p
+                                      else float("nan"))})
+    table = pd.DataFrame(rows)
+    return {"table": table, "survival": float((rec.fell_at < 0).mean()), "seconds": seconds,
+            "episodes": env.n, "recording": rec}
+
+
 # --------------------------------------------------------------------------- yaw tracking
 def turn_tracking(env: VecEnv, policy: Policy, speeds_m_s: Array, yaw_rates_rad_s: Array,
                   reps: int, hold_s: float = 2.0, accel: float = 0.5, settle_s: float = 2.0,

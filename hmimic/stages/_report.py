@@ -155,6 +155,22 @@ def _turn_section(r: dict[str, Any]) -> list[str]:
             "![turn](turn.png)", ""]
 
 
+def _stand_section(r: dict[str, Any]) -> list[str]:
+    t = r["table"]
+    fell = t.dropna(subset=["fell_s"])
+    out = ["## Standing under pushes (`stand`)", "",
+           f"{r['episodes']} episodes of {r['seconds']:g} s from the stand pose, zero command, "
+           "a random kick every 4-8 s of up to 0.5 m/s per horizontal axis (environment 0 "
+           "nominal physics, the others randomised); survival = no fall.", "",
+           f"**Survival: {r['survival']:.0%}** ({len(t) - len(fell)} of {len(t)}); pushes per "
+           f"episode {t['pushes'].mean():.1f}."]
+    if len(fell):
+        out += ["", "Falls: " + ", ".join(
+            f"{a:.1f} s ({b:.1f} s after a push)" if np.isfinite(b) else f"{a:.1f} s (no push)"
+            for a, b in zip(fell["fell_s"], fell["since_push_s"], strict=True))]
+    return out + [""]
+
+
 def _stairs_section(r: dict[str, Any]) -> list[str]:
     return ["## Blind stairs (`stairs`)", "",
             "Six steps up (0.3 m deep), a 0.6 m landing, six down, at a 0.5 m/s command; "
@@ -174,7 +190,7 @@ def _sim2sim_section(r: dict[str, Any]) -> list[str]:
 
 
 SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_section,
-            "push": _push_section, "stairs": _stairs_section, "sim2sim": _sim2sim_section}
+            "push": _push_section, "stand": _stand_section, "stairs": _stairs_section, "sim2sim": _sim2sim_section}
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],

@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from hmimic.eval.rollout import constant, record
+from hmimic.eval.protocols import STANDARD_PUSHES, stand_under_pushes
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.config import SimConfig
 from hmimic.sim.reference import clip_mujoco_state
@@ -34,10 +34,8 @@ FORCE_ONSET_N = 20.0
 
 def _stand_survival(tp: TrainedPolicy, model: mujoco.MjModel, sim: SimConfig, envs: int,
                     seed: int) -> float:
-    env = evaluation_env(tp, envs, seed, model, sim, {
-        "pushes": True, "push_interval_s": (4.0, 8.0), "push_velocity_m_s": 0.5})
-    rec = record(env, tp.act, constant((0.0, 0.0, 0.0), envs), int(round(20.0 / env.dt)))
-    return float((rec.fell_at < 0).mean())
+    env = evaluation_env(tp, envs, seed, model, sim, STANDARD_PUSHES)
+    return stand_under_pushes(env, tp.act)["survival"]
 
 
 def _heel_strikes(force: np.ndarray, dt: float) -> list[float]:

@@ -160,6 +160,17 @@ def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
     return {"tables": tables, "files": files, "reps": reps}
 
 
+def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, Any]:
+    """Stand 20 s under the standard random pushes (P.STANDARD_PUSHES); environment 0 has the
+    nominal physics, the others the training ranges'."""
+    res = P.stand_under_pushes(evaluation_env(ctx.tp, episodes, ctx.seed,
+                                              randomization=P.STANDARD_PUSHES), ctx.act)
+    res["files"] = [_save_table(res["table"], out / "stand.parquet")]
+    if video:
+        res["files"].append(_video(ctx, res["recording"], out / "stand_pushes_20s.mp4"))
+    return res
+
+
 def run_stairs(ctx: Context, out: Path, envs: int, command: float = 0.5) -> dict[str, Any]:
     rows = []
     for h in STAIR_HEIGHTS_M:
@@ -265,6 +276,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
                                  video, cfg.heading_hold_gain),
         "turn": lambda: run_turn(ctx, out, v_max),
         "push": lambda: run_push(ctx, out, push_reps, video),
+        "stand": lambda: run_stand(ctx, out, cfg.stand_episodes, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
         "sim2sim": lambda: run_sim2sim(ctx, out)}
     for p in protocols:
@@ -308,6 +320,11 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
         s["turn"] = {"table": _records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
     if "push" in results:
         s["push"] = {k: _records(v) for k, v in results["push"]["tables"].items()}
+    if "stand" in results:
+        r = results["stand"]
+        s["stand"] = {"survival": r["survival"], "episodes": r["episodes"],
+                      "seconds": r["seconds"], "pushes": P.STANDARD_PUSHES,
+                      "table": _records(r["table"])}
     if "stairs" in results:
         s["stairs"] = _records(results["stairs"]["table"])
     if "sim2sim" in results:

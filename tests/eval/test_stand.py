@@ -1,0 +1,44 @@
+"""The standing-under-pushes protocol: it counts the pushes an episode took (a fixed 1 s
+interval gives a hand-countable schedule), a kick far beyond the standard pushes fells the
+robot shortly after a push, and the committed standing policy survives short standard runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hmimic.eval import protocols as P
+from hmimic.stages._policy import evaluation_env
+from hmimic.stages.evaluate import Context
+
+STAND = Path(__file__).resolve().parents[2] / "models/wgan-sb-stand"
+
+
+def _run(ctx: Context, n: int, velocity: float, seconds: float) -> dict:
+    pushes = {"pushes": True, "push_interval_s": (1.0, 1.0), "push_velocity_m_s": velocity}
+    return P.stand_under_pushes(evaluation_env(ctx.tp, n, 7, randomization=pushes), ctx.act,
+                                seconds=seconds)
+
+
+def test_stand_protocol_counts_pushes_and_times_falls(data_dir):
+    ctx = Context(STAND, None, 7)
+    soft = _run(ctx, 2, 0.05, 4.5)  # kicks at 1, 2, 3 and 4 s
+    assert soft["survival"] == 1.0 and list(soft["table"]["pushes"]) == [4, 4]
+    assert soft["table"]["fell_s"].isna().all()
+    hard = _run(ctx, 2, 3.0, 4.5)  # up to 3 m/s per axis: far past any recovery
+    t = hard["table"]
+    assert hard["survival"] < 1.0
+    fell = t.dropna(subset=["fell_s"])
+    assert (fell["pushes"] >= 1).all()  # a push came before every fall, none counted after
+    assert (fell["since_push_s"] < 2.0).all() and (fell["since_push_s"] >= 0).all()
+    assert np.all(fell["fell_s"] >= fell["pushes"] * 1.0 - 1e-9)
+
+
+def test_standard_pushes_are_the_training_default():
+    from hmimic.sim.env_config import RandomizationConfig
+
+    rc = RandomizationConfig()
+    assert P.STANDARD_PUSHES["push_interval_s"] == tuple(rc.push_interval_s)
+    assert P.STANDARD_PUSHES["push_velocity_m_s"] == pytest.approx(rc.push_velocity_m_s)
