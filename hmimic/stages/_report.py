@@ -190,7 +190,8 @@ def _sim2sim_section(r: dict[str, Any]) -> list[str]:
 
 
 SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_section,
-            "push": _push_section, "stand": _stand_section, "stairs": _stairs_section, "sim2sim": _sim2sim_section}
+            "push": _push_section, "stand": _stand_section, "stairs": _stairs_section,
+            "sim2sim": _sim2sim_section}
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],
