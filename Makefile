@@ -195,6 +195,14 @@ ABL_FROM_arms-sym-push       = models/ablation-arms-sym
 ABL_SET_arms-sym-push        = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0
 ABL_FROM_arms-sym-slip       = models/ablation-arms-sym
 ABL_SET_arms-sym-slip        = $(ABL_SET_arms-sym) --set env.rewards.feet_slip=-1.0
+# Ninth stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): r^V's
+# heading term on the yaw rate low-passed over 3 s with a 10x tighter width (lambda_yaw 0.025:
+# at a zero yaw command it scores a 2.6 deg/s drift 0.45 instead of 0.92, a 0.5 deg/s one 0.97;
+# the human pelvis's stride-rate yaw sway passes the filter at 6 % of its amplitude). The
+# arms' open-loop drifts range from -10 to +13 deg/s, of either sign, against a 0.5 target.
+ABL_FROM_arms-heading     = models/ablation-arms
+ABL_SET_arms-heading      = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=3.0 \
+  --set env.rewards.lambda_yaw=0.025
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label

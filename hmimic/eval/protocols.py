@@ -282,7 +282,7 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
     """Stand (zero command) for `seconds` from the stand pose under the env's own random pushes
     (build env with them on, e.g. STANDARD_PUSHES); survival = no fall in the episode. Per
     environment: the pushes it took before any fall, and for a fall its time and the time since
-    the push before it."""
+    the push before it, and the steps it took (soles lifted and set down, push_response)."""
     push_steps: list[list[int]] = [[] for _ in range(env.n)]
     last: list[Array] = []
 
@@ -294,11 +294,13 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
         last[:] = [nxt]
     rec = record(env, policy, constant((0.0, 0.0, 0.0), env.n), int(round(seconds / env.dt)),
                  (watch,))
+    steps = push_response(rec.sole_force_z_n, rec.fell_at, 0, env.dt)["steps"]
     rows = []
     for i, fell in enumerate(rec.fell_at):
         p = [s for s in push_steps[i] if fell < 0 or s < fell]  # a fall's reset reschedules too
         rows.append({"env": i, "physics": "nominal" if i == 0 else "randomised",
-                     "pushes": len(p), "fell_s": fell * env.dt if fell >= 0 else float("nan"),
+                     "pushes": len(p), "steps": int(steps[i]),
+                     "fell_s": fell * env.dt if fell >= 0 else float("nan"),
                      "since_push_s": ((fell - p[-1]) * env.dt if fell >= 0 and p
                                       else float("nan"))})
     table = pd.DataFrame(rows)

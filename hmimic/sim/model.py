@@ -261,3 +261,33 @@ def stand_qpos(model: mujoco.MjModel, stand_q: Array, clearance_m: float = 0.002
     bottom = min(_geom_bottom(model, d, g) for g in left + right)
     d.qpos[2] -= bottom - clearance_m
     return d.qpos.copy()
+
+
+def _geom_footprint_xy(model: mujoco.MjModel, d: mujoco.MjData, g: int) -> list[Array]:
+    """Ground-plane points that bound a sole geom's footprint: a box's bottom corners, a
+    capsule's two end circles (4 points each), a sphere's circle."""
+    pos, rot, s = d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3), model.geom_size[g]
+    ring = [np.array([c, si, 0.0]) for c, si in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+    t = model.geom_type[g]
+    if t == mujoco.mjtGeom.mjGEOM_BOX:
+        pts = [pos + rot @ (np.array([x, y, -1.0]) * s) for x in (-1, 1) for y in (-1, 1)]
+    elif t == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        ends = [pos + rot @ np.array([0.0, 0.0, h * s[1]]) for h in (-1, 1)]
+        pts = [e + r * s[0] for e in ends for r in ring]
+    elif t == mujoco.mjtGeom.mjGEOM_SPHERE:
+        pts = [pos + r * s[0] for r in ring]
+    else:
+        raise ValueError(f"sole geom {g}: footprint of geom type {int(t)} not supported")
+    return [p[:2].copy() for p in pts]
+
+
+def stand_support(model: mujoco.MjModel, qpos: Array) -> tuple[Array, Array]:
+    """At `qpos`: the whole-body centre of mass (world, m) and the footprint points of both
+    soles' collision geoms in the ground plane (K, 2), whose convex hull is the support
+    polygon when both feet are flat on the ground."""
+    d = mujoco.MjData(model)
+    d.qpos[:] = qpos
+    mujoco.mj_forward(model, d)
+    left, right = sole_geoms(model)
+    pts = [p for g in left + right for p in _geom_footprint_xy(model, d, g)]
+    return d.subtree_com[0].copy(), np.array(pts)

@@ -111,7 +111,18 @@ def _push_section(res: dict[str, Any]) -> list[str]:
                 f"![push {name}](push_{name}.png)", ""]
         if name == "stand" and "first_step_s_median" in t:
             out += _step_response(t)
+        if name == "stand" and "no_step" in res:
+            out += _no_step_line(res["no_step"])
     return out
+
+
+def _no_step_line(ns: dict[str, Any]) -> list[str]:
+    """The LIP bound (hmimic.eval.capture) beside a standing push table."""
+    cells = ", ".join(f"{d} {v:.2f}" for d, v in ns["bound_m_s"].items())
+    return [f"Without a step (the linear inverted pendulum's capture point inside the stand "
+            f"pose's support polygon, CoM {ns['com_height_m']:.2f} m high) a push is "
+            f"recoverable up to [m/s]: {cells}; a hip strategy stretches this a little, past "
+            f"it the robot must step.", ""]
 
 
 def _direction_pivot(t: pd.DataFrame, values: str) -> pd.DataFrame:
@@ -163,7 +174,13 @@ def _stand_section(r: dict[str, Any]) -> list[str]:
            "a random kick every 4-8 s of up to 0.5 m/s per horizontal axis (environment 0 "
            "nominal physics, the others randomised); survival = no fall.", "",
            f"**Survival: {r['survival']:.0%}** ({len(t) - len(fell)} of {len(t)}); pushes per "
-           f"episode {t['pushes'].mean():.1f}."]
+           f"episode {t['pushes'].mean():.1f}; it stepped in {int((t['steps'] > 0).sum())} of "
+           f"{len(t)} episodes ({t['steps'].mean():.1f} steps per episode)."]
+    if "no_step" in r:
+        share = r["no_step"]["standard_push_share"]
+        out += ["", f"{share:.0%} of these pushes stay within the no-step bound (below): a "
+                f"robot that never steps survives about {share ** 2:.0%} of episodes with two "
+                f"pushes and {share ** 3:.0%} with three.", "", *_no_step_line(r["no_step"])]
     if len(fell):
         out += ["", "Falls: " + ", ".join(
             f"{a:.1f} s ({b:.1f} s after a push)" if np.isfinite(b) else f"{a:.1f} s (no push)"

@@ -144,6 +144,21 @@ def run_turn(ctx: Context, out: Path, v_max: float | None, reps: int = 2) -> dic
     return res
 
 
+def no_step_bound(ctx: Context) -> dict[str, Any]:
+    """The LIP bound on pushes taken standing without a step (hmimic.eval.capture), in the
+    stand pose (facing +x): per push-matrix direction, and the share of standard pushes."""
+    from hmimic.eval.capture import fraction_within, no_step_push_bound
+    from hmimic.sim.model import stand_qpos, stand_support
+
+    com, pts = stand_support(ctx.model, stand_qpos(ctx.model, ctx.robot.stand_q()))
+    ang = np.arange(len(P.DIRECTIONS)) * np.pi / 4
+    bound = no_step_push_bound(com, pts, ang)
+    return {"com_height_m": float(com[2]),
+            "bound_m_s": dict(zip(P.DIRECTIONS, bound.round(3).tolist(), strict=True)),
+            "standard_push_share": fraction_within(
+                com, pts, P.STANDARD_PUSHES["push_velocity_m_s"])}  # type: ignore[arg-type]
+
+
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
     from hmimic.viz.eval_plots import push_heatmap
 
@@ -157,7 +172,7 @@ def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
                             out / f"push_{name}.png")]
     if video:
         files.append(_push_video(ctx, out))
-    return {"tables": tables, "files": files, "reps": reps}
+    return {"tables": tables, "files": files, "reps": reps, "no_step": no_step_bound(ctx)}
 
 
 def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, Any]:
@@ -165,6 +180,7 @@ def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, 
     nominal physics, the others the training ranges'."""
     res = P.stand_under_pushes(evaluation_env(ctx.tp, episodes, ctx.seed,
                                               randomization=P.STANDARD_PUSHES), ctx.act)
+    res["no_step"] = no_step_bound(ctx)
     res["files"] = [_save_table(res["table"], out / "stand.parquet")]
     if video:
         res["files"].append(_video(ctx, res["recording"], out / "stand_pushes_20s.mp4"))
@@ -320,10 +336,12 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
         s["turn"] = {"table": _records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
     if "push" in results:
         s["push"] = {k: _records(v) for k, v in results["push"]["tables"].items()}
+        s["push_no_step_bound"] = results["push"]["no_step"]
     if "stand" in results:
         r = results["stand"]
         s["stand"] = {"survival": r["survival"], "episodes": r["episodes"],
                       "seconds": r["seconds"], "pushes": P.STANDARD_PUSHES,
+                      "no_step_bound": r["no_step"],
                       "table": _records(r["table"])}
     if "stairs" in results:
         s["stairs"] = _records(results["stairs"]["table"])

@@ -1,0 +1,47 @@
+"""How hard a push a robot can take standing without a step: the linear inverted pendulum's
+capture point xi = c + v / w0 (w0 = sqrt(g / height of the centre of mass)) must stay inside
+the support polygon of both soles, so a base velocity change v along direction u is
+recoverable by ankle torque alone only while |v| <= w0 * (distance from the CoM's ground point
+to the polygon edge along u). A hip strategy (spinning the trunk) stretches the bound a little;
+past it the robot must step. Pure functions of arrays; the model side is
+hmimic.sim.model.stand_support."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import ConvexHull
+
+Array = NDArray[np.float64]
+GRAVITY_M_S2 = 9.81
+
+
+def edge_distance(point_xy: Array, polygon_xy: Array, directions_rad: Array) -> Array:
+    """Distance [m] from a point inside the convex hull of `polygon_xy` (K, 2) to the hull's
+    boundary along each direction (world angle, rad)."""
+    eq = ConvexHull(polygon_xy).equations  # a . x + b <= 0 inside
+    u = np.stack([np.cos(directions_rad), np.sin(directions_rad)], axis=-1)  # (D, 2)
+    slack = -(eq[:, :2] @ point_xy + eq[:, 2])  # (F,) >= 0 inside
+    if (slack < 0).any():
+        raise ValueError("the point is outside the support polygon")
+    rate = u @ eq[:, :2].T  # (D, F): how fast each face's constraint is used up along u
+    t = np.where(rate > 1e-12, slack / np.where(rate > 1e-12, rate, 1.0), np.inf)
+    return t.min(axis=1)
+
+
+def no_step_push_bound(com_xyz: Array, footprint_xy: Array, directions_rad: Array,
+                       floor_z_m: float = 0.0) -> Array:
+    """The largest base velocity change [m/s] along each direction whose capture point stays
+    in the support polygon (the LIP bound for recovering without a step)."""
+    w0 = np.sqrt(GRAVITY_M_S2 / (com_xyz[2] - floor_z_m))
+    return w0 * edge_distance(com_xyz[:2], footprint_xy, directions_rad)
+
+
+def fraction_within(com_xyz: Array, footprint_xy: Array, max_per_axis_m_s: float,
+                    floor_z_m: float = 0.0, grid: int = 401) -> float:
+    """The share of pushes drawn uniformly in [-v, v] per horizontal axis (the env's random
+    pushes) that stay within the no-step bound: an exact grid over the square."""
+    g = np.linspace(-max_per_axis_m_s, max_per_axis_m_s, grid)
+    vx, vy = (a.ravel() for a in np.meshgrid(g, g))
+    bound = no_step_push_bound(com_xyz, footprint_xy, np.arctan2(vy, vx), floor_z_m)
+    return float((np.hypot(vx, vy) <= bound).mean())

@@ -1,0 +1,64 @@
+"""The no-step push bound: edge distances of hand-drawn polygons, the LIP scaling, the share of
+uniform pushes within a square support by hand, and the stand pose's support from MuJoCo
+against a mass-weighted sum of body centres and the sole boxes' own sizes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from hmimic.eval.capture import edge_distance, fraction_within, no_step_push_bound
+from hmimic.sim.model import sole_geoms, stand_qpos, stand_support
+from hmimic.stages._policy import load_policy
+
+BOX = np.array([[0.1, 0.05], [0.1, -0.05], [-0.1, 0.05], [-0.1, -0.05]])
+DIRS = np.radians([0.0, 90.0, 180.0, 45.0])
+
+
+def test_edge_distance_of_a_box_by_hand():
+    d = edge_distance(np.zeros(2), BOX, DIRS)
+    assert d == pytest.approx([0.1, 0.05, 0.1, 0.05 / np.sin(np.pi / 4)])
+    off = edge_distance(np.array([0.02, 0.0]), BOX, np.radians([0.0, 180.0]))
+    assert off == pytest.approx([0.08, 0.12])
+    with pytest.raises(ValueError, match="outside"):
+        edge_distance(np.array([0.2, 0.0]), BOX, DIRS)
+
+
+def test_bound_scales_with_the_pendulum_frequency():
+    b = no_step_push_bound(np.array([0.0, 0.0, 1.0]), BOX, DIRS[:1])
+    assert b[0] == pytest.approx(0.1 * np.sqrt(9.81))
+    low = no_step_push_bound(np.array([0.0, 0.0, 0.26]), BOX, DIRS[:1], floor_z_m=0.01)
+    assert low[0] == pytest.approx(0.1 * np.sqrt(9.81 / 0.25))
+
+
+def test_share_of_uniform_pushes_within_a_square_support():
+    # a square of half side a: the bound along u is w0 a / max(|cos|, |sin|), so the accepted
+    # pushes are the square |vx|, |vy| <= w0 a; with w0 a = 0.25 and pushes of +-0.5 per axis
+    # a quarter of them pass
+    h = 1.0
+    a = 0.25 / np.sqrt(9.81 / h)
+    sq = np.array([[a, a], [a, -a], [-a, a], [-a, -a]])
+    assert fraction_within(np.array([0.0, 0.0, h]), sq, 0.5) == pytest.approx(0.25, abs=0.005)
+    assert fraction_within(np.array([0.0, 0.0, h]), sq, 0.2) == 1.0
+
+
+def test_stand_support_of_the_committed_jaxon(data_dir):
+    tp = load_policy(Path(__file__).resolve().parents[2] / "models/wgan-sb-stand")
+    q0 = stand_qpos(tp.model, tp.robot.stand_q())
+    com, pts = stand_support(tp.model, q0)
+    d = mujoco.MjData(tp.model)
+    d.qpos[:] = q0
+    mujoco.mj_forward(tp.model, d)
+    m = tp.model.body_mass
+    assert com == pytest.approx((m[:, None] * d.xipos).sum(0) / m.sum(), abs=1e-9)
+    left, right = sole_geoms(tp.model)
+    for gs, side in ((left, pts[: 4 * len(left)]), (right, pts[4 * len(left):])):
+        g = gs[0]
+        assert tp.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+        span = side.max(0) - side.min(0)  # the stand pose's soles are level and face +x
+        assert span == pytest.approx(2 * tp.model.geom_size[g][:2], abs=2e-3)
+    bound = no_step_push_bound(com, pts, np.radians([0.0, 180.0]))
+    assert 0.2 < bound[1] < bound[0] < 0.6  # the heel is nearer the CoM than the toe
