@@ -255,7 +255,7 @@ g1: $(STAMP) $(G1_INDEX)
 # training seed), then the ablation table of every arm run so far beside the warm start.
 ABL_EVAL_SEED ?= 12345
 ablation-eval: $(STAMP)
-	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,turn,push \
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/ablation-$(ARM) --protocol gait,sweep,turn,push,stand \
 	  --video --max 1.25 --seed $(ABL_EVAL_SEED) -o reports/ablation-$(ARM)
 
 ablation-table: $(STAMP)
