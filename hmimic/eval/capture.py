@@ -40,7 +40,8 @@ def no_step_push_bound(com_xyz: Array, footprint_xy: Array, directions_rad: Arra
 def fraction_within(com_xyz: Array, footprint_xy: Array, max_per_axis_m_s: float,
                     floor_z_m: float = 0.0, grid: int = 401) -> float:
     """The share of pushes drawn uniformly in [-v, v] per horizontal axis (the env's random
-    pushes) that stay within the no-step bound: an exact grid over the square."""
+    pushes) that stay within the no-step bound, counted on a `grid` x `grid` lattice over the
+    square."""
     g = np.linspace(-max_per_axis_m_s, max_per_axis_m_s, grid)
     vx, vy = (a.ravel() for a in np.meshgrid(g, g))
     bound = no_step_push_bound(com_xyz, footprint_xy, np.arctan2(vy, vx), floor_z_m)

@@ -275,7 +275,8 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
 # ------------------------------------------------------------------ standing under pushes
 # The standard pushes (the training default, sim.env_config.RandomizationConfig): a kick every
 # 4-8 s changing the base velocity by up to 0.5 m/s per horizontal axis, uniformly drawn.
-STANDARD_PUSHES = {"pushes": True, "push_interval_s": (4.0, 8.0), "push_velocity_m_s": 0.5}
+STANDARD_PUSHES: dict[str, Any] = {"pushes": True, "push_interval_s": (4.0, 8.0),
+                                   "push_velocity_m_s": 0.5}
 
 
 def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> dict[str, Any]:
@@ -304,8 +305,11 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
                      "since_push_s": ((fell - p[-1]) * env.dt if fell >= 0 and p
                                       else float("nan"))})
     table = pd.DataFrame(rows)
+    rc = env.pushes.rc
     return {"table": table, "survival": float((rec.fell_at < 0).mean()), "seconds": seconds,
-            "episodes": env.n, "recording": rec}
+            "episodes": env.n, "recording": rec,
+            "pushes": {"interval_s": list(rc.push_interval_s),
+                       "max_per_axis_m_s": float(rc.push_velocity_m_s)}}
 
 
 # --------------------------------------------------------------------------- yaw tracking

@@ -169,10 +169,11 @@ def _turn_section(r: dict[str, Any]) -> list[str]:
 def _stand_section(r: dict[str, Any]) -> list[str]:
     t = r["table"]
     fell = t.dropna(subset=["fell_s"])
+    (lo, hi), v = r["pushes"]["interval_s"], r["pushes"]["max_per_axis_m_s"]
     out = ["## Standing under pushes (`stand`)", "",
            f"{r['episodes']} episodes of {r['seconds']:g} s from the stand pose, zero command, "
-           "a random kick every 4-8 s of up to 0.5 m/s per horizontal axis (environment 0 "
-           "nominal physics, the others randomised); survival = no fall.", "",
+           f"a random kick every {lo:g}-{hi:g} s of up to {v:g} m/s per horizontal axis "
+           "(environment 0 nominal physics, the others randomised); survival = no fall.", "",
            f"**Survival: {r['survival']:.0%}** ({len(t) - len(fell)} of {len(t)}); pushes per "
            f"episode {t['pushes'].mean():.1f}; it stepped in {int((t['steps'] > 0).sum())} of "
            f"{len(t)} episodes ({t['steps'].mean():.1f} steps per episode)."]

@@ -156,7 +156,7 @@ def no_step_bound(ctx: Context) -> dict[str, Any]:
     return {"com_height_m": float(com[2]),
             "bound_m_s": dict(zip(P.DIRECTIONS, bound.round(3).tolist(), strict=True)),
             "standard_push_share": fraction_within(
-                com, pts, P.STANDARD_PUSHES["push_velocity_m_s"])}  # type: ignore[arg-type]
+                com, pts, P.STANDARD_PUSHES["push_velocity_m_s"])}
 
 
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
@@ -340,7 +340,7 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
     if "stand" in results:
         r = results["stand"]
         s["stand"] = {"survival": r["survival"], "episodes": r["episodes"],
-                      "seconds": r["seconds"], "pushes": P.STANDARD_PUSHES,
+                      "seconds": r["seconds"], "pushes": r["pushes"],
                       "no_step_bound": r["no_step"],
                       "table": _records(r["table"])}
     if "stairs" in results:
