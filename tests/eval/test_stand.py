@@ -27,6 +27,7 @@ def test_stand_protocol_counts_pushes_and_times_falls(data_dir):
     soft = _run(ctx, 2, 0.05, 4.5)  # kicks at 1, 2, 3 and 4 s
     assert soft["survival"] == 1.0 and list(soft["table"]["pushes"]) == [4, 4]
     assert soft["table"]["fell_s"].isna().all()
+    assert soft["pushes"] == {"interval_s": [1.0, 1.0], "max_per_axis_m_s": 0.05}
     hard = _run(ctx, 2, 3.0, 4.5)  # up to 3 m/s per axis: far past any recovery
     t = hard["table"]
     assert hard["survival"] < 1.0
