@@ -206,9 +206,12 @@ ABL_SET_arms-heading      = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
 # critic starts afresh (it reads a one-hot label beside each transition).
 ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
+# MAX_HOURS=H stops a run (ablation, g1) once its own collect + update time reaches H hours
+# (train --max-hours; a resume counts the run's earlier iterations): a lineage budget exactly.
+MAX_HOURS_FLAG = $(if $(MAX_HOURS),--max-hours $(MAX_HOURS))
 ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) \
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) $(MAX_HOURS_FLAG) \
 	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
 	  --init-from $(or $(ABL_FROM_$(ARM)),$(ABL_FROM)) $(ABL_SET_$(ARM)))
 
@@ -248,7 +251,7 @@ $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --robot g1 --index $(G1_INDEX) --iterations $(G1_ITERS) \
-	  -o $(G1_RUN) $(ABL_ONE_CORE) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
+	  -o $(G1_RUN) $(ABL_ONE_CORE) $(MAX_HOURS_FLAG) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
 	  $(if $(G1_FROM),--init-from $(G1_FROM)))
 
 # The arm's gait (with frames), sweep, yaw tracking and push matrix on seed 12345 (not a

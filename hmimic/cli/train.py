@@ -29,6 +29,10 @@ def train(
     set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),
     iterations: int = typer.Option(None, "--iterations", min=1, help="Iterations to run now "
                                    "[default: the config's `iterations`, 200]"),
+    max_hours: float = typer.Option(None, "--max-hours", min=0.0,
+                                    help="Stop (after an iteration and its checkpoint) once the "
+                                         "run's collect + update time reaches this [h]; a "
+                                         "resume counts the run's earlier iterations too"),
     num_envs: int = typer.Option(None, "--envs", "--num-envs", min=1,
                                  help="Number of environments [default: the preset's, 256]"),
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
@@ -75,9 +79,9 @@ def train(
         res = run_train(output, cfg, resolve_robot(robot, data_dir) if robot else None, index,
                         iterations, resume, show, over if resume else None,
                         on_note=lambda n: err_console.print(f"[yellow]warning:[/] {n}"),
-                        init_from=init_from)
+                        init_from=init_from, max_hours=max_hours)
     for n in res["notes"]:
-        if n.startswith(("interrupted", "warm start")):
+        if n.startswith(("interrupted", "warm start", "time budget")):
             err_console.print(f"[yellow]{n}[/]")
     console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
                   f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "

@@ -174,15 +174,30 @@ def _write_new_run(out: Path, cfg: TrainConfig, robot: ResolvedRobot, index: Pat
         **({"init_from": lineage} if lineage is not None else {})})
 
 
+def train_hours(metrics: list[dict[str, Any]]) -> float:
+    """A run's training time [h]: its iterations' collect + update time (what model cards
+    count in a lineage), without checkpoints, evaluation or start-up."""
+    return sum(m.get("collect_s", 0.0) + m.get("update_s", 0.0) for m in metrics) / 3600.0
+
+
 def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
-           on_iteration: Callable[[dict[str, Any]], None] | None) -> bool:
-    """Train for `iterations` with TensorBoard and checkpoints; True if Ctrl-C stopped it."""
+           on_iteration: Callable[[dict[str, Any]], None] | None,
+           max_hours: float | None = None) -> tuple[bool, bool]:
+    """Train for `iterations` with TensorBoard and checkpoints, or until the run's training
+    time reaches `max_hours`; (Ctrl-C stopped it, the time budget stopped it)."""
+    spent = [train_hours(runner.metrics)]
+    if max_hours is not None and spent[0] >= max_hours:
+        return False, True
     tb = TensorBoardLog(out)
 
     def each(m: dict[str, Any]) -> None:
+        spent[0] += train_hours([m])
         tb.log(m)
         if on_iteration:
             on_iteration(m)
+
+    def over_budget() -> bool:
+        return max_hours is not None and spent[0] >= max_hours
 
     def checkpoint(r: Runner) -> None:  # metrics first: a kill leaves them ahead, never behind
         write_metrics(r, out)
@@ -192,11 +207,12 @@ def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
     stop = _StopOnInterrupt()
     try:
         with stop:
-            runner.learn(iterations, each, checkpoint, should_stop=stop.requested)
+            runner.learn(iterations, each, checkpoint,
+                         should_stop=lambda: stop.requested() or over_budget())
     finally:
         tb.close()
     write_metrics(runner, out)
-    return stop.requested()
+    return stop.requested(), over_budget()
 
 
 def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
@@ -204,7 +220,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
               on_iteration: Callable[[dict[str, Any]], None] | None = None,
               resume_overrides: dict[str, Any] | None = None,
               on_note: Callable[[str], None] | None = None,
-              init_from: Path | None = None) -> dict[str, Any]:
+              init_from: Path | None = None, max_hours: float | None = None) -> dict[str, Any]:
     if resume and init_from is not None:
         raise ConfigError("--init-from starts a new run; --resume continues one: give one")
     if resume:
@@ -226,17 +242,22 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
     else:
         _write_new_run(out, cfg, robot, index, record, lineage, init_from)
     t0, samples0 = time.perf_counter(), runner.samples
-    interrupted = _learn(runner, out, record, iterations, on_iteration)
+    interrupted, budget = _learn(runner, out, record, iterations, on_iteration, max_hours)
     if interrupted:
         notes.append(f"interrupted: stopped after iteration {runner.iteration}, which the "
                      "checkpoint holds (--resume continues from it)")
+    elif budget:
+        notes.append(f"time budget: stopped after iteration {runner.iteration} at "
+                     f"{train_hours(runner.metrics):.4f} h of collect + update (--max-hours "
+                     f"{max_hours:g}), which the checkpoint holds")
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
     return {"iterations": runner.iteration, "samples": runner.samples,
             "samples_per_s": (runner.samples - samples0) / wall,  # run now (interrupts stop early)
             "wall_s": wall, "final": final, "checkpoint": str(out / "checkpoint.pt"),
             "run": str(out), "robot": robot.spec.name, "notes": notes,
-            "interrupted": interrupted}
+            "interrupted": interrupted, "time_budget_reached": budget,
+            "train_hours": train_hours(runner.metrics)}
 
 
 def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = True
