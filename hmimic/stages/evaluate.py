@@ -9,6 +9,7 @@ physics; the others draw theirs from the training randomisation ranges.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from collections.abc import Callable
@@ -58,6 +59,11 @@ class Context:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.tp.act(obs)
+
+    @functools.cached_property
+    def no_step(self) -> dict[str, Any]:
+        """The stand pose's no-step push bound (`no_step_bound`), once for push and stand."""
+        return no_step_bound(self)
 
     def env(self, n: int, model: Any = None) -> VecEnv:
         return evaluation_env(self.tp, n, self.seed, model)
@@ -172,7 +178,7 @@ def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
                             out / f"push_{name}.png")]
     if video:
         files.append(_push_video(ctx, out))
-    return {"tables": tables, "files": files, "reps": reps, "no_step": no_step_bound(ctx)}
+    return {"tables": tables, "files": files, "reps": reps, "no_step": ctx.no_step}
 
 
 def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, Any]:
@@ -180,7 +186,7 @@ def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, 
     nominal physics, the others the training ranges'."""
     res = P.stand_under_pushes(evaluation_env(ctx.tp, episodes, ctx.seed,
                                               randomization=P.STANDARD_PUSHES), ctx.act)
-    res["no_step"] = no_step_bound(ctx)
+    res["no_step"] = ctx.no_step
     res["files"] = [_save_table(res["table"], out / "stand.parquet")]
     if video:
         res["files"].append(_video(ctx, res["recording"], out / "stand_pushes_20s.mp4"))
