@@ -16,6 +16,7 @@ from hmimic import __version__  # noqa: E402
 from hmimic.cli import (  # noqa: E402
     bench,
     bind,
+    card,
     data,
     deploy,
     evaluate,
@@ -46,6 +47,7 @@ app.command("export")(export.export)
 app.command("evaluate")(evaluate.evaluate)
 app.command("deploy")(deploy.deploy)
 app.command("play")(play.play)
+app.command("card")(card.card)
 
 
 def _version(value: bool) -> None:

@@ -113,19 +113,88 @@ def _metric_lines(df: pd.DataFrame) -> list[str]:
     return lines + [f"| {k} | {last[k]:.4g} |" for k in _CARD_METRICS if k in last]
 
 
-def _evaluation_lines(evaluation: dict[str, Any] | None) -> list[str]:
-    if not evaluation:
+_NOT_PROTOCOLS = ("meta", "schema", "timing_s", "push_no_step_bound")
+
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.0f} %"
+
+
+def _stand_lines(stand: dict[str, Any]) -> list[str]:
+    p, bound = stand["pushes"], stand.get("no_step_bound", {})
+    b = bound.get("bound_m_s", {})
+    out = [f"- stand: {_pct(stand['survival'])} of {stand['episodes']} episodes of "
+           f"{stand['seconds']:g} s survived under random pushes (every {p['interval_s'][0]:g}-"
+           f"{p['interval_s'][1]:g} s, up to {p['max_per_axis_m_s']:g} m/s per horizontal axis)"]
+    if b:
+        out[0] += (f"; no-step bound back / forward / sideways {b['back']:.2f} / "
+                   f"{b['forward']:.2f} / {b['left']:.2f} m/s")
+    return out
+
+
+def _push_lines(push: dict[str, Any]) -> list[str]:
+    out = []
+    for cmd, rows in push.items():
+        if not isinstance(rows, list) or not rows or "survival" not in rows[0]:
+            continue
+        low = [r for r in rows if r["magnitude_m_s"] <= 0.5 + 1e-9]
+        bad = [r for r in low if r["survival"] < 0.95]
+        out.append(f"- push matrix ({cmd}): {len(bad)} of {len(low)} cells up to 0.5 m/s "
+                   f"below 95 % survival; a step in some episode of "
+                   f"{_pct(sum(r['stepped'] > 0 for r in rows) / len(rows))} of its cells")
+    return out
+
+
+def _sweep_lines(sweep: dict[str, Any]) -> list[str]:
+    rows = sweep.get("table", [])
+    if not rows:
         return []
-    push = evaluation.get("pushes", {})
-    lines = ["", "## Evaluation (`hmimic evaluate`)", "",
-             f"{evaluation.get('num_envs')} environments, seed {evaluation.get('seed')}, "
-             "deterministic actions, one 20 s episode each from the stand pose; pushes "
-             f"change the base velocity by up to {push.get('max_velocity_change_m_s')} m/s "
-             f"per horizontal axis every {push.get('interval_s')} s.", "",
-             "| command | episode length / max | mean forward speed [m/s] |", "|---|---|---|"]
-    return lines + [f"| {k} | {v['mean_episode_length_fraction']:.3f} | "
-                    f"{v['mean_speed_m_s']:.3f} |" for k, v in evaluation.items()
-                    if isinstance(v, dict) and "mean_episode_length_fraction" in v]
+    out = ["", "| speed bin [m/s] | alive | falls | tracking error [m/s] | gait | steps/s "
+           "| stride [m] |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = (r.get("step_freq_hz_l") or 0.0) + (r.get("step_freq_hz_r") or 0.0)
+        stride = "-" if r.get("stride_m") is None else f"{r['stride_m']:.2f}"
+        out.append(f"| {r['bin_m_s']} | {r['envs_alive']} | {r['falls']} | "
+                   f"{r['tracking_error_m_s']:.2f} | {r['gait']} | {f:.2f} | {stride} |")
+    return out
+
+
+def _gait_lines(gait: dict[str, Any]) -> list[str]:
+    out = []
+    for r in gait.get("table", []):
+        f_ref, f_pol = r.get("step_freq_hz_ref"), r.get("step_freq_hz_policy")
+        out.append(f"- gait on {r['clip']} at {r['command_m_s']:.2f} m/s: {r['gait_policy']} "
+                   f"(human: {r['gait_ref']}), survived {r['survived']}, step frequency "
+                   f"{f_pol or 0:.2f} Hz (human {f_ref or 0:.2f})")
+    return out
+
+
+def _sim2sim_lines(s2s: dict[str, Any]) -> list[str]:
+    rows = s2s.get("table", [])
+    ok = [r for r in rows if r["survival"] >= 1.0 and r["tracking_error_m_s"] <= 0.2]
+    return [f"- sim2sim: {len(ok)} of {len(rows)} setups pass (survival 1.0, tracking error "
+            "<= 0.2 m/s); failing: " + (", ".join(r["setup"] for r in rows if r not in ok)
+                                         or "none")] if rows else []
+
+
+def _evaluation_lines(run: Path) -> list[str]:
+    """Every `evaluation/*.json` (an `hmimic evaluate` summary.json copied into the run
+    folder), rendered from the simulated physics it measured, with its seed."""
+    files = sorted((run / "evaluation").glob("*.json")) if (run / "evaluation").is_dir() else []
+    if not files:
+        return []
+    lines = ["", "## Evaluation (`hmimic evaluate`, from the simulated physics)"]
+    for f in files:
+        d = json.loads(f.read_text())
+        cfg = d.get("meta", {}).get("config", {})
+        lines += ["", f"`evaluation/{f.name}`: seed {cfg.get('seed', '?')}, protocols "
+                      f"{', '.join(k for k in d if k not in _NOT_PROTOCOLS)}", ""]
+        lines += _stand_lines(d["stand"]) if "stand" in d else []
+        lines += _push_lines(d["push"]) if "push" in d else []
+        lines += _gait_lines(d["gait"]) if "gait" in d else []
+        lines += _sim2sim_lines(d["sim2sim"]) if "sim2sim" in d else []
+        lines += _sweep_lines(d["sweep"]) if "sweep" in d else []
+    return lines
 
 
 def _tail_lines(run: Path, saved: dict[str, Any], notes: str | None) -> list[str]:
@@ -145,9 +214,9 @@ def _tail_lines(run: Path, saved: dict[str, Any], notes: str | None) -> list[str
                     f"{run}`."]
 
 
-def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
-                     notes: str | None = None) -> Path:
-    """MODEL_CARD.md and learning_curve.png for a run folder."""
+def write_model_card(run: Path, notes: str | None = None) -> Path:
+    """MODEL_CARD.md and learning_curve.png for a run folder; its `evaluation/*.json`
+    summaries, where there are any, are rendered in an evaluation section."""
     import matplotlib.pyplot as plt
 
     from hmimic.viz.curves import learning_curves
@@ -159,7 +228,7 @@ def write_model_card(run: Path, evaluation: dict[str, Any] | None = None,
         fig.savefig(tmp, dpi=90)
     plt.close(fig)
     lines = (_header_lines(run, df, saved) + _metric_lines(df) + _lineage_table(run, saved)
-             + _evaluation_lines(evaluation) + _tail_lines(run, saved, notes))
+             + _evaluation_lines(run) + _tail_lines(run, saved, notes))
     out = run / "MODEL_CARD.md"
     with atomic_path(out) as tmp:
         tmp.write_text("\n".join(lines) + "\n")

@@ -129,11 +129,21 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
     assert cmp.exit_code == 0, cmp.output
     assert "wgan-sb" in (tmp_path / "cmp" / "compare.md").read_text()
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 5000
-    from hmimic.stages._card import write_model_card
-
-    card = write_model_card(out)
-    text = card.read_text()
-    assert "Final metrics" in text
+    notes = tmp_path / "notes.md"
+    notes.write_text("Trained as a test of {run}.")
+    res = CliRunner().invoke(app, ["card", str(out), "-e", str(rep), "--notes", str(notes)])
+    assert res.exit_code == 0, res.output
+    text = (out / "MODEL_CARD.md").read_text()
+    assert "Final metrics" in text and f"Trained as a test of {out}." in text
+    assert (out / "evaluation" / "summary_report.json").is_file()
+    # the card's evaluation lines are the report's measured numbers, with its seed
+    cells = [r for r in ev["push"]["stand"] if r["magnitude_m_s"] <= 0.5 + 1e-9]
+    bad = sum(r["survival"] < 0.95 for r in cells)
+    assert f"seed {ev['meta']['config']['seed']}" in text
+    assert f"- push matrix (stand): {bad} of {len(cells)} cells up to 0.5 m/s" in text
+    assert f"| {ev['sweep']['table'][0]['bin_m_s']} | " in text
+    res = CliRunner().invoke(app, ["card", str(out), "-e", str(tmp_path)])
+    assert res.exit_code == 2 and "no summary.json" in res.output
     assert (out / "learning_curve.png").stat().st_size > 5000
 
 
