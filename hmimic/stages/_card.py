@@ -159,14 +159,11 @@ def _sweep_lines(sweep: dict[str, Any]) -> list[str]:
     return out
 
 
-def _gait_lines(gait: dict[str, Any]) -> list[str]:
-    out = []
-    for r in gait.get("table", []):
-        f_ref, f_pol = r.get("step_freq_hz_ref"), r.get("step_freq_hz_policy")
-        out.append(f"- gait on {r['clip']} at {r['command_m_s']:.2f} m/s: {r['gait_policy']} "
-                   f"(human: {r['gait_ref']}), survived {r['survived']}, step frequency "
-                   f"{f_pol or 0:.2f} Hz (human {f_ref or 0:.2f})")
-    return out
+def _gait_line(r: dict[str, Any]) -> str:
+    f_ref, f_pol = r.get("step_freq_hz_ref") or 0.0, r.get("step_freq_hz_policy") or 0.0
+    return (f"- gait on {r['clip']} at {r['command_m_s']:.2f} m/s: {r['gait_policy']} (human: "
+            f"{r['gait_ref']}), survived {r['survived']}, step frequency {f_pol:.2f} Hz "
+            f"(human {f_ref:.2f})")
 
 
 def _sim2sim_lines(s2s: dict[str, Any]) -> list[str]:
@@ -191,7 +188,7 @@ def _evaluation_lines(run: Path) -> list[str]:
                       f"{', '.join(k for k in d if k not in _NOT_PROTOCOLS)}", ""]
         lines += _stand_lines(d["stand"]) if "stand" in d else []
         lines += _push_lines(d["push"]) if "push" in d else []
-        lines += _gait_lines(d["gait"]) if "gait" in d else []
+        lines += [_gait_line(r) for r in d.get("gait", {}).get("table", [])]
         lines += _sim2sim_lines(d["sim2sim"]) if "sim2sim" in d else []
         lines += _sweep_lines(d["sweep"]) if "sweep" in d else []
     return lines
