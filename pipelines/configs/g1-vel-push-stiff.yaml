@@ -1,0 +1,44 @@
+# Issue 14: g1-vel-push.yaml with the legs' PD gains of Unitree's own G1 training and deployment
+# code (unitree_rl_gym, legged_gym/envs/g1/g1_config.py: hip 100 / 2, knee 150 / 4, ankle 40 / 2
+# N m/rad / N m s/rad) in place of mjlab's 10 Hz gains (hip pitch 40, knee 99, ankle 28.5). Why:
+# at mjlab's hip gain the pelvis-up body (about 20 kg, CoM about 0.3 m above the hips: gravity
+# stiffness about 60 N m/rad) is passively unstable at the hips, so a policy must stabilise every
+# joint chain actively from the first iteration. Waist and arms keep the spec's gains; effort
+# limits, armature and the effort action scale (effort / kp) follow the spec.
+# make g1 G1_CONFIG=pipelines/configs/g1-vel-push-stiff.yaml G1_RUN=runs/g1-vel-push-stiff MAX_HOURS=1.8
+loss: wgan-sb
+gp_space: normalized
+init_std: 0.2
+action_scale_by: effort
+style_max_logit: 3.0
+env:
+  num_envs: 64
+  sim:
+    gains:
+      - {prefix: left_hip_, kp: 100.0, kd: 2.0}
+      - {prefix: right_hip_, kp: 100.0, kd: 2.0}
+      - {prefix: left_knee, kp: 150.0, kd: 4.0}
+      - {prefix: right_knee, kp: 150.0, kd: 4.0}
+      - {prefix: left_ankle, kp: 40.0, kd: 2.0}
+      - {prefix: right_ankle, kp: 40.0, kd: 2.0}
+      - {prefix: waist_yaw, kp: 40.1792, kd: 2.55789}
+      - {prefix: waist_, kp: 28.5012, kd: 1.81445}
+      - {prefix: left_wrist_roll, kp: 14.2506, kd: 0.907223}
+      - {prefix: right_wrist_roll, kp: 14.2506, kd: 0.907223}
+      - {prefix: left_wrist_, kp: 16.7783, kd: 1.06814}
+      - {prefix: right_wrist_, kp: 16.7783, kd: 1.06814}
+      - {prefix: left_, kp: 14.2506, kd: 0.907223}
+      - {prefix: right_, kp: 14.2506, kd: 0.907223}
+  commands:
+    mode: uniform
+    lin_vel_x: [0.0, 1.0]
+    yaw_rate: [-0.5, 0.5]
+    stand_prob: 0.5
+  reference:
+    sampling: frame
+  randomization:
+    enabled: true
+    per_episode: true
+    pool_size: 16
+    pushes: true
+    push_interval_s: [2.0, 5.0]
