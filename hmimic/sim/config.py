@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
+
+T = TypeVar("T")
 
 
 class PdGain(BaseModel):
@@ -36,10 +38,12 @@ class SimConfig(BaseModel):
         "vrml: rotor inertia from the robot's rotor model (the spec's armature_kgm2, else "
         "JAXON's VRML gear_ratio^2 x rotor inertia); none: no armature"))
     gains: tuple[PdGain, ...] | None = Field(None, description=(
-        "override of the robot spec's actuator gains by joint-name prefix; None: the spec's"))
+        "override of the robot spec's actuator gains by joint-name prefix (first match wins); "
+        "joints no prefix matches, and None, keep the spec's"))
 
-    def gains_for(self, joint: str) -> PdGain:
+    def gain_for(self, joint: str, spec_gain: T) -> PdGain | T:
+        """The first override whose prefix `joint` starts with, else the spec's gain."""
         for g in self.gains or ():
             if joint.startswith(g.prefix):
                 return g
-        raise KeyError(joint)
+        return spec_gain

@@ -203,7 +203,7 @@ def _joints_and_actuators(spec: mujoco.MjSpec, config: RobotSpec, sim: SimConfig
         j.frictionloss = sim.joint_frictionloss
         if group.effort_nm is not None:
             j.actfrcrange = [-group.effort_nm, group.effort_nm]
-        add_position_actuator(spec, j, sim.gains_for(j.name) if sim.gains is not None else group)
+        add_position_actuator(spec, j, sim.gain_for(j.name, group))
 
 
 def add_position_actuator(spec: mujoco.MjSpec, j: mujoco.MjsJoint, gain: PdGain | ActuatorGroup

@@ -3,8 +3,10 @@
 # N m/rad / N m s/rad) in place of mjlab's 10 Hz gains (hip pitch 40, knee 99, ankle 28.5). Why:
 # at mjlab's hip gain the pelvis-up body (about 20 kg, CoM about 0.3 m above the hips: gravity
 # stiffness about 60 N m/rad) is passively unstable at the hips, so a policy must stabilise every
-# joint chain actively from the first iteration. Waist and arms keep the spec's gains; effort
-# limits, armature and the effort action scale (effort / kp) follow the spec.
+# joint chain actively from the first iteration. Waist and arms keep the spec's gains (no prefix
+# matches them); effort limits, armature and the effort action scale (effort / kp) follow the
+# spec. Measured (stop 31, 5.8 M samples in 1.80 h): 19.5 % of 128 stand episodes on seed 777,
+# against 18.8 % for g1-vel-push: not the lever (docs/models.md).
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push-stiff.yaml G1_RUN=runs/g1-vel-push-stiff MAX_HOURS=1.8
 loss: wgan-sb
 gp_space: normalized
@@ -21,14 +23,6 @@ env:
       - {prefix: right_knee, kp: 150.0, kd: 4.0}
       - {prefix: left_ankle, kp: 40.0, kd: 2.0}
       - {prefix: right_ankle, kp: 40.0, kd: 2.0}
-      - {prefix: waist_yaw, kp: 40.1792, kd: 2.55789}
-      - {prefix: waist_, kp: 28.5012, kd: 1.81445}
-      - {prefix: left_wrist_roll, kp: 14.2506, kd: 0.907223}
-      - {prefix: right_wrist_roll, kp: 14.2506, kd: 0.907223}
-      - {prefix: left_wrist_, kp: 16.7783, kd: 1.06814}
-      - {prefix: right_wrist_, kp: 16.7783, kd: 1.06814}
-      - {prefix: left_, kp: 14.2506, kd: 0.907223}
-      - {prefix: right_, kp: 14.2506, kd: 0.907223}
   commands:
     mode: uniform
     lin_vel_x: [0.0, 1.0]

@@ -97,6 +97,23 @@ def _stand(g1, sim: SimConfig, steps: int):
     return robot, env, np.array(heights), fell
 
 
+def test_a_partial_gain_override_keeps_the_spec_gains_elsewhere(g1, g1_sim):
+    """`sim.gains` naming the knees only: the knees' actuators take kp 150 / kd 4, every other
+    actuator keeps exactly the spec's (the model built without an override)."""
+    _, spec_model, _ = g1_sim
+    _, model, _ = load_sim(g1, SimConfig(gains=(PdGain(prefix="left_knee", kp=150.0, kd=4.0),
+                                                PdGain(prefix="right_knee", kp=150.0, kd=4.0))))
+    names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(model.nu)]
+    knee = np.array([n.endswith("_knee_joint") for n in names])
+    assert knee.sum() == 2
+    np.testing.assert_array_equal(model.actuator_gainprm[knee, 0], 150.0)
+    np.testing.assert_array_equal(model.actuator_biasprm[knee, 2], -4.0)
+    np.testing.assert_array_equal(model.actuator_gainprm[~knee, 0],
+                                  spec_model.actuator_gainprm[~knee, 0])
+    np.testing.assert_array_equal(model.actuator_biasprm[~knee, 1:3],
+                                  spec_model.actuator_biasprm[~knee, 1:3])
+
+
 def test_g1_stands_on_its_soles_with_stiff_gains(g1, g1_sim):
     """PD at the stand pose holds 100 policy steps (2 s) with kp x 10 (measured: base 0.752-
     0.759 m, joint error 0.03 rad); with the spec's (mjlab's) kp it tips forwards within 1.5 s
