@@ -8,6 +8,8 @@ hmimic.sim.model.stand_support."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull
@@ -46,3 +48,23 @@ def fraction_within(com_xyz: Array, footprint_xy: Array, max_per_axis_m_s: float
     vx, vy = (a.ravel() for a in np.meshgrid(g, g))
     bound = no_step_push_bound(com_xyz, footprint_xy, np.arctan2(vy, vx), floor_z_m)
     return float((np.hypot(vx, vy) <= bound).mean())
+
+
+def falls_by_bound(share_of_bound: Array, fell_after: NDArray[np.bool_],
+                   edges: tuple[float, ...] = (0.0, 0.5, 0.75, 1.0, 1.25, np.inf)
+                   ) -> dict[str, Any]:
+    """Kicks by their size as a share of the no-step bound along their direction (1: at the
+    bound), each with whether a fall came before the next kick: the kicks, falls and fall
+    rate within the bound (share <= 1) and beyond it, and per bin of `edges` (an open last
+    edge: share_to None). A robot that balances to the bound but never steps falls only
+    beyond it; `fall_rate` is None where a group has no kicks."""
+    share = np.asarray(share_of_bound, dtype=float)
+    fell = np.asarray(fell_after, dtype=bool)
+
+    def group(sel: NDArray[np.bool_]) -> dict[str, Any]:
+        n, k = int(sel.sum()), int((sel & fell).sum())
+        return {"pushes": n, "falls": k, "fall_rate": k / n if n else None}
+    bins = [{"share_from": float(lo), "share_to": float(hi) if np.isfinite(hi) else None}
+            | group((share > lo) & (share <= hi))
+            for lo, hi in zip(edges[:-1], edges[1:], strict=True)]
+    return {"within": group(share <= 1.0), "beyond": group(share > 1.0), "bins": bins}

@@ -283,33 +283,57 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
     """Stand (zero command) for `seconds` from the stand pose under the env's own random pushes
     (build env with them on, e.g. STANDARD_PUSHES); survival = no fall in the episode. Per
     environment: the pushes it took before any fall, and for a fall its time and the time since
-    the push before it, and the steps it took (soles lifted and set down, push_response)."""
-    push_steps: list[list[int]] = [[] for _ in range(env.n)]
+    the push before it, and the steps it took (soles lifted and set down, push_response). Per
+    push (`push_table`): its velocity change and whether the fall came before the next push."""
+    log: list[tuple[int, int, Array]] = []  # (env, step of the kick, dv world xy)
     last: list[Array] = []
 
     def watch(e: VecEnv, t: int) -> None:  # a push in step t-1 reschedules the next one
         nxt = e.pushes.next_step.copy()
         if last:
             for i in np.flatnonzero(nxt != last[0]):
-                push_steps[i].append(t - 1)
+                log.append((int(i), t - 1, e.pushes.last_dv_world_m_s[i].copy()))
         last[:] = [nxt]
     rec = record(env, policy, constant((0.0, 0.0, 0.0), env.n), int(round(seconds / env.dt)),
                  (watch,))
+    pushes = push_table(log, rec)  # a fall's reset reschedules too: pushes after it dropped
     steps = push_response(rec.sole_force_z_n, rec.fell_at, 0, env.dt)["steps"]
     rows = []
     for i, fell in enumerate(rec.fell_at):
-        p = [s for s in push_steps[i] if fell < 0 or s < fell]  # a fall's reset reschedules too
+        p = pushes["t_s"][pushes["env"] == i].to_numpy()
         rows.append({"env": i, "physics": "nominal" if i == 0 else "randomised",
                      "pushes": len(p), "steps": int(steps[i]),
                      "fell_s": fell * env.dt if fell >= 0 else float("nan"),
-                     "since_push_s": ((fell - p[-1]) * env.dt if fell >= 0 and p
+                     "since_push_s": (fell * env.dt - p[-1] if fell >= 0 and len(p)
                                       else float("nan"))})
-    table = pd.DataFrame(rows)
     rc = env.pushes.rc
-    return {"table": table, "survival": float((rec.fell_at < 0).mean()), "seconds": seconds,
+    return {"table": pd.DataFrame(rows), "push_table": pushes,
+            "survival": float((rec.fell_at < 0).mean()), "seconds": seconds,
             "episodes": env.n, "recording": rec,
             "pushes": {"interval_s": list(rc.push_interval_s),
                        "max_per_axis_m_s": float(rc.push_velocity_m_s)}}
+
+
+def push_table(log: list[tuple[int, int, Array]], rec: Recording) -> pd.DataFrame:
+    """One row per kick before its environment's fall: time, world velocity change, its
+    direction in the base's heading frame at the kick (0 forward, pi/2 left), and whether the
+    environment fell before its next kick (`fell_after`)."""
+    rows = [(i, t, dv) for i, t, dv in sorted(log, key=lambda r: (r[0], r[1]))
+            if rec.fell_at[i] < 0 or t < rec.fell_at[i]]
+    out = []
+    for k, (i, t, dv) in enumerate(rows):
+        nxt = rows[k + 1][1] if k + 1 < len(rows) and rows[k + 1][0] == i else rec.steps
+        yaw = float(yaw_of(rec.base_quat_wxyz[t, i]))
+        fell = bool(rec.fell_at[i] >= 0 and rec.fell_at[i] < nxt)
+        out.append({"env": i, "t_s": t * rec.dt_s, "dv_x_m_s": float(dv[0]),
+                    "dv_y_m_s": float(dv[1]), "dv_m_s": float(np.hypot(*dv)),
+                    "direction_rad": float(np.angle(np.exp(1j * (np.arctan2(dv[1], dv[0])
+                                                                  - yaw)))),
+                    "fell_after": fell,
+                    "fall_after_s": (rec.fell_at[i] - t) * rec.dt_s if fell else float("nan")})
+    cols = ["env", "t_s", "dv_x_m_s", "dv_y_m_s", "dv_m_s", "direction_rad", "fell_after",
+            "fall_after_s"]
+    return pd.DataFrame(out, columns=cols)
 
 
 # --------------------------------------------------------------------------- yaw tracking

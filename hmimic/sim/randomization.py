@@ -50,6 +50,7 @@ class Pushes:
     def __init__(self, rc: RandomizationConfig, dt_s: float, n: int):
         self.rc, self.dt = rc, dt_s
         self.next_step = np.full(n, np.inf)  # episode step of each environment's next push
+        self.last_dv_world_m_s = np.zeros((n, 2))  # each environment's latest kick (world xy)
 
     def schedule(self, rng: np.random.Generator, ids: NDArray[np.intp]) -> None:
         """At reset: the first push of environments `ids`."""
@@ -65,6 +66,7 @@ class Pushes:
         v = self.rc.push_velocity_m_s
         dv = rng.uniform(-v, v, size=(due.sum(), 2))
         kick(np.flatnonzero(due), dv)
+        self.last_dv_world_m_s[due] = dv
         self.next_step[due] = steps[due] + rng.uniform(*self.rc.push_interval_s,
                                                        size=due.sum()) / self.dt
 

@@ -11,6 +11,7 @@ import pandas as pd
 
 from hmimic.io.artifacts import atomic_path
 from hmimic.stages._checkpoint import read_run_json
+from hmimic.stages._report import bound_split
 
 
 def _robot_line(saved: dict[str, Any]) -> str:
@@ -129,6 +130,8 @@ def _stand_lines(stand: dict[str, Any]) -> list[str]:
     if b:
         out[0] += (f"; no-step bound back / forward / sideways {b['back']:.2f} / "
                    f"{b['forward']:.2f} / {b['left']:.2f} m/s")
+    if "falls_by_bound" in stand:
+        out.append("- stand, falls after a kick: " + bound_split(stand["falls_by_bound"]))
     return out
 
 

@@ -166,6 +166,24 @@ def _turn_section(r: dict[str, Any]) -> list[str]:
             "![turn](turn.png)", ""]
 
 
+def bound_split(fb: dict[str, Any]) -> str:
+    """'k of n (x %) within the no-step bound, k of n (y %) beyond it' (falls_by_bound)."""
+    def side(d: dict[str, float]) -> str:
+        rate = f"{d['fall_rate']:.0%}" if d["pushes"] else "-"
+        return f"{d['falls']} of {d['pushes']} kicks ({rate})"
+    return f"{side(fb['within'])} within the no-step bound, {side(fb['beyond'])} beyond it"
+
+
+def _bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
+    """falls_by_bound's bins as a table: kick / bound range, kicks, falls, fall rate."""
+    return pd.DataFrame([{
+        "kick / no-step bound": (f"{b['share_from']:g}-{b['share_to']:g}"
+                                 if b["share_to"] is not None else f"> {b['share_from']:g}"),
+        "kicks": b["pushes"], "falls": b["falls"],
+        "fall rate": "-" if b["fall_rate"] is None else f"{b['fall_rate']:.0%}"}
+        for b in bins])
+
+
 def _stand_section(r: dict[str, Any]) -> list[str]:
     t = r["table"]
     fell = t.dropna(subset=["fell_s"])
@@ -182,6 +200,11 @@ def _stand_section(r: dict[str, Any]) -> list[str]:
         out += ["", f"{share:.0%} of these pushes stay within the no-step bound (below): a "
                 f"robot that never steps survives about {share ** 2:.0%} of episodes with two "
                 f"pushes and {share ** 3:.0%} with three.", "", *_no_step_line(r["no_step"])]
+    if "by_bound" in r:
+        out += ["", "Falls before the next kick: " + bound_split(r["by_bound"]) + " (the "
+                "kick's direction taken in the base's heading at the kick). By the kick's "
+                "size as a share of the bound along its direction:", "",
+                md_table(_bound_bins(r["by_bound"]["bins"]))]
     if len(fell):
         out += ["", "Falls: " + ", ".join(
             f"{a:.1f} s ({b:.1f} s after a push)" if np.isfinite(b) else f"{a:.1f} s (no push)"

@@ -165,6 +165,18 @@ def no_step_bound(ctx: Context) -> dict[str, Any]:
                 com, pts, P.STANDARD_PUSHES["push_velocity_m_s"])}
 
 
+def push_falls_by_bound(ctx: Context, pushes: pd.DataFrame) -> dict[str, Any]:
+    """The stand protocol's kicks against the stand pose's no-step bound along their
+    direction (adds the `no_step_bound_m_s` column; falls_by_bound)."""
+    from hmimic.eval.capture import falls_by_bound, no_step_push_bound
+    from hmimic.sim.model import stand_qpos, stand_support
+
+    com, pts = stand_support(ctx.model, stand_qpos(ctx.model, ctx.robot.stand_q()))
+    pushes["no_step_bound_m_s"] = no_step_push_bound(com, pts, pushes["direction_rad"].to_numpy())
+    return falls_by_bound((pushes["dv_m_s"] / pushes["no_step_bound_m_s"]).to_numpy(),
+                          pushes["fell_after"].to_numpy())
+
+
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
     from hmimic.viz.eval_plots import push_heatmap
 
@@ -187,7 +199,9 @@ def run_stand(ctx: Context, out: Path, episodes: int, video: bool) -> dict[str, 
     res = P.stand_under_pushes(evaluation_env(ctx.tp, episodes, ctx.seed,
                                               randomization=P.STANDARD_PUSHES), ctx.act)
     res["no_step"] = ctx.no_step
-    res["files"] = [_save_table(res["table"], out / "stand.parquet")]
+    res["by_bound"] = push_falls_by_bound(ctx, res["push_table"])
+    res["files"] = [_save_table(res["table"], out / "stand.parquet"),
+                    _save_table(res["push_table"], out / "stand_pushes.parquet")]
     if video:
         res["files"].append(_video(ctx, res["recording"], out / "stand_pushes_20s.mp4"))
     return res
@@ -347,8 +361,8 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
         r = results["stand"]
         s["stand"] = {"survival": r["survival"], "episodes": r["episodes"],
                       "seconds": r["seconds"], "pushes": r["pushes"],
-                      "no_step_bound": r["no_step"],
-                      "table": _records(r["table"])}
+                      "no_step_bound": r["no_step"], "falls_by_bound": r["by_bound"],
+                      "table": _records(r["table"]), "push_table": _records(r["push_table"])}
     if "stairs" in results:
         s["stairs"] = _records(results["stairs"]["table"])
     if "sim2sim" in results:

@@ -1,6 +1,7 @@
 """The no-step push bound: edge distances of hand-drawn polygons, the LIP scaling, the share of
-uniform pushes within a square support by hand, and the stand pose's support from MuJoCo
-against a mass-weighted sum of body centres and the sole boxes' own sizes."""
+uniform pushes within a square support by hand, kicks split at the bound by hand, and the
+stand pose's support from MuJoCo against a mass-weighted sum of body centres and the sole
+boxes' own sizes."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from hmimic.eval.capture import edge_distance, fraction_within, no_step_push_bound
+from hmimic.eval.capture import edge_distance, falls_by_bound, fraction_within, no_step_push_bound
 from hmimic.sim.model import sole_geoms, stand_qpos, stand_support
 from hmimic.stages._policy import load_policy
 
@@ -43,6 +44,19 @@ def test_share_of_uniform_pushes_within_a_square_support():
     sq = np.array([[a, a], [a, -a], [-a, a], [-a, -a]])
     assert fraction_within(np.array([0.0, 0.0, h]), sq, 0.5) == pytest.approx(0.25, abs=0.005)
     assert fraction_within(np.array([0.0, 0.0, h]), sq, 0.2) == 1.0
+
+
+def test_kicks_split_at_the_bound_by_hand():
+    share = np.array([0.2, 0.6, 0.9, 1.0, 1.1, 1.3, 2.0])
+    fell = np.array([False, False, True, False, True, True, True])
+    out = falls_by_bound(share, fell)
+    assert out["within"] == {"pushes": 4, "falls": 1, "fall_rate": 0.25}
+    assert out["beyond"] == {"pushes": 3, "falls": 3, "fall_rate": 1.0}
+    bins = {(b["share_from"], b["share_to"]): (b["pushes"], b["falls"]) for b in out["bins"]}
+    assert bins == {(0.0, 0.5): (1, 0), (0.5, 0.75): (1, 0), (0.75, 1.0): (2, 1),
+                    (1.0, 1.25): (1, 1), (1.25, None): (2, 2)}
+    none = falls_by_bound(share[:1], fell[:1])
+    assert none["beyond"] == {"pushes": 0, "falls": 0, "fall_rate": None}
 
 
 def test_stand_support_of_the_committed_jaxon(data_dir):

@@ -1,6 +1,7 @@
 """The standing-under-pushes protocol: it counts the pushes an episode took (a fixed 1 s
-interval gives a hand-countable schedule), a kick far beyond the standard pushes fells the
-robot shortly after a push, and the committed standing policy survives short standard runs."""
+interval gives a hand-countable schedule) and lists each kick with the fall it caused, a kick
+far beyond the standard pushes fells the robot shortly after a push, and the committed
+standing policy survives short standard runs."""
 
 from __future__ import annotations
 
@@ -35,6 +36,26 @@ def test_stand_protocol_counts_pushes_and_times_falls(data_dir):
     assert (fell["pushes"] >= 1).all()  # a push came before every fall, none counted after
     assert (fell["since_push_s"] < 2.0).all() and (fell["since_push_s"] >= 0).all()
     assert np.all(fell["fell_s"] >= fell["pushes"] * 1.0 - 1e-9)
+    _check_push_table(soft, 0.05)
+    _check_push_table(hard, 3.0)
+
+
+def _check_push_table(res: dict, v: float) -> None:
+    """One row per counted kick, its velocity change inside the drawn square, and the fall
+    (if any) charged to the environment's last kick, at the episode table's time since it."""
+    pt, t = res["push_table"], res["table"]
+    assert list(pt.groupby("env").size().reindex(t["env"], fill_value=0)) == list(t["pushes"])
+    assert (pt[["dv_x_m_s", "dv_y_m_s"]].abs() <= v).all().all()
+    assert np.allclose(pt["dv_m_s"], np.hypot(pt["dv_x_m_s"], pt["dv_y_m_s"]))
+    gaps = pt["t_s"].diff()[pt["env"].diff() == 0].to_numpy()
+    assert gaps == pytest.approx(np.ones(len(gaps)))  # the fixed 1 s interval
+    for _, row in t.iterrows():
+        mine = pt[pt["env"] == row["env"]]
+        if np.isnan(row["fell_s"]):
+            assert not mine["fell_after"].any()
+        else:
+            assert list(mine["fell_after"]) == [False] * (len(mine) - 1) + [True]
+            assert mine["fall_after_s"].iloc[-1] == pytest.approx(row["since_push_s"])
 
 
 def test_standard_pushes_are_the_training_default():
