@@ -76,3 +76,19 @@ def test_stand_support_of_the_committed_jaxon(data_dir):
         assert span == pytest.approx(2 * tp.model.geom_size[g][:2], abs=2e-3)
     bound = no_step_push_bound(com, pts, np.radians([0.0, 180.0]))
     assert 0.2 < bound[1] < bound[0] < 0.6  # the heel is nearer the CoM than the toe
+
+
+def test_report_and_card_print_the_split_as_counted():
+    from hmimic.stages._card import _stand_lines
+    from hmimic.stages._report import _bound_bins, bound_split
+
+    fb = falls_by_bound(np.array([0.2, 0.9, 1.1]), np.array([False, True, True]))
+    assert bound_split(fb) == ("1 of 2 kicks (50%) within the no-step bound, "
+                               "1 of 1 kicks (100%) beyond it")
+    bins = _bound_bins(fb["bins"])
+    assert list(bins["kick / no-step bound"]) == ["0-0.5", "0.5-0.75", "0.75-1", "1-1.25",
+                                                  "> 1.25"]
+    assert list(bins["fall rate"]) == ["0%", "-", "100%", "100%", "-"]
+    stand = {"survival": 0.5, "episodes": 2, "seconds": 20.0, "falls_by_bound": fb,
+             "pushes": {"interval_s": [4.0, 8.0], "max_per_axis_m_s": 0.5}}
+    assert _stand_lines(stand)[-1] == "- stand, falls after a kick: " + bound_split(fb)
