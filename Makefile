@@ -239,9 +239,10 @@ losses: $(LOSS_JOBS)
 loss-job-%: $(STAMP) data/processed/retarget/index.json
 	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
 
-# Issue 14: Unitree G1 on its own walk clips (one core; G1_TWO_CORES=1: both): make g1 [G1_CONFIG=...] [G1_RUN=...]
-# [G1_ITERS=N] [G1_FROM=models/...]; running it again resumes for G1_ITERS more. g1-effort.yaml:
-# per-joint action scales; g1-push.yaml: pushes and walk commands, warm-started from g1-stand.
+# Issue 14: Unitree G1 on its own walk clips (one core; G1_TWO_CORES=1: both): make g1
+# [G1_CONFIG=...] [G1_RUN=...] [G1_ITERS=N] [G1_FROM=models/...]; running it again resumes
+# for G1_ITERS more. g1-effort.yaml: per-joint action scales; g1-push.yaml: pushes and walk
+# commands, warm-started from g1-stand.
 G1_CLIPS  = $(addprefix $(DATA)/mocap/,cmu_02_01_walk.bvh sfu_0005_Walking001.bvh cmu_131_01_start_walk_stop.bvh)
 G1_INDEX  = data/processed/retarget-g1-walk/index.json
 G1_CONFIG ?= pipelines/configs/g1-effort.yaml
