@@ -61,6 +61,13 @@ class Context:
         return self.tp.act(obs)
 
     @functools.cached_property
+    def support(self) -> tuple[np.ndarray, np.ndarray]:
+        """The stand pose's CoM (3,) and sole footprint points (K, 2), once per context."""
+        from hmimic.sim.model import stand_qpos, stand_support
+
+        return stand_support(self.model, stand_qpos(self.model, self.robot.stand_q()))
+
+    @functools.cached_property
     def no_step(self) -> dict[str, Any]:
         """The stand pose's no-step push bound (`no_step_bound`), once for push and stand."""
         return no_step_bound(self)
@@ -154,9 +161,8 @@ def no_step_bound(ctx: Context) -> dict[str, Any]:
     """The LIP bound on pushes taken standing without a step (hmimic.eval.capture), in the
     stand pose (facing +x): per push-matrix direction, and the share of standard pushes."""
     from hmimic.eval.capture import fraction_within, no_step_push_bound
-    from hmimic.sim.model import stand_qpos, stand_support
 
-    com, pts = stand_support(ctx.model, stand_qpos(ctx.model, ctx.robot.stand_q()))
+    com, pts = ctx.support
     ang = np.arange(len(P.DIRECTIONS)) * np.pi / 4
     bound = no_step_push_bound(com, pts, ang)
     return {"com_height_m": float(com[2]),
@@ -169,9 +175,8 @@ def push_falls_by_bound(ctx: Context, pushes: pd.DataFrame) -> dict[str, Any]:
     """The stand protocol's kicks against the stand pose's no-step bound along their
     direction (adds the `no_step_bound_m_s` column; falls_by_bound)."""
     from hmimic.eval.capture import falls_by_bound, no_step_push_bound
-    from hmimic.sim.model import stand_qpos, stand_support
 
-    com, pts = stand_support(ctx.model, stand_qpos(ctx.model, ctx.robot.stand_q()))
+    com, pts = ctx.support
     pushes["no_step_bound_m_s"] = no_step_push_bound(com, pts, pushes["direction_rad"].to_numpy())
     return falls_by_bound((pushes["dv_m_s"] / pushes["no_step_bound_m_s"]).to_numpy(),
                           pushes["fell_after"].to_numpy())
