@@ -19,10 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
+from hmimic.sim import support
 from hmimic.sim.backend import STATE_SPEC, make_backend
 from hmimic.sim.commands import CommandRamp, CommandSampler
 from hmimic.sim.env_config import EnvConfig
-from hmimic.sim.model import SENSORS, stand_qpos
+from hmimic.sim.model import SENSORS, sole_geoms, stand_qpos
 from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
 from hmimic.sim.reference import ReferenceMotions, initial_states
 from hmimic.sim.spaces import (
@@ -99,6 +100,7 @@ class VecEnv:
         self.pushes = Pushes(cfg.randomization, self.dt, self.n)
         self.weights = cfg.rewards.weights(with_style=False)
         self._stand_state = self._make_stand_state(stand_q)
+        self.sole_rect = self._sole_rectangles()  # (2, 4, 2) footprints in the sole frames
         self.state = np.tile(self._stand_state, (self.n, 1))
         self.sensordata = np.zeros((self.n, model.nsensordata))
         self._alloc_buffers()
@@ -115,6 +117,26 @@ class VecEnv:
         state = np.empty(self.nstate)
         mujoco.mj_getState(self.model, d, state, STATE_SPEC)
         return state
+
+    def _sole_rectangles(self) -> Array:
+        m = self.model
+        l_site, r_site = (int(m.sensor_objid[mujoco.mj_name2id(
+            m, mujoco.mjtObj.mjOBJ_SENSOR, f"{f}_sole_pos_world")]) for f in ("l", "r"))
+        return support.sole_rectangles(m, self._stand_state[1:1 + m.nq], (l_site, r_site),
+                                       sole_geoms(m))
+
+    def capture_excursion(self, contact: NDArray[np.bool_]) -> Array:
+        """(N,) distance [m] of the capture point outside the support of the soles in
+        `contact` (N, 2), from the CoM and sole sensors (hmimic.sim.support)."""
+        s = self.sensordata
+        com = s[:, self.sens["com_pos_world"]]
+        soles = self.sole_pos_world()
+        height = com[:, 2] - np.where(contact.any(axis=1), np.where(
+            contact, soles[:, :, 2], np.inf).min(axis=1), soles[:, :, 2].min(axis=1))
+        xi = support.capture_point_xy(com, s[:, self.sens["com_lin_vel_world"]], height)
+        axes = np.stack([s[:, self.sens[f"{f}_sole_xaxis_world"]] for f in ("l", "r")], axis=1)
+        corners = support.footprint_world(soles[:, :, :2], axes, self.sole_rect)
+        return support.excursion_m(xi, corners, contact)
 
     @property
     def qpos(self) -> Array:
@@ -285,6 +307,12 @@ class VecEnv:
         slip = np.where(bad, 0.0, R.feet_slip((sole_xy - self.last_sole_xy) / self.dt,
                                               soles > 0))
         self.last_sole_xy = sole_xy
+        standing = (np.linalg.norm(self.command[:, :2], axis=1) < w.min_command) \
+            & (np.abs(self.command[:, 2]) < w.min_command)
+        cap = np.zeros(self.n)  # computed only when weighted (1-2 ms a step for 128 envs)
+        if w.capture:
+            cap = np.where(bad, 0.0, R.capture(self.capture_excursion(soles > 0), standing,
+                                               w.capture_max_m))
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
@@ -292,7 +320,7 @@ class VecEnv:
                  "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
                                                                             self.last_dq, self.dt),
                  "termination": fell.astype(np.float64), "feet_air_time": air,
-                 "feet_slip": slip}
+                 "feet_slip": slip, "capture": cap}
         return terms, fell
 
     def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:

@@ -65,6 +65,12 @@ class RewardConfig(BaseModel):
     feet_slip: float = Field(0.0, le=0.0, description=(
         "weight of the stance foot-slip penalty (sum of the horizontal speed [m/s] of the "
         "soles in contact, from their world positions over the step); 0: off"))
+    capture: float = Field(0.0, le=0.0, description=(
+        "weight of the capture-point term under standing commands: the distance [m] of the "
+        "linear inverted pendulum's capture point outside the support of the soles in contact "
+        "(hmimic.sim.support), capped at capture_max_m; 0 when captured, so it costs only a "
+        "state that needs a step; 0: off (not computed, logged as 0)"))
+    capture_max_m: float = Field(0.25, gt=0.0)
 
     def weights(self, with_style: bool) -> dict[str, float]:
         """Term name -> weight, in summation order (style only where a critic gives it)."""
@@ -74,7 +80,7 @@ class RewardConfig(BaseModel):
         return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
                     "torque": self.torque, "joint_acc": self.joint_acceleration,
                     "termination": self.termination, "feet_air_time": self.feet_air_time,
-                    "feet_slip": self.feet_slip}
+                    "feet_slip": self.feet_slip, "capture": self.capture}
 
 
 class RandomizationConfig(BaseModel):

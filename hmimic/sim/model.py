@@ -133,11 +133,14 @@ def add_sites(spec: mujoco.MjSpec, config: RobotSpec) -> None:
 #: evaluates sensors before integrating), so the world ones are the soles' consistent positions
 #: (the base's qpos is a substep later). Contact "found" counts
 #: contacts with the terrain body (floor and terrain geoms; all robot bodies, and each sole),
-#: "force" is the net contact force.
+#: "force" is the net contact force. `com_*` are the whole robot's centre of mass (the base's
+#: subtree) and its velocity, `*_xaxis_world` the sole frames' x axes (their headings).
 SENSORS: tuple[tuple[str, int], ...] = (
     ("l_sole_pos_base", 3), ("r_sole_pos_base", 3), ("base_lin_vel_local", 3),
     ("base_ang_vel_local", 3), ("floor_contacts_all", 1), ("l_sole_contact", 4),
-    ("r_sole_contact", 4), ("l_sole_pos_world", 3), ("r_sole_pos_world", 3))
+    ("r_sole_contact", 4), ("l_sole_pos_world", 3), ("r_sole_pos_world", 3),
+    ("com_pos_world", 3), ("com_lin_vel_world", 3), ("l_sole_xaxis_world", 3),
+    ("r_sole_xaxis_world", 3))
 
 
 def sensor_xml(config: RobotSpec, feet: tuple[str, str], soles: tuple[str, str]) -> str:
@@ -158,6 +161,10 @@ def sensor_xml(config: RobotSpec, feet: tuple[str, str], soles: tuple[str, str])
              data="found force" reduce="netforce"/>
     <framepos name="l_sole_pos_world" objtype="site" objname="{soles[0]}"/>
     <framepos name="r_sole_pos_world" objtype="site" objname="{soles[1]}"/>
+    <subtreecom name="com_pos_world" body="{base}"/>
+    <subtreelinvel name="com_lin_vel_world" body="{base}"/>
+    <framexaxis name="l_sole_xaxis_world" objtype="site" objname="{soles[0]}"/>
+    <framexaxis name="r_sole_xaxis_world" objtype="site" objname="{soles[1]}"/>
   </sensor>"""
 
 
@@ -263,7 +270,7 @@ def stand_qpos(model: mujoco.MjModel, stand_q: Array, clearance_m: float = 0.002
     return d.qpos.copy()
 
 
-def _geom_footprint_xy(model: mujoco.MjModel, d: mujoco.MjData, g: int) -> list[Array]:
+def geom_footprint_xy(model: mujoco.MjModel, d: mujoco.MjData, g: int) -> list[Array]:
     """Ground-plane points that bound a sole geom's footprint: a box's bottom corners, a
     capsule's two end circles (4 points each), a sphere's circle."""
     pos, rot, s = d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3), model.geom_size[g]
@@ -289,5 +296,5 @@ def stand_support(model: mujoco.MjModel, qpos: Array) -> tuple[Array, Array]:
     d.qpos[:] = qpos
     mujoco.mj_forward(model, d)
     left, right = sole_geoms(model)
-    pts = [p for g in left + right for p in _geom_footprint_xy(model, d, g)]
+    pts = [p for g in left + right for p in geom_footprint_xy(model, d, g)]
     return d.subtree_com[0].copy(), np.array(pts)

@@ -68,6 +68,15 @@ def feet_slip(sole_vel_world_xy: Array, contact: NDArray[np.bool_]) -> Array:
     return np.sum(np.linalg.norm(sole_vel_world_xy, axis=-1) * contact, axis=-1)
 
 
+def capture(excursion_m: Array, standing: NDArray[np.bool_], max_m: float) -> Array:
+    """The capture point's distance [m] outside the support of the soles in contact
+    (hmimic.sim.support.excursion_m), capped at `max_m`, under a standing command only: 0
+    while the robot could stop on its ankles alone; past the no-step bound of a push only a
+    step (a new support under the capture point) brings it back to 0. Walking moves the
+    capture point ahead of the stance sole every step, so moving commands are not scored."""
+    return np.where(standing, np.minimum(excursion_m, max_m), 0.0)
+
+
 def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: Array) -> Array:
     """tau = kp (q* - q) - kd dq, clipped at the effort limits (target velocity 0)."""
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)

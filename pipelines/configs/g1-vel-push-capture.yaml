@@ -1,0 +1,36 @@
+# Issue 14: g1-vel-push-2core with the capture-point term (hmimic.sim.rewards.capture): under a
+# standing command each step costs the distance [m] of the linear inverted pendulum's capture
+# point outside the support of the soles in contact (capped at 0.25 m), weight -4 (0.05 m out:
+# -0.2 a step, about the style reward's size). Stop 32's kick split showed the G1 policies
+# balance on their ankles to about the no-step bound and never step: a fall there is the only
+# signal, ~1 s after the kick; this term is dense from the kick on, zero on the ankles' side of
+# the bound, and only a step (new support under the capture point) clears it beyond.
+# make g1 G1_CONFIG=pipelines/configs/g1-vel-push-capture.yaml G1_RUN=runs/g1-vel-push-capture
+#   G1_TWO_CORES=1 MAX_HOURS=1.9
+loss: wgan-sb
+gp_space: normalized
+init_std: 0.2
+action_scale_by: effort
+style_max_logit: 3.0
+compile: true
+torch_threads: 2
+inference_threads: 1
+checkpoint_every: 100
+env:
+  num_envs: 128
+  nthread: 2
+  commands:
+    mode: uniform
+    lin_vel_x: [0.0, 1.0]
+    yaw_rate: [-0.5, 0.5]
+    stand_prob: 0.5
+  reference:
+    sampling: frame
+  rewards:
+    capture: -4.0
+  randomization:
+    enabled: true
+    per_episode: true
+    pool_size: 16
+    pushes: true
+    push_interval_s: [2.0, 5.0]
