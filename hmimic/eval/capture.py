@@ -51,19 +51,27 @@ def fraction_within(com_xyz: Array, footprint_xy: Array, max_per_axis_m_s: float
 
 
 def falls_by_bound(share_of_bound: Array, fell_after: NDArray[np.bool_],
-                   edges: tuple[float, ...] = (0.0, 0.5, 0.75, 1.0, 1.25, np.inf)
-                   ) -> dict[str, Any]:
+                   edges: tuple[float, ...] = (0.0, 0.5, 0.75, 1.0, 1.25, np.inf),
+                   stepped_after: NDArray[np.bool_] | None = None) -> dict[str, Any]:
     """Kicks by their size as a share of the no-step bound along their direction (1: at the
     bound), each with whether a fall came before the next kick: the kicks, falls and fall
     rate within the bound (share <= 1) and beyond it, and per bin of `edges` (an open last
     edge: share_to None). A robot that balances to the bound but never steps falls only
-    beyond it; `fall_rate` is None where a group has no kicks."""
+    beyond it; `fall_rate` is None where a group has no kicks. With `stepped_after` (a step
+    before the next kick or fall, per kick) each group also counts the kicks answered by a
+    step and the falls among those: a robot that recovers by stepping steps beyond the bound
+    and falls less where it does."""
     share = np.asarray(share_of_bound, dtype=float)
     fell = np.asarray(fell_after, dtype=bool)
+    stepped = None if stepped_after is None else np.asarray(stepped_after, dtype=bool)
 
     def group(sel: NDArray[np.bool_]) -> dict[str, Any]:
         n, k = int(sel.sum()), int((sel & fell).sum())
-        return {"pushes": n, "falls": k, "fall_rate": k / n if n else None}
+        out: dict[str, Any] = {"pushes": n, "falls": k, "fall_rate": k / n if n else None}
+        if stepped is not None:
+            out |= {"stepped": int((sel & stepped).sum()),
+                    "stepped_falls": int((sel & stepped & fell).sum())}
+        return out
     bins = [{"share_from": float(lo), "share_to": float(hi) if np.isfinite(hi) else None}
             | group((share > lo) & (share <= hi))
             for lo, hi in zip(edges[:-1], edges[1:], strict=True)]

@@ -214,6 +214,17 @@ DIRECTIONS = ("forward", "forward-left", "left", "back-left", "back", "back-righ
               "forward-right")
 
 
+def swings(sole_force_z_n: Array, dt_s: float, min_swing_s: float = 0.06) -> list[int]:
+    """The steps at which a sole (T, soles) lifts off for a swing of at least `min_swing_s`
+    that starts after the window's first step and ends (the sole set down) inside it, sorted."""
+    lifts = []
+    for k in range(sole_force_z_n.shape[1]):
+        loaded = sole_force_z_n[:, k] > SOLE_LOADED_N
+        lifts += [s for s, e, v in mask_runs(loaded) if not v and s > 0
+                  and e < len(loaded) and (e - s) * dt_s >= min_swing_s]
+    return sorted(lifts)
+
+
 def push_response(sole_force_z_n: Array, fell_at: Array, push_step: int, dt_s: float,
                   min_swing_s: float = 0.06) -> pd.DataFrame:
     """What each robot did after a kick at `push_step`, from its sole force sensors: the
@@ -223,12 +234,7 @@ def push_response(sole_force_z_n: Array, fell_at: Array, push_step: int, dt_s: f
     rows = []
     for i in range(sole_force_z_n.shape[1]):
         end = int(fell_at[i]) if fell_at[i] >= 0 else len(sole_force_z_n)
-        lifts = []
-        for k in range(2):
-            loaded = sole_force_z_n[push_step:end, i, k] > SOLE_LOADED_N
-            lifts += [s for s, e, v in mask_runs(loaded) if not v and s > 0
-                      and e < len(loaded) and (e - s) * dt_s >= min_swing_s]
-        lifts.sort()
+        lifts = swings(sole_force_z_n[push_step:end, i], dt_s, min_swing_s)
         rows.append({"steps": len(lifts),
                      "first_step_s": lifts[0] * dt_s if lifts else float("nan"),
                      "fall_after_s": ((fell_at[i] - push_step) * dt_s if fell_at[i] >= push_step
@@ -317,7 +323,8 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
 def push_table(log: list[tuple[int, int, Array]], rec: Recording) -> pd.DataFrame:
     """One row per kick before its environment's fall: time, world velocity change, its
     direction in the base's heading frame at the kick (0 forward, pi/2 left), and whether the
-    environment fell before its next kick (`fell_after`)."""
+    environment fell before its next kick (`fell_after`), and the recovery steps in between
+    (`steps_after`: swings that lift off and land before the next kick or the fall)."""
     rows = [(i, t, dv) for i, t, dv in sorted(log, key=lambda r: (r[0], r[1]))
             if rec.fell_at[i] < 0 or t < rec.fell_at[i]]
     out = []
@@ -325,14 +332,17 @@ def push_table(log: list[tuple[int, int, Array]], rec: Recording) -> pd.DataFram
         nxt = rows[k + 1][1] if k + 1 < len(rows) and rows[k + 1][0] == i else rec.steps
         yaw = float(yaw_of(rec.base_quat_wxyz[t, i]))
         fell = bool(rec.fell_at[i] >= 0 and rec.fell_at[i] < nxt)
+        end = int(rec.fell_at[i]) if fell else nxt
+        n_steps = len(swings(rec.sole_force_z_n[t:end, i], rec.dt_s))
         out.append({"env": i, "t_s": t * rec.dt_s, "dv_x_m_s": float(dv[0]),
                     "dv_y_m_s": float(dv[1]), "dv_m_s": float(np.hypot(*dv)),
                     "direction_rad": float(np.angle(np.exp(1j * (np.arctan2(dv[1], dv[0])
                                                                   - yaw)))),
                     "fell_after": fell,
-                    "fall_after_s": (rec.fell_at[i] - t) * rec.dt_s if fell else float("nan")})
+                    "fall_after_s": (rec.fell_at[i] - t) * rec.dt_s if fell else float("nan"),
+                    "steps_after": n_steps})
     cols = ["env", "t_s", "dv_x_m_s", "dv_y_m_s", "dv_m_s", "direction_rad", "fell_after",
-            "fall_after_s"]
+            "fall_after_s", "steps_after"]
     return pd.DataFrame(out, columns=cols)
 
 

@@ -171,17 +171,27 @@ def bound_split(fb: dict[str, Any]) -> str:
     def side(d: dict[str, float]) -> str:
         rate = f"{d['fall_rate']:.0%}" if d["pushes"] else "-"
         return f"{d['falls']} of {d['pushes']} kicks ({rate})"
-    return f"{side(fb['within'])} within the no-step bound, {side(fb['beyond'])} beyond it"
+    out = f"{side(fb['within'])} within the no-step bound, {side(fb['beyond'])} beyond it"
+    if "stepped" in fb["beyond"]:
+        b = fb["beyond"]
+        out += f"; {b['stepped']} of the kicks beyond it answered by a step"
+    return out
 
 
 def _bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
-    """falls_by_bound's bins as a table: kick / bound range, kicks, falls, fall rate."""
-    return pd.DataFrame([{
-        "kick / no-step bound": (f"{b['share_from']:g}-{b['share_to']:g}"
-                                 if b["share_to"] is not None else f"> {b['share_from']:g}"),
-        "kicks": b["pushes"], "falls": b["falls"],
-        "fall rate": "-" if b["fall_rate"] is None else f"{b['fall_rate']:.0%}"}
-        for b in bins])
+    """falls_by_bound's bins as a table: kick / bound range, kicks, falls, fall rate, and
+    (where counted) the kicks answered by a step and the falls among them."""
+    rows = []
+    for b in bins:
+        row = {"kick / no-step bound": (f"{b['share_from']:g}-{b['share_to']:g}"
+                                        if b["share_to"] is not None
+                                        else f"> {b['share_from']:g}"),
+               "kicks": b["pushes"], "falls": b["falls"],
+               "fall rate": "-" if b["fall_rate"] is None else f"{b['fall_rate']:.0%}"}
+        if "stepped" in b:
+            row |= {"stepped": b["stepped"], "falls after a step": b["stepped_falls"]}
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def _stand_section(r: dict[str, Any]) -> list[str]:

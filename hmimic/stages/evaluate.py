@@ -179,7 +179,8 @@ def push_falls_by_bound(ctx: Context, pushes: pd.DataFrame) -> dict[str, Any]:
     com, pts = ctx.support
     pushes["no_step_bound_m_s"] = no_step_push_bound(com, pts, pushes["direction_rad"].to_numpy())
     return falls_by_bound((pushes["dv_m_s"] / pushes["no_step_bound_m_s"]).to_numpy(),
-                          pushes["fell_after"].to_numpy())
+                          pushes["fell_after"].to_numpy(),
+                          stepped_after=(pushes["steps_after"] > 0).to_numpy())
 
 
 def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:

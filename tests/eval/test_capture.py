@@ -59,6 +59,18 @@ def test_kicks_split_at_the_bound_by_hand():
     assert none["beyond"] == {"pushes": 0, "falls": 0, "fall_rate": None}
 
 
+def test_kicks_answered_by_a_step_are_counted_by_hand():
+    share = np.array([0.2, 0.9, 1.1, 1.3, 2.0])
+    fell = np.array([False, True, False, True, True])
+    stepped = np.array([True, False, True, True, False])
+    out = falls_by_bound(share, fell, stepped_after=stepped)
+    assert out["within"] == {"pushes": 2, "falls": 1, "fall_rate": 0.5, "stepped": 1,
+                             "stepped_falls": 0}
+    assert out["beyond"] == {"pushes": 3, "falls": 2, "fall_rate": 2 / 3, "stepped": 2,
+                             "stepped_falls": 1}
+    assert [b["stepped"] for b in out["bins"]] == [1, 0, 0, 1, 1]
+
+
 def test_stand_support_of_the_committed_jaxon(data_dir):
     tp = load_policy(Path(__file__).resolve().parents[2] / "models/wgan-sb-stand")
     q0 = stand_qpos(tp.model, tp.robot.stand_q())
@@ -92,3 +104,9 @@ def test_report_and_card_print_the_split_as_counted():
     stand = {"survival": 0.5, "episodes": 2, "seconds": 20.0, "falls_by_bound": fb,
              "pushes": {"interval_s": [4.0, 8.0], "max_per_axis_m_s": 0.5}}
     assert _stand_lines(stand)[-1] == "- stand, falls after a kick: " + bound_split(fb)
+    fb = falls_by_bound(np.array([0.2, 1.1, 1.3]), np.array([False, False, True]),
+                        stepped_after=np.array([False, True, True]))
+    assert bound_split(fb).endswith("; 2 of the kicks beyond it answered by a step")
+    bins = _bound_bins(fb["bins"])
+    assert list(bins["stepped"]) == [0, 0, 0, 1, 1]
+    assert list(bins["falls after a step"]) == [0, 0, 0, 0, 1]

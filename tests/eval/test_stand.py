@@ -47,6 +47,8 @@ def _check_push_table(res: dict, v: float) -> None:
     assert list(pt.groupby("env").size().reindex(t["env"], fill_value=0)) == list(t["pushes"])
     assert (pt[["dv_x_m_s", "dv_y_m_s"]].abs() <= v).all().all()
     assert np.allclose(pt["dv_m_s"], np.hypot(pt["dv_x_m_s"], pt["dv_y_m_s"]))
+    steps = pt.groupby("env")["steps_after"].sum().reindex(t["env"], fill_value=0)
+    assert (steps.to_numpy() <= t["steps"].to_numpy()).all()  # kicks' steps within the episode's
     gaps = pt["t_s"].diff()[pt["env"].diff() == 0].to_numpy()
     assert gaps == pytest.approx(np.ones(len(gaps)))  # the fixed 1 s interval
     for _, row in t.iterrows():
@@ -56,6 +58,18 @@ def _check_push_table(res: dict, v: float) -> None:
         else:
             assert list(mine["fell_after"]) == [False] * (len(mine) - 1) + [True]
             assert mine["fall_after_s"].iloc[-1] == pytest.approx(row["since_push_s"])
+
+
+def test_swings_are_counted_by_hand():
+    """dt 0.02 s: a 5-step lift counts, a 2-step one (0.04 s) is too short, one from the
+    window's first step or not set down inside it does not count."""
+    f = np.full((20, 2), 300.0)
+    f[3:8, 0] = 0.0  # a swing of 0.1 s from step 3
+    f[9:11, 0] = 0.0  # 0.04 s
+    f[0:4, 1] = 0.0  # lifted when the window opens
+    f[15:, 1] = 0.0  # still in the air at its end
+    f[12:16, 0] = 5.0  # below the loaded threshold: a lift from step 12 (0.08 s)
+    assert P.swings(f, 0.02) == [3, 12]
 
 
 def test_standard_pushes_are_the_training_default():
