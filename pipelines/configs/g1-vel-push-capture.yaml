@@ -34,3 +34,8 @@ env:
     pool_size: 16
     pushes: true
     push_interval_s: [2.0, 5.0]
+# Stop 33 (seed 0, from scratch, both cores, stopped at iteration 2,574: 7.9 M samples, 1.30 h):
+# stand under the standard pushes, 128 episodes, seed 777: 0 / 3 / 12 / 12 / 16 % at 1.5 / 3.1 /
+# 4.6 / 6.1 / 7.7 M samples, against g1-vel-push-2core's 4 / 19 / 21 / 24 % at 3.1-7.7 M; it did
+# not step more (16 of 50 kicks beyond the no-step bound answered by a step, all 16 fell). Off
+# by default; not a recipe (docs/models.md).
