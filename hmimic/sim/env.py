@@ -307,12 +307,6 @@ class VecEnv:
         slip = np.where(bad, 0.0, R.feet_slip((sole_xy - self.last_sole_xy) / self.dt,
                                               soles > 0))
         self.last_sole_xy = sole_xy
-        standing = (np.linalg.norm(self.command[:, :2], axis=1) < w.min_command) \
-            & (np.abs(self.command[:, 2]) < w.min_command)
-        cap = np.zeros(self.n)  # computed only when weighted (1-2 ms a step for 128 envs)
-        if w.capture:
-            cap = np.where(bad, 0.0, R.capture(self.capture_excursion(soles > 0), standing,
-                                               w.capture_max_m))
         terms = {"vel_lin": lin, "vel_yaw": yaw,
                  "action_rate": R.action_rate(self.action, self.last_action),
                  "action_jerk": R.action_jerk(self.action, self.last_action,
@@ -320,8 +314,19 @@ class VecEnv:
                  "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
                                                                             self.last_dq, self.dt),
                  "termination": fell.astype(np.float64), "feet_air_time": air,
-                 "feet_slip": slip, "capture": cap}
+                 "feet_slip": slip, "capture": self._capture_term(soles > 0, bad)}
         return terms, fell
+
+    def _capture_term(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_]) -> Array:
+        """rewards.capture under standing commands (linear and yaw below min_command);
+        computed only when weighted (1-2 ms a step for 128 environments), else 0."""
+        w = self.cfg.rewards
+        if not w.capture:
+            return np.zeros(self.n)
+        standing = (np.linalg.norm(self.command[:, :2], axis=1) < w.min_command) \
+            & (np.abs(self.command[:, 2]) < w.min_command)
+        return np.where(bad, 0.0, R.capture(self.capture_excursion(contact), standing,
+                                            w.capture_max_m))
 
     def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:
         """(N,) the yaw rate r^V scores: low-passed with time constant tau_s, the filter
