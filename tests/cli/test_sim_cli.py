@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
+from hmimic.sim.model import SENSORS
 
 runner = CliRunner()
 
@@ -21,7 +22,9 @@ def test_export_writes_a_loadable_mjcf(urdf, tmp_path):
     res = runner.invoke(app, ["robot", "export", str(urdf), "-o", str(out)])
     assert res.exit_code == 0, res.output
     m = mujoco.MjModel.from_xml_path(str(out))
-    assert m.nu == 31 and m.nsensordata == 27  # hmimic.sim.model.SENSORS
+    assert m.nu == 31
+    assert [m.sensor(i).name for i in range(m.nsensor)] == [n for n, _ in SENSORS]
+    assert m.nsensordata == sum(w for _, w in SENSORS)
 
 
 def test_replay_kinematic_and_physics(urdf, retargeted, tmp_path):
