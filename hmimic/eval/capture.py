@@ -14,8 +14,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull
 
+from hmimic.sim.support import GRAVITY_M_S2  # one constant for the env's term and this
+
 Array = NDArray[np.float64]
-GRAVITY_M_S2 = 9.81
 
 
 def edge_distance(point_xy: Array, polygon_xy: Array, directions_rad: Array) -> Array:

@@ -131,8 +131,8 @@ class VecEnv:
         s = self.sensordata
         com = s[:, self.sens["com_pos_world"]]
         soles = self.sole_pos_world()
-        height = com[:, 2] - np.where(contact.any(axis=1), np.where(
-            contact, soles[:, :, 2], np.inf).min(axis=1), soles[:, :, 2].min(axis=1))
+        support_soles = contact | ~contact.any(axis=1, keepdims=True)  # excursion_m's rule
+        height = com[:, 2] - np.where(support_soles, soles[:, :, 2], np.inf).min(axis=1)
         xi = support.capture_point_xy(com, s[:, self.sens["com_lin_vel_world"]], height)
         axes = np.stack([s[:, self.sens[f"{f}_sole_xaxis_world"]] for f in ("l", "r")], axis=1)
         corners = support.footprint_world(soles[:, :, :2], axes, self.sole_rect)
