@@ -121,7 +121,8 @@ class AmpPpo:
             self.critic = MotionCritic(max(self.dim_x, 1), cfg.motion_critic_hidden
                                        ).to(self.device)
         # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
-        self.opt = torch.optim.Adam(self.ac.parameters(), lr=cfg.learning_rate, foreach=True)
+        self.opt = torch.optim.Adam(param_groups(self.ac, cfg.learning_rate,
+                                                 cfg.value_learning_rate), foreach=True)
         self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
                                            foreach=True)
         self.storage = RolloutStorage(cfg.steps_per_env, num_envs, obs_dim, act_dim, self.device,
@@ -334,3 +335,14 @@ class AmpPpo:
     def restore(self, snap: dict[str, Any]) -> None:
         self.load_state_dict(copy.deepcopy(snap))
         self.load_buffer_state(*snap["buffer"])
+
+
+def param_groups(ac: ActorCritic, lr: float, value_lr: float | None) -> list[dict[str, Any]]:
+    """Adam's parameter groups: one adaptive group (the KL rule steps its rate), or, with a
+    value rate, the log-std, the actor and the value function at `value_lr` (not adaptive),
+    in `named_parameters` order so that the optimiser's state indices stay those names'."""
+    if value_lr is None:
+        return [{"params": list(ac.parameters()), "lr": lr, "adaptive": True}]
+    return [{"params": [ac.log_std], "lr": lr, "adaptive": True},
+            {"params": list(ac.actor.parameters()), "lr": lr, "adaptive": True},
+            {"params": list(ac.critic.parameters()), "lr": value_lr, "adaptive": False}]

@@ -31,6 +31,10 @@ class TrainConfig(BaseModel):
         "linear velocity, feet): an asymmetric actor-critic; the policy's input is unchanged"))
     motion_critic_hidden: tuple[int, ...] = (256, 128)
     learning_rate: float = Field(5e-4, gt=0)
+    value_learning_rate: float | None = Field(None, gt=0, description=(
+        "a fixed Adam rate of the value function; None: it shares the policy's KL-adaptive "
+        "rate (rsl_rl). With a small action std the KL rule holds the policy's rate at "
+        "lr_min, which then also slows the value function"))
     init_std: float = Field(0.5, gt=0, description="initial action std (scaled units)")
     action_scale: float = Field(0.25, gt=0, description="target = offset + scale * a [rad]")
     action_scale_by: Literal["uniform", "effort"] = Field("uniform", description=(

@@ -93,12 +93,14 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
 
 
 def _adapt_lr(opt: torch.optim.Optimizer, kl: float, p: PpoParams) -> None:
-    """rsl_rl's rule: divide the rate by 1.5 above 2 x the target KL, multiply below half."""
+    """rsl_rl's rule: divide the rate by 1.5 above 2 x the target KL, multiply below half; on
+    the groups not marked `adaptive: False` (a fixed-rate value function keeps its rate)."""
     assert p.desired_kl is not None
-    lr = opt.param_groups[0]["lr"]
+    groups = [g for g in opt.param_groups if g.get("adaptive", True)]
+    lr = groups[0]["lr"]
     if kl > 2.0 * p.desired_kl:
         lr = max(p.lr_min, lr / 1.5)
     elif 0 < kl < p.desired_kl / 2.0:
         lr = min(p.lr_max, lr * 1.5)
-    for g in opt.param_groups:
+    for g in groups:
         g["lr"] = lr

@@ -97,9 +97,16 @@ def _header_lines(run: Path, df: pd.DataFrame, saved: dict[str, Any]) -> list[st
             f"- data: `{index['path']}` (sha256 {index['sha256'][:12]}...), robot "
             f"{_robot_line(saved)}",
             f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
-            f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}",
+            f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}"
+            + _value_rate(cfg),
             f"- hmimic {meta['hmimic_version']} at commit {meta['git_commit']}",
             *_lineage_lines(saved)]
+
+
+def _value_rate(cfg: dict[str, Any]) -> str:
+    """The value function's own fixed rate, where the run set one."""
+    v = cfg.get("value_learning_rate")
+    return f" (value function: fixed {v})" if v is not None else ""
 
 
 _CARD_METRICS = ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",

@@ -1,0 +1,37 @@
+# Issue 14 (stop 34): g1-walk-push.yaml (the best G1 lineage so far, 39 % of the standard stand
+# episodes at 11.2 M samples on one core) on both cores, with the value function on its own
+# fixed Adam rate. In every G1 lineage the KL rule holds the shared rate at lr_min (1e-5) from
+# the first iteration (the action std is 0.14-0.2, so a 1e-5 step already moves the KL to
+# 0.01-0.02), which also slows the value function 50-fold against the configured 5e-4.
+# make g1 G1_CONFIG=pipelines/configs/g1-walk-push-vlr.yaml G1_RUN=runs/g1-walk-push-vlr \
+#   G1_ITERS=20000 MAX_HOURS=1.9
+loss: wgan-sb
+gp_space: normalized
+init_std: 0.2
+action_scale_by: effort
+centered_style_reward: true
+style_center: policy
+style_max_logit: 0.0
+symmetry_loss: 1.0
+value_learning_rate: 5.0e-4
+compile: true
+torch_threads: 2
+inference_threads: 1
+checkpoint_every: 100
+env:
+  num_envs: 64
+  nthread: 2
+  reference_init_prob: 0.3
+  commands:
+    mode: reference
+    yaw_rate: [-0.3, 0.3]
+  reference:
+    sampling: frame
+    label_probabilities: {stand: 0.5, walk: 0.5}
+    mirror: true
+  randomization:
+    enabled: true
+    per_episode: true
+    pool_size: 16
+    pushes: true
+    push_interval_s: [2.0, 5.0]
