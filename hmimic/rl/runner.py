@@ -119,6 +119,9 @@ class Runner:
         m = {"iteration": self.iteration, "samples": self.samples, **roll, **upd,
              "samples_per_s": n / (t2 - t0), "collect_s": t1 - t0, "update_s": t2 - t1,
              "unstable_resets": self.env.unstable_resets}
+        if self.cfg.env.randomization.push_curriculum:  # the kick levels reached (mean, max)
+            lv = self.env.pushes.level_m_s
+            m |= {"push_level_m_s": float(lv.mean()), "push_level_max_m_s": float(lv.max())}
         self.metrics.append(m)
         return m
 

@@ -259,6 +259,8 @@ class VecEnv:
         final_obs = self.observe()
         obs = final_obs
         if done.any():  # only then does the observation after the reset differ
+            self.pushes.end_episodes(np.flatnonzero(fell & ~bad),
+                                     np.flatnonzero(timeout & ~fell & ~bad))
             self._end_episodes(np.flatnonzero(done))
             obs = self.observe()
         return StepResult(obs, style, reward, terms, done, timeout & ~fell, info, final_obs)
@@ -356,6 +358,7 @@ class VecEnv:
         each environment's randomised physics."""
         out = {k: copy.deepcopy(getattr(self, k)) for k in self._STATE_KEYS}
         out["next_push"] = self.pushes.next_step.copy()
+        out["push_level"] = (self.pushes.level_m_s.copy(), self.pushes.kicked.copy())
         out["ramp"] = (self.ramp.target_m_s.copy(), self.ramp.rate_m_s2.copy())
         out["rng"] = self.rng.bit_generator.state
         if self.pool is not None:
@@ -370,6 +373,8 @@ class VecEnv:
             if k in s:  # states saved before a key existed keep its fresh value
                 setattr(self, k, copy.deepcopy(s[k]))
         self.pushes.next_step = s["next_push"].copy()
+        if "push_level" in s:  # states saved before the push curriculum: levels as built
+            self.pushes.level_m_s, self.pushes.kicked = (a.copy() for a in s["push_level"])
         if "ramp" in s:  # states saved before command ramps existed: none under way
             self.ramp.target_m_s, self.ramp.rate_m_s2 = (a.copy() for a in s["ramp"])
         self.rng.bit_generator.state = s["rng"]

@@ -99,6 +99,15 @@ class RandomizationConfig(BaseModel):
     push_interval_s: tuple[float, float] = (4.0, 8.0)
     push_velocity_m_s: float = 0.5  # max horizontal base velocity change per push
     pushes: bool = False
+    push_curriculum: bool = Field(False, description=(
+        "a kick level per environment (its max per axis), starting at "
+        "push_curriculum_start_m_s: + push_curriculum_step_m_s after each kick survived (to "
+        "the next kick or the time-out), - step x target / (1 - target) at each fall, so it "
+        "settles where push_curriculum_target of the kicks are survived; within 0 and "
+        "push_velocity_m_s (sim.randomization.Pushes)"))
+    push_curriculum_start_m_s: float = Field(0.2, ge=0)
+    push_curriculum_step_m_s: float = Field(0.02, gt=0)
+    push_curriculum_target: float = Field(0.75, gt=0, lt=1)
     per_episode: bool = Field(False, description=(
         "draw new physics for every episode (else once per environment at construction)"))
     pool_size: int = Field(0, ge=0, description=(

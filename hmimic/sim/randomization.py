@@ -45,17 +45,25 @@ def randomize_model(m: mujoco.MjModel, nom: dict[str, Array], rc: RandomizationC
 
 
 class Pushes:
-    """Random horizontal base-velocity kicks every `push_interval_s` (when enabled)."""
+    """Random horizontal base-velocity kicks every `push_interval_s` (when enabled), each axis
+    uniform within the environment's level: `push_velocity_m_s`, or with `push_curriculum` a
+    per-environment level that rises after each kick survived (to the next kick or the
+    episode's time-out) and falls at each fall, settling where about `push_curriculum_target`
+    of the kicks are survived, between 0 and `push_velocity_m_s`."""
 
     def __init__(self, rc: RandomizationConfig, dt_s: float, n: int):
         self.rc, self.dt = rc, dt_s
         self.next_step = np.full(n, np.inf)  # episode step of each environment's next push
         self.last_dv_world_m_s = np.zeros((n, 2))  # each environment's latest kick (world xy)
+        self.level_m_s = np.full(n, rc.push_curriculum_start_m_s if rc.push_curriculum
+                                 else rc.push_velocity_m_s)  # max kick per axis
+        self.kicked = np.zeros(n, dtype=bool)  # kicked since the episode began
 
     def schedule(self, rng: np.random.Generator, ids: NDArray[np.intp]) -> None:
         """At reset: the first push of environments `ids`."""
         self.next_step[ids] = (rng.uniform(*self.rc.push_interval_s, size=len(ids)) / self.dt
                                if self.rc.pushes else np.inf)
+        self.kicked[ids] = False
 
     def apply(self, rng: np.random.Generator, steps: NDArray[np.int_],
               kick: Callable[[NDArray[np.intp], Array], None]) -> None:
@@ -63,12 +71,32 @@ class Pushes:
         due = steps >= self.next_step
         if not due.any():
             return
-        v = self.rc.push_velocity_m_s
-        dv = rng.uniform(-v, v, size=(due.sum(), 2))
-        kick(np.flatnonzero(due), dv)
-        self.last_dv_world_m_s[due] = dv
-        self.next_step[due] = steps[due] + rng.uniform(*self.rc.push_interval_s,
-                                                       size=due.sum()) / self.dt
+        ids = np.flatnonzero(due)
+        if self.rc.push_curriculum:
+            self._step_level(ids[self.kicked[ids]], up=True)  # survived the kick before
+            dv = rng.uniform(-1.0, 1.0, size=(len(ids), 2)) * self.level_m_s[ids, None]
+        else:
+            v = self.rc.push_velocity_m_s
+            dv = rng.uniform(-v, v, size=(len(ids), 2))
+        kick(ids, dv)
+        self.kicked[ids] = True
+        self.last_dv_world_m_s[ids] = dv
+        self.next_step[ids] = steps[ids] + rng.uniform(*self.rc.push_interval_s,
+                                                       size=len(ids)) / self.dt
+
+    def end_episodes(self, fell: NDArray[np.intp], timed_out: NDArray[np.intp]) -> None:
+        """Curriculum bookkeeping before the resets: a fall lowers the level, a time-out
+        after a kick raises it (a time-out without one leaves it)."""
+        if self.rc.push_curriculum:
+            self._step_level(fell, up=False)
+            self._step_level(timed_out[self.kicked[timed_out]], up=True)
+
+    def _step_level(self, ids: NDArray[np.intp], up: bool) -> None:
+        rc = self.rc
+        step = rc.push_curriculum_step_m_s
+        if not up:  # E[change] = 0 where a kick is survived with probability target
+            step *= -rc.push_curriculum_target / (1.0 - rc.push_curriculum_target)
+        self.level_m_s[ids] = np.clip(self.level_m_s[ids] + step, 0.0, rc.push_velocity_m_s)
 
 
 class VariantPool:

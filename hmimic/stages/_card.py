@@ -111,7 +111,8 @@ def _value_rate(cfg: dict[str, Any]) -> str:
 
 _CARD_METRICS = ("episode_length", "reward/vel_lin", "reward/vel_yaw", "reward/style_reward",
                  "vel_x_abs_err", "critic/d_ref_mean", "critic/d_gen_mean",
-                 "critic/critic_gap", "samples_per_s")
+                 "critic/critic_gap", "samples_per_s",
+                 "push_level_m_s")  # the mean kick level, logged with a push curriculum only
 
 
 def _metric_lines(df: pd.DataFrame) -> list[str]:

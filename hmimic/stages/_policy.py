@@ -70,6 +70,7 @@ def evaluation_env(tp: TrainedPolicy, n: int, seed: int, model: mujoco.MjModel |
     draw theirs from the training ranges; pushes off unless `randomization` turns them on."""
     e = tp.cfg.env
     rc = e.randomization.model_copy(update={"enabled": n > 1, "pushes": False,
+                                            "push_curriculum": False,
                                             **(randomization or {})})
     cmd = e.commands.model_copy(update={"resample_s": 1e6, "stand_prob": 0.0, "ramp_prob": 0.0,
                                         "mode": "uniform"})  # the protocol sets commands
