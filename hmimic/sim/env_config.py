@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from hmimic.sim.config import SimConfig
 
@@ -114,6 +114,13 @@ class RandomizationConfig(BaseModel):
         "0: one model copy per environment; K > 0: K randomised variants shared by the "
         "environments, each taking a random one at its reset (per_episode) and a variant no "
         "environment uses drawing new physics"))
+
+    @model_validator(mode="after")
+    def _curriculum_starts_within_the_max(self) -> RandomizationConfig:
+        if self.push_curriculum and self.push_curriculum_start_m_s > self.push_velocity_m_s:
+            raise ValueError(f"push_curriculum_start_m_s {self.push_curriculum_start_m_s} is "
+                             f"above push_velocity_m_s {self.push_velocity_m_s}, the levels' max")
+        return self
 
 
 class ReferenceConfig(BaseModel):

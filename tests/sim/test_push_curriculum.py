@@ -114,3 +114,9 @@ def test_evaluation_envs_use_the_standard_fixed_kicks(monkeypatch):
         _policy.evaluation_env(Tp(), 4, 0, randomization=STANDARD_PUSHES)  # type: ignore[arg-type]
     rc = built.value.args[0].randomization
     assert not rc.push_curriculum and rc.push_velocity_m_s == 0.5 and rc.pushes
+
+
+def test_a_start_above_the_max_is_a_config_error():
+    with pytest.raises(ValueError, match="push_curriculum_start_m_s 0.6 is above"):
+        RandomizationConfig(push_curriculum=True, push_curriculum_start_m_s=0.6)
+    RandomizationConfig(push_curriculum_start_m_s=0.6)  # unused without the curriculum
