@@ -76,18 +76,24 @@ def _rotate_inverse(q: Array, v: Array) -> Array:
     return v + w * t + np.cross(u, t)
 
 
-def measurements(d: mujoco.MjData, command: Array, last_target: Array) -> dict[str, Array]:
-    """What the robot measures, by the observation field names of policy.json."""
+def measurements(d: mujoco.MjData, command: Array, last_target: Array,
+                 gait_period_s: float | None = None) -> dict[str, Array]:
+    """What the robot measures, by the observation field names of policy.json; with a gait
+    period also the gait clock, on the simulation's time since the reset."""
     gravity = _rotate_inverse(d.qpos[3:7], np.array([0.0, 0.0, -1.0]))
-    return {"base_ang_vel_base_rad_s": d.qvel[3:6], "command_vx_vy_m_s_yaw_rad_s": command,
-            "projected_gravity_base": gravity, "joint_pos_rad": d.qpos[7:],
-            "joint_vel_rad_s": d.qvel[6:], "last_action_rad": last_target}
+    out = {"base_ang_vel_base_rad_s": d.qvel[3:6], "command_vx_vy_m_s_yaw_rad_s": command,
+           "projected_gravity_base": gravity, "joint_pos_rad": d.qpos[7:],
+           "joint_vel_rad_s": d.qvel[6:], "last_action_rad": last_target}
+    if gait_period_s is not None:
+        angle = 2.0 * np.pi * np.mod(d.time / gait_period_s, 1.0)
+        out["gait_clock_sin_cos"] = np.array([np.sin(angle), np.cos(angle)])
+    return out
 
 
 def observe(d: mujoco.MjData, command: Array, last_target: Array,
-            fields: list[dict[str, Any]]) -> Array:
+            fields: list[dict[str, Any]], gait_period_s: float | None = None) -> Array:
     """The observation assembled as policy.json's fields say (order, size, scale)."""
-    m = measurements(d, command, last_target)
+    m = measurements(d, command, last_target, gait_period_s)
     parts = []
     for f in fields:
         if f["name"] not in m:
@@ -98,6 +104,12 @@ def observe(d: mujoco.MjData, command: Array, last_target: Array,
                              f"measured {v.shape[-1]}")
         parts.append(f.get("scale", 1.0) * v)
     return np.concatenate(parts)
+
+
+def clock_period(layout: dict[str, Any]) -> float | None:
+    """The gait clock's period [s] of a policy.json (None: a policy without a clock)."""
+    clock = layout.get("gait_clock")
+    return None if clock is None else float(clock["period_s"])
 
 
 class OnnxPolicy:
@@ -132,10 +144,11 @@ def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setu
         min_height_m = float(layout.get("termination", {}).get("min_base_height_m", 0.5))
     datas = [reset(m, layout) for _ in commands]
     rng = np.random.default_rng(seed)
-    fields = layout["observation"]["fields"]
+    fields, period = layout["observation"]["fields"], clock_period(layout)
     noisy = np.zeros(layout["observation"]["size"], dtype=bool)
     for f in fields:
-        if f["name"] not in ("command_vx_vy_m_s_yaw_rad_s", "last_action_rad"):
+        if f["name"] not in ("command_vx_vy_m_s_yaw_rad_s", "last_action_rad",
+                             "gait_clock_sin_cos"):
             noisy[f["start"]:f["start"] + f["size"]] = True
     last = np.stack([d.qpos[7:].copy() for d in datas])
     pending: deque[Array] = deque([last.copy()] * setup.latency_steps)
@@ -143,11 +156,11 @@ def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setu
     steps = int(round(seconds * layout["policy_hz"]))
     x0 = np.stack([d.qpos[:2].copy() for d in datas])
     for _ in range(steps):
-        obs = np.stack([observe(d, c, lt, fields) for d, c, lt in zip(datas, commands, last,
-                                                                      strict=True)])
+        obs = np.stack([observe(d, c, lt, fields, period)
+                        for d, c, lt in zip(datas, commands, last, strict=True)])
         if setup.obs_noise > 0:
             n_obs = rng.normal(0.0, setup.obs_noise, size=obs.shape)
-            n_obs[:, ~noisy] = 0.0  # the command and the last action are not measured
+            n_obs[:, ~noisy] = 0.0  # the command, last action and clock are not measured
             obs = obs + n_obs
         target = policy(obs)
         pending.append(target)
@@ -191,7 +204,7 @@ def trace(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], command: Ar
     last = d.qpos[7:].copy()
     out = []
     for _ in range(steps):
-        obs = observe(d, command, last, layout["observation"]["fields"])
+        obs = observe(d, command, last, layout["observation"]["fields"], clock_period(layout))
         out.append(obs)
         last = policy(obs)[0]
         d.ctrl[:] = last

@@ -9,7 +9,7 @@ import torch
 from torch import nn
 
 from hmimic.rl.networks import ActorCritic, Normalizer
-from hmimic.sim.spaces import policy_spec
+from hmimic.sim.spaces import GAIT_CLOCK, policy_spec
 
 LAYOUT_SCHEMA = {"name": "hmimic.policy_layout", "version": 3}  # v3: fields carry a scale
 
@@ -42,8 +42,9 @@ class DeployedPolicy(nn.Module):
 
 
 def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
-           policy_hz: float, deployment: dict[str, Any] | None = None) -> dict[str, Any]:
-    spec = policy_spec(len(joints))
+           policy_hz: float, deployment: dict[str, Any] | None = None,
+           gait_period_s: float | None = None) -> dict[str, Any]:
+    spec = policy_spec(len(joints), gait_period_s)
     out: dict[str, Any] = {
         "schema": LAYOUT_SCHEMA,
         "observation": {"size": spec.size, "fields": spec.fields(), "notes": spec.notes()},
@@ -54,5 +55,7 @@ def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[flo
         "pd": {"kp": kp, "kd": kd, "effort_limit_nm": effort, "target_velocity": 0.0,
                "law": "tau = clip(kp (q_target - q) - kd dq, -effort, effort), zero-order hold "
                       "of q_target over the substeps"}}
+    if gait_period_s is not None:  # the runner's clock: time since the episode began
+        out["gait_clock"] = {"period_s": gait_period_s, "field": GAIT_CLOCK}
     out |= deployment or {}
     return out

@@ -27,6 +27,7 @@ from hmimic.sim.model import SENSORS, sole_geoms, stand_qpos
 from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
 from hmimic.sim.reference import ReferenceMotions, initial_states
 from hmimic.sim.spaces import (
+    gait_phase,
     policy_observation,
     policy_spec,
     projected_gravity,
@@ -84,7 +85,8 @@ class VecEnv:
         self.min_height_m = (cfg.min_base_height_m if cfg.min_base_height_m is not None
                              else termination_height_m)
         self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
-        self.obs_spec, self.style_spec = policy_spec(self.nu), style_spec(self.nu)
+        self.obs_spec = policy_spec(self.nu, cfg.gait.clock_period_s)
+        self.style_spec = style_spec(self.nu)
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
         self._nominal = nominal_params(model)
@@ -218,9 +220,10 @@ class VecEnv:
 
     def observe(self) -> Array:
         """(N, obs) actor/critic observation of the current state."""
-        qp, qv = self.qpos, self.qvel
+        qp, qv, period = self.qpos, self.qvel, self.cfg.gait.clock_period_s
         return policy_observation(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]),
-                                  qp[:, 7:], qv[:, 6:], self.action)
+                                  qp[:, 7:], qv[:, 6:], self.action,
+                                  None if period is None else (self.steps * self.dt, period))
 
     def style(self) -> Array:
         """(N, style) style features of the current state."""
@@ -317,7 +320,22 @@ class VecEnv:
                                                                             self.last_dq, self.dt),
                  "termination": fell.astype(np.float64), "feet_air_time": air,
                  "feet_slip": slip, "capture": self._capture_term(soles > 0, bad)}
-        return terms, fell
+        return terms | self._gait_terms(soles > 0, bad), fell
+
+    def _gait_terms(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_]
+                    ) -> dict[str, Array]:
+        """rewards.gait_contact and swing_height against the gait clock at the time after
+        this step (the one the next observation shows); 0 without a clock."""
+        g = self.cfg.gait
+        if g.clock_period_s is None:
+            return {"gait_contact": np.zeros(self.n), "swing_height": np.zeros(self.n)}
+        phase = gait_phase(self.steps * self.dt, g.clock_period_s)
+        soles = self.sole_pos_world()
+        height = soles[:, :, 2] - terrain_height(self.terrain_boxes, soles[:, :, :2])
+        swing = R.swing_height(np.where(bad[:, None], g.swing_height_m, height), contact,
+                               g.swing_height_m)
+        return {"gait_contact": R.gait_contact(phase, contact, g.stance_fraction),
+                "swing_height": swing}
 
     def _capture_term(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_]) -> Array:
         """rewards.capture under standing commands (linear and yaw below min_command);

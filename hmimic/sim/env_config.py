@@ -71,6 +71,13 @@ class RewardConfig(BaseModel):
         "(hmimic.sim.support), capped at capture_max_m; 0 when captured, so it costs only a "
         "state that needs a step; 0: off (not computed, logged as 0)"))
     capture_max_m: float = Field(0.25, gt=0.0)
+    gait_contact: float = Field(0.0, ge=0.0, description=(
+        "weight of the gait-clock contact term: the feet whose sole contact agrees with the "
+        "clock's stance (phase < gait.stance_fraction) or swing, 0-2 a step, at every command "
+        "(so a standing command steps in place); needs gait.clock_period_s; 0: off"))
+    swing_height: float = Field(0.0, le=0.0, description=(
+        "weight of the swing-height term: sum over the soles off the floor of (height above "
+        "the ground - gait.swing_height_m)^2 [m^2]; needs gait.clock_period_s; 0: off"))
 
     def weights(self, with_style: bool) -> dict[str, float]:
         """Term name -> weight, in summation order (style only where a critic gives it)."""
@@ -80,7 +87,21 @@ class RewardConfig(BaseModel):
         return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
                     "torque": self.torque, "joint_acc": self.joint_acceleration,
                     "termination": self.termination, "feet_air_time": self.feet_air_time,
-                    "feet_slip": self.feet_slip, "capture": self.capture}
+                    "feet_slip": self.feet_slip, "capture": self.capture,
+                    "gait_contact": self.gait_contact, "swing_height": self.swing_height}
+
+
+class GaitConfig(BaseModel):
+    """A gait clock (unitree_rl_gym's G1 recipe): the policy sees sin and cos of a phase that
+    runs at one period per gait cycle from each episode's start, the feet half a period apart,
+    and rewards.gait_contact / swing_height score the feet against it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    clock_period_s: float | None = Field(None, gt=0.0, description=(
+        "gait cycle [s]; None: no clock (the paper's observation)"))
+    stance_fraction: float = Field(0.55, gt=0.0, lt=1.0, description=(
+        "share of each foot's cycle in stance, from phase 0"))
+    swing_height_m: float = Field(0.08, gt=0.0, description="the swing-height term's target")
 
 
 class RandomizationConfig(BaseModel):
@@ -159,3 +180,12 @@ class EnvConfig(BaseModel):
     rewards: RewardConfig = RewardConfig()
     randomization: RandomizationConfig = RandomizationConfig()
     reference: ReferenceConfig = ReferenceConfig()
+    gait: GaitConfig = GaitConfig()
+
+    @model_validator(mode="after")
+    def _gait_terms_need_a_clock(self) -> EnvConfig:
+        w = self.rewards
+        if (w.gait_contact or w.swing_height) and self.gait.clock_period_s is None:
+            raise ValueError("rewards.gait_contact and rewards.swing_height score the feet "
+                             "against a gait clock: set gait.clock_period_s")
+        return self

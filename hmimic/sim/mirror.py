@@ -66,6 +66,8 @@ _VECTOR_SIGNS = {
     "base_ang_vel_base_rad_s": -M,  # a pseudo-vector, as in mirror_clip: (-wx, wy, -wz)
     "command_vx_vy_m_s_yaw_rad_s": np.array([1.0, -1.0, -1.0]),  # (vx, -vy, -yaw rate)
     "projected_gravity_base": M,
+    # the mirror swaps the feet, whose phases are half a period apart: (sin, cos) negate
+    "gait_clock_sin_cos": np.array([-1.0, -1.0]),
 }
 _JOINT_TERMS = ("joint_pos_rad", "joint_vel_rad_s", "last_action_rad")
 

@@ -77,6 +77,19 @@ def capture(excursion_m: Array, standing: NDArray[np.bool_], max_m: float) -> Ar
     return np.where(standing, np.minimum(excursion_m, max_m), 0.0)
 
 
+def gait_contact(phase: Array, contact: NDArray[np.bool_], stance_fraction: float) -> Array:
+    """The number of feet (0-2) whose contact agrees with the gait clock: touching in its
+    stance (phase < stance_fraction), off the floor in its swing. `phase` (N, feet) in [0, 1)
+    (hmimic.sim.spaces.gait_phase), `contact` (N, feet)."""
+    return np.sum(contact == (phase < stance_fraction), axis=-1).astype(np.float64)
+
+
+def swing_height(sole_height_m: Array, contact: NDArray[np.bool_], target_m: float) -> Array:
+    """Sum over the soles off the floor of (height above the ground - target)^2 [m^2]: a swing
+    foot should clear the floor by `target_m` (a shuffle's scuffing feet cost target^2)."""
+    return np.sum((sole_height_m - target_m) ** 2 * ~contact, axis=-1)
+
+
 def pd_torque(target: Array, q: Array, dq: Array, kp: Array, kd: Array, effort: Array) -> Array:
     """tau = kp (q* - q) - kd dq, clipped at the effort limits (target velocity 0)."""
     return np.clip(kp * (target - q) - kd * dq, -effort, effort)

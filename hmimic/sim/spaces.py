@@ -4,7 +4,8 @@
 
 Actor/critic observation (9 + 3 n; 102 for JAXON's 31 joints, 96 for G1's 29): base angular
 velocity (base frame, 3), velocity command (3), projected gravity (3), joint positions (n),
-joint velocities (n), last actions (n).
+joint velocities (n), last actions (n); with a gait clock (sim.env_config.GaitConfig) two more
+at the end, sin and cos of the left foot's gait phase (`gait_clock`).
 Style feature (16 + 2 n; 78 / 74): base height (1), base linear velocity (base frame, 3), base
 angular velocity (base frame, 3), projected gravity (3), joint positions (n), joint velocities
 (n), both feet positions relative to the base, in the base frame (6).
@@ -23,6 +24,7 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 GRAVITY_WORLD = np.array([0.0, 0.0, -1.0])
+GAIT_CLOCK = "gait_clock_sin_cos"  # the observation term of the gait clock
 
 
 @dataclass(frozen=True)
@@ -70,9 +72,14 @@ class ObservationSpec:
         return {t.name: t.note for t in self.terms if t.note}
 
 
-def policy_spec(num_joints: int) -> ObservationSpec:
-    """HumanMimic's actor/critic observation, in the paper's order."""
+def policy_spec(num_joints: int, gait_period_s: float | None = None) -> ObservationSpec:
+    """HumanMimic's actor/critic observation, in the paper's order; with `gait_period_s` the
+    gait clock's two terms appended (the paper's layout stays a prefix)."""
     n = num_joints
+    clock = (Term(GAIT_CLOCK, 2, note=f"sin, cos of 2 pi t / {gait_period_s:g} s, t the time "
+                                      "since the episode began: the left foot's gait phase "
+                                      "(the right foot's is half a period on)"),
+             ) if gait_period_s is not None else ()
     return ObservationSpec((
         Term("base_ang_vel_base_rad_s", 3, note="gyro: base angular velocity in the base frame "
                                                 "(MuJoCo free-joint qvel[3:6])"),
@@ -82,7 +89,7 @@ def policy_spec(num_joints: int) -> ObservationSpec:
         Term("joint_vel_rad_s", n),
         Term("last_action_rad", n, note="the previous policy step's target joint positions "
                                         "after clipping to the joint limits; at reset the "
-                                        "initial joint positions")))
+                                        "initial joint positions")) + clock)
 
 
 def style_spec(num_joints: int) -> ObservationSpec:
@@ -130,12 +137,30 @@ def projected_gravity(base_quat_wxyz: Array) -> Array:
 
 
 def policy_observation(base_ang_vel_base: Array, command: Array, proj_gravity: Array,
-                       q: Array, dq: Array, last_action: Array) -> Array:
-    """(N, 9 + 3 n) actor/critic observation (`policy_spec`)."""
-    return policy_spec(q.shape[-1]).compose({
-        "base_ang_vel_base_rad_s": base_ang_vel_base, "command_vx_vy_m_s_yaw_rad_s": command,
-        "projected_gravity_base": proj_gravity, "joint_pos_rad": q, "joint_vel_rad_s": dq,
-        "last_action_rad": last_action})
+                       q: Array, dq: Array, last_action: Array,
+                       clock: tuple[Array, float] | None = None) -> Array:
+    """(N, 9 + 3 n) actor/critic observation (`policy_spec`); `clock` (time since the episode
+    began [s] (N,), gait period [s]) appends the gait clock."""
+    values = {"base_ang_vel_base_rad_s": base_ang_vel_base,
+              "command_vx_vy_m_s_yaw_rad_s": command, "projected_gravity_base": proj_gravity,
+              "joint_pos_rad": q, "joint_vel_rad_s": dq, "last_action_rad": last_action}
+    if clock is not None:
+        values[GAIT_CLOCK] = gait_clock(*clock)
+    return policy_spec(q.shape[-1], None if clock is None else clock[1]).compose(values)
+
+
+def gait_phase(t_s: Array, period_s: float) -> Array:
+    """(N, 2) gait phase in [0, 1) of the left and right foot at times `t_s` (N,) [s]: the
+    left foot's is t / period (mod 1), the right foot's half a period on."""
+    left = np.mod(np.asarray(t_s, dtype=float) / period_s, 1.0)
+    return np.stack([left, np.mod(left + 0.5, 1.0)], axis=-1)
+
+
+def gait_clock(t_s: Array, period_s: float) -> Array:
+    """(N, 2) sin and cos of 2 pi x the left foot's gait phase: the policy's clock input. The
+    mirror image swaps the feet, half a period, so both components change sign."""
+    angle = 2.0 * np.pi * gait_phase(t_s, period_s)[..., 0]
+    return np.stack([np.sin(angle), np.cos(angle)], axis=-1)
 
 
 def style_features(base_height_m: Array, base_lin_vel_base: Array, base_ang_vel_base: Array,

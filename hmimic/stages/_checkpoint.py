@@ -81,11 +81,18 @@ def check_fits_robot(state: dict[str, Any], path: Path, robot: ResolvedRobot) ->
     if recorded is not None and not recorded.same_robot(robot.spec):
         raise InputFileError(path, f"field 'robot': a checkpoint of robot "
                              f"{recorded.spec.name!r}, not {robot.spec.name!r}")
-    w, obs = state["ac"]["actor.0.weight"], policy_spec(num_joints).size
+    w, obs = state["ac"]["actor.0.weight"], policy_spec(num_joints, _gait_period(state)).size
     if w.ndim != 2 or int(w.shape[1]) != obs:
         raise InputFileError(path, f"field 'ac': the policy takes a {int(w.shape[-1])}-d "
                              f"observation; robot {robot.spec.name!r} ({num_joints} joints) "
                              f"gives {obs}-d: a checkpoint of another robot")
+
+
+def _gait_period(state: dict[str, Any]) -> float | None:
+    """The gait clock's period of a checkpoint's own config (None: no clock, as before it
+    existed); the observation is two wider with one."""
+    cfg = state.get("config") or {}
+    return ((cfg.get("env") or {}).get("gait") or {}).get("clock_period_s")
 
 
 def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | None) -> None:

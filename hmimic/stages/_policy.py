@@ -91,7 +91,7 @@ def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> T
     resolved = run_robot(run, robot, s)
     check_fits_robot(s, ckpt, resolved)  # before the (slower) simulator is built
     rm, model, xml = load_sim(resolved, cfg.env.sim)
-    obs_dim = policy_spec(rm.num_actuated).size
+    obs_dim = policy_spec(rm.num_actuated, cfg.env.gait.clock_period_s).size
     extra = s["ac"]["critic.0.weight"].shape[1] - obs_dim  # privileged value inputs
     ac = ActorCritic(obs_dim, rm.num_actuated, cfg.actor_hidden, cfg.critic_hidden,
                      cfg.init_std, extra)
@@ -141,7 +141,8 @@ def deployment_block(tp: TrainedPolicy) -> dict[str, Any]:
 
 def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[str, Any]:
     """OUT.ts (TorchScript), OUT.json (layout, complete for deployment), OUT.onnx."""
-    obs_dim = policy_spec(tp.robot.num_actuated).size
+    period = tp.cfg.env.gait.clock_period_s
+    obs_dim = policy_spec(tp.robot.num_actuated, period).size
     example = torch.zeros(1, obs_dim)
     ts_path = out.with_suffix(".ts")
     with atomic_path(ts_path) as tmp, torch.no_grad():
@@ -150,7 +151,7 @@ def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[
     meta = layout(list(tp.robot.actuated_joints), m.actuator_gainprm[:, 0].tolist(),
                   (-m.actuator_biasprm[:, 2]).tolist(), m.actuator_forcerange[:, 1].tolist(),
                   1.0 / (tp.cfg.env.sim.timestep_s * tp.cfg.env.sim.substeps),
-                  deployment_block(tp))
+                  deployment_block(tp), gait_period_s=period)
     meta["meta"] = make_meta(tp.cfg.model_dump(mode="json"),
                              {"checkpoint": tp.checkpoint,
                               "robot_model": Path(tp.resolved.model_path)})

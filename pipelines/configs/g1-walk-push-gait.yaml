@@ -1,0 +1,50 @@
+# Issue 14 (stop 36): g1-walk-push-vlr.yaml with a gait clock (unitree_rl_gym's G1 recipe).
+# Six lineages (stops 30-35) stand with their feet planted and fall after nearly every kick
+# beyond G1's no-step bound (0.37-0.42 m/s): a robot that never steps can survive at most about
+# 60 % of the standard 20 s episodes, and none of them learned a recovery step. Here the
+# policy sees sin and cos of a 0.8 s gait clock (the feet half a period apart) and is paid for
+# each foot whose contact agrees with it (stance in the first 55 % of its cycle) and for
+# swinging a foot 8 cm clear, at every command: it steps in place when told to stand, so a
+# kick meets a robot that already places its feet (the observation is 98-d: the 96 of G1's 29
+# joints plus the clock). The swing height at unitree_rl_gym's ratio to the velocity reward
+# (-20 against its tracking 1.0 + 0.5; here r^V is 0.5 x (1 + 0.5)), the contact term at twice
+# its ratio (0.18 a foot), for the style reward here pays standing still under a stand command.
+# make g1 G1_CONFIG=pipelines/configs/g1-walk-push-gait.yaml G1_RUN=runs/g1-walk-push-gait \
+#   G1_ITERS=20000 MAX_HOURS=1.8 G1_TWO_CORES=1
+loss: wgan-sb
+gp_space: normalized
+init_std: 0.2
+action_scale_by: effort
+centered_style_reward: true
+style_center: policy
+style_max_logit: 0.0
+symmetry_loss: 1.0
+value_learning_rate: 5.0e-4
+compile: true
+torch_threads: 2
+inference_threads: 1
+checkpoint_every: 100
+env:
+  num_envs: 128
+  nthread: 2
+  reference_init_prob: 0.3
+  commands:
+    mode: reference
+    yaw_rate: [-0.3, 0.3]
+  reference:
+    sampling: frame
+    label_probabilities: {stand: 0.5, walk: 0.5}
+    mirror: true
+  randomization:
+    enabled: true
+    per_episode: true
+    pool_size: 16
+    pushes: true
+    push_interval_s: [2.0, 5.0]
+  gait:
+    clock_period_s: 0.8
+    stance_fraction: 0.55
+    swing_height_m: 0.08
+  rewards:
+    gait_contact: 0.18
+    swing_height: -10.0
