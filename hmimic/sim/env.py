@@ -307,7 +307,8 @@ class VecEnv:
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
         air = self._advance_air_time(soles > 0, w.min_command, w.feet_air_time_target_s)
-        sole_xy = self.sole_pos_world()[:, :, :2]
+        soles_world = self.sole_pos_world()
+        sole_xy = soles_world[:, :, :2]
         # an unstable state's sensors may be non-finite: its slip is 0, not NaN * 0
         slip = np.where(bad, 0.0, R.feet_slip((sole_xy - self.last_sole_xy) / self.dt,
                                               soles > 0))
@@ -320,17 +321,17 @@ class VecEnv:
                                                                             self.last_dq, self.dt),
                  "termination": fell.astype(np.float64), "feet_air_time": air,
                  "feet_slip": slip, "capture": self._capture_term(soles > 0, bad)}
-        return terms | self._gait_terms(soles > 0, bad), fell
+        return terms | self._gait_terms(soles > 0, bad, soles_world), fell
 
-    def _gait_terms(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_]
+    def _gait_terms(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_], soles: Array
                     ) -> dict[str, Array]:
         """rewards.gait_contact and swing_height against the gait clock at the time after
-        this step (the one the next observation shows); 0 without a clock."""
+        this step (the one the next observation shows), `soles` (N, 2, 3) the soles' world
+        positions; 0 without a clock."""
         g = self.cfg.gait
         if g.clock_period_s is None:
             return {"gait_contact": np.zeros(self.n), "swing_height": np.zeros(self.n)}
         phase = gait_phase(self.steps * self.dt, g.clock_period_s)
-        soles = self.sole_pos_world()
         height = soles[:, :, 2] - terrain_height(self.terrain_boxes, soles[:, :, :2])
         swing = R.swing_height(np.where(bad[:, None], g.swing_height_m, height), contact,
                                g.swing_height_m)

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim.reference import ClipArrays
-from hmimic.sim.spaces import ObservationSpec
+from hmimic.sim.spaces import GAIT_CLOCK, ObservationSpec
 
 Array = NDArray[np.float64]
 M = np.array([1.0, -1.0, 1.0])
@@ -67,7 +67,7 @@ _VECTOR_SIGNS = {
     "command_vx_vy_m_s_yaw_rad_s": np.array([1.0, -1.0, -1.0]),  # (vx, -vy, -yaw rate)
     "projected_gravity_base": M,
     # the mirror swaps the feet, whose phases are half a period apart: (sin, cos) negate
-    "gait_clock_sin_cos": np.array([-1.0, -1.0]),
+    GAIT_CLOCK: np.array([-1.0, -1.0]),
 }
 _JOINT_TERMS = ("joint_pos_rad", "joint_vel_rad_s", "last_action_rad")
 
