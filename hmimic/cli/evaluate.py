@@ -98,8 +98,9 @@ def _print(res: dict) -> None:
         console.print(t)
     if "stand" in res:
         st = res["stand"]
+        lo, hi = st["survival_ci95"]
         console.print(f"stand {st['seconds']:g} s under pushes: survival {st['survival']:.2f} "
-                      f"of {st['episodes']} episodes")
+                      f"of {st['episodes']} episodes (95 % interval {lo:.2f}-{hi:.2f})")
     if "push" in res:
         for name, rows in res["push"].items():
             worst = min(rows, key=lambda x: (x["survival"], x["magnitude_m_s"]))

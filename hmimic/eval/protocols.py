@@ -28,6 +28,7 @@ from hmimic.eval.gait import (
 )
 from hmimic.eval.posture import joint_gaps, posture_metrics
 from hmimic.eval.rollout import Hook, Policy, Recording, constant, ramp, record
+from hmimic.eval.stats import wilson_interval
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ClipArrays, clip_style_features
 
@@ -314,8 +315,8 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
                                       else float("nan"))})
     rc = env.pushes.rc
     return {"table": pd.DataFrame(rows), "push_table": pushes,
-            "survival": float((rec.fell_at < 0).mean()), "seconds": seconds,
-            "episodes": env.n, "recording": rec,
+            "survival": float((rec.fell_at < 0).mean()), "seconds": seconds, "episodes": env.n,
+            "survival_ci95": wilson_interval(int((rec.fell_at < 0).sum()), env.n), "recording": rec,
             "pushes": {"interval_s": list(rc.push_interval_s),
                        "max_per_axis_m_s": float(rc.push_velocity_m_s)}}
 

@@ -132,7 +132,9 @@ def _pct(x: float | None) -> str:
 def _stand_lines(stand: dict[str, Any]) -> list[str]:
     p, bound = stand["pushes"], stand.get("no_step_bound", {})
     b = bound.get("bound_m_s", {})
-    out = [f"- stand: {_pct(stand['survival'])} of {stand['episodes']} episodes of "
+    ci = stand.get("survival_ci95")  # summaries before the interval was recorded lack it
+    ci_s = f" (95 % interval {_pct(ci[0])} to {_pct(ci[1])})" if ci else ""
+    out = [f"- stand: {_pct(stand['survival'])}{ci_s} of {stand['episodes']} episodes of "
            f"{stand['seconds']:g} s survived under random pushes (every {p['interval_s'][0]:g}-"
            f"{p['interval_s'][1]:g} s, up to {p['max_per_axis_m_s']:g} m/s per horizontal axis)"]
     if b:

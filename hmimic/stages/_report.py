@@ -194,6 +194,11 @@ def _bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _ci(r: dict[str, Any]) -> str:
+    lo, hi = r["survival_ci95"]
+    return f"{lo:.0%}-{hi:.0%}"
+
+
 def _stand_section(r: dict[str, Any]) -> list[str]:
     t = r["table"]
     fell = t.dropna(subset=["fell_s"])
@@ -202,7 +207,8 @@ def _stand_section(r: dict[str, Any]) -> list[str]:
            f"{r['episodes']} episodes of {r['seconds']:g} s from the stand pose, zero command, "
            f"a random kick every {lo:g}-{hi:g} s of up to {v:g} m/s per horizontal axis "
            "(environment 0 nominal physics, the others randomised); survival = no fall.", "",
-           f"**Survival: {r['survival']:.0%}** ({len(t) - len(fell)} of {len(t)}); pushes per "
+           f"**Survival: {r['survival']:.0%}** ({len(t) - len(fell)} of {len(t)}; 95 % Wilson "
+           f"interval {_ci(r)}); pushes per "
            f"episode {t['pushes'].mean():.1f}; it stepped in {int((t['steps'] > 0).sum())} of "
            f"{len(t)} episodes ({t['steps'].mean():.1f} steps per episode)."]
     if "no_step" in r:

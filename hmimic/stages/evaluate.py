@@ -365,7 +365,8 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
         s["push_no_step_bound"] = results["push"]["no_step"]
     if "stand" in results:
         r = results["stand"]
-        s["stand"] = {"survival": r["survival"], "episodes": r["episodes"],
+        s["stand"] = {"survival": r["survival"], "survival_ci95": list(r["survival_ci95"]),
+                      "episodes": r["episodes"],
                       "seconds": r["seconds"], "pushes": r["pushes"],
                       "no_step_bound": r["no_step"], "falls_by_bound": r["by_bound"],
                       "table": _records(r["table"]), "push_table": _records(r["push_table"])}

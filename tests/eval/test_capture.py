@@ -104,6 +104,9 @@ def test_report_and_card_print_the_split_as_counted():
     stand = {"survival": 0.5, "episodes": 2, "seconds": 20.0, "falls_by_bound": fb,
              "pushes": {"interval_s": [4.0, 8.0], "max_per_axis_m_s": 0.5}}
     assert _stand_lines(stand)[-1] == "- stand, falls after a kick: " + bound_split(fb)
+    assert _stand_lines(stand)[0].startswith("- stand: 50 % of 2 episodes")  # an older summary
+    stand["survival_ci95"] = [0.0945, 0.9055]
+    assert _stand_lines(stand)[0].startswith("- stand: 50 % (95 % interval 9 % to 91 %) of 2 ")
     fb = falls_by_bound(np.array([0.2, 1.1, 1.3]), np.array([False, False, True]),
                         stepped_after=np.array([False, True, True]))
     assert bound_split(fb).endswith("; 2 of the kicks beyond it answered by a step")

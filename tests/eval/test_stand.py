@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from hmimic.eval import protocols as P
+from hmimic.eval.stats import wilson_interval
 from hmimic.stages._policy import evaluation_env
 from hmimic.stages.evaluate import Context
 
@@ -32,6 +33,11 @@ def test_stand_protocol_counts_pushes_and_times_falls(data_dir):
     hard = _run(ctx, 2, 3.0, 4.5)  # up to 3 m/s per axis: far past any recovery
     t = hard["table"]
     assert hard["survival"] < 1.0
+    for r in (soft, hard):  # the interval brackets the rate, and is the two survivors' of two
+        lo, hi = r["survival_ci95"]
+        assert lo <= r["survival"] <= hi
+        k = int(r["table"]["fell_s"].isna().sum())
+        assert (lo, hi) == wilson_interval(k, 2)
     fell = t.dropna(subset=["fell_s"])
     assert (fell["pushes"] >= 1).all()  # a push came before every fall, none counted after
     assert (fell["since_push_s"] < 2.0).all() and (fell["since_push_s"] >= 0).all()
