@@ -6,7 +6,7 @@ Every stage's typed config is resolved the same way, later layers winning:
 
 (`base`, for a resumed run: its stored config, sits right above the defaults). Nested mappings
 merge key by key; flags that were not given (None) do not count; validation errors name the
-field."""
+field. A config file may extend another (`extends: base.yaml`): the base is read first."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from hmimic.errors import ConfigError
 from hmimic.io.artifacts import read_yaml_file
 
 M = TypeVar("M", bound=BaseModel)
+EXTENDS = "extends"  # a config file's key naming the file it varies (read first, then merged over)
 
 
 def merge(dst: dict[str, Any], src: dict[str, Any]) -> dict[str, Any]:
@@ -31,13 +32,26 @@ def merge(dst: dict[str, Any], src: dict[str, Any]) -> dict[str, Any]:
     return dst
 
 
-def read_config_file(path: Path) -> dict[str, Any]:
+def read_config_file(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """A config file's fields. `extends: other.yaml` (relative to the file) reads that file
+    first and merges this one over it, key by key: a variant names only what it changes."""
     if not path.is_file():
         raise ConfigError(f"{path}: config not found")
     raw = read_yaml_file(path, "config") or {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: expected a mapping of config fields")
-    return raw
+    parent = raw.pop(EXTENDS, None)
+    if parent is None:
+        return raw
+    if not isinstance(parent, str) or not parent:
+        raise ConfigError(f"{path}: field {EXTENDS!r}: expected the path of a config file")
+    base, chain = path.parent / parent, (*_chain, path.resolve())
+    if not base.is_file():
+        raise ConfigError(f"{path}: field {EXTENDS!r}: {base} not found")
+    if base.resolve() in chain:
+        raise ConfigError(f"{path}: field {EXTENDS!r}: {parent} extends this file again (a "
+                          "cycle)")
+    return merge(read_config_file(base, chain), raw)
 
 
 def resolve(model: type[M], *, preset: dict[str, Any] | None = None,

@@ -5,20 +5,5 @@
 # error to hold the robot, two unit actions away.
 # hmimic train --config pipelines/configs/g1-effort.yaml --robot g1 \
 #     --index data/processed/retarget-g1-walk/index.json -o runs/g1-effort
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
+extends: g1-walk.yaml
 action_scale_by: effort
-env:
-  num_envs: 64
-  commands:
-    mode: reference
-    yaw_rate: [-0.3, 0.3]
-  reference:
-    sampling: frame
-    label_probabilities: {stand: 0.25, walk: 0.75}
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true

@@ -4,11 +4,7 @@
 # compiled. Same task, rewards, pushes and randomisation as g1-vel-push.yaml.
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push-2core.yaml G1_RUN=runs/g1-vel-push-2core
 #   G1_TWO_CORES=1 MAX_HOURS=1.9
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-style_max_logit: 3.0
+extends: g1-vel-push.yaml
 compile: true
 torch_threads: 2
 inference_threads: 1
@@ -16,19 +12,6 @@ checkpoint_every: 100
 env:
   num_envs: 128
   nthread: 2
-  commands:
-    mode: uniform
-    lin_vel_x: [0.0, 1.0]
-    yaw_rate: [-0.5, 0.5]
-    stand_prob: 0.5
-  reference:
-    sampling: frame
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true
-    push_interval_s: [2.0, 5.0]
 # Stop 32 (seed 0, from scratch, 1.90 h, 1,640 samples/s against one core's 895 on that host):
 # 3,674 iterations, 11.3 M samples; stand under the standard pushes, 128 episodes: 24 % (seed
 # 777), 27 % (seed 12345); survival against samples as the one-core lineages' (docs/models.md).

@@ -7,33 +7,10 @@
 # the bound, and only a step (new support under the capture point) clears it beyond.
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push-capture.yaml G1_RUN=runs/g1-vel-push-capture
 #   G1_TWO_CORES=1 MAX_HOURS=1.9
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-style_max_logit: 3.0
-compile: true
-torch_threads: 2
-inference_threads: 1
-checkpoint_every: 100
+extends: g1-vel-push-2core.yaml
 env:
-  num_envs: 128
-  nthread: 2
-  commands:
-    mode: uniform
-    lin_vel_x: [0.0, 1.0]
-    yaw_rate: [-0.5, 0.5]
-    stand_prob: 0.5
-  reference:
-    sampling: frame
   rewards:
     capture: -4.0
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true
-    push_interval_s: [2.0, 5.0]
 # Stop 33 (seed 0, from scratch, both cores, stopped at iteration 2,574: 7.9 M samples, 1.30 h):
 # stand under the standard pushes, 128 episodes, seed 777: 0 / 3 / 12 / 12 / 16 % at 1.5 / 3.1 /
 # 4.6 / 6.1 / 7.7 M samples, against g1-vel-push-2core's 4 / 19 / 21 / 24 % at 3.1-7.7 M; it did

@@ -8,13 +8,8 @@
 # spec. Measured (stop 31, 5.8 M samples in 1.80 h): 19.5 % of 128 stand episodes on seed 777,
 # against 18.8 % for g1-vel-push: not the lever (docs/models.md).
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push-stiff.yaml G1_RUN=runs/g1-vel-push-stiff MAX_HOURS=1.8
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-style_max_logit: 3.0
+extends: g1-vel-push.yaml
 env:
-  num_envs: 64
   sim:
     gains:
       - {prefix: left_hip_, kp: 100.0, kd: 2.0}
@@ -23,16 +18,3 @@ env:
       - {prefix: right_knee, kp: 150.0, kd: 4.0}
       - {prefix: left_ankle, kp: 40.0, kd: 2.0}
       - {prefix: right_ankle, kp: 40.0, kd: 2.0}
-  commands:
-    mode: uniform
-    lin_vel_x: [0.0, 1.0]
-    yaw_rate: [-0.5, 0.5]
-    stand_prob: 0.5
-  reference:
-    sampling: frame
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true
-    push_interval_s: [2.0, 5.0]

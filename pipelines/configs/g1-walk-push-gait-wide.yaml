@@ -7,40 +7,5 @@
 # at standing still's 1.1 of 2 feet for 7.3 M samples, stop 36).
 # make g1 G1_CONFIG=pipelines/configs/g1-walk-push-gait-wide.yaml G1_RUN=runs/g1-walk-push-gait-wide \
 #   G1_ITERS=20000 MAX_HOURS=1.8 G1_TWO_CORES=1
-loss: wgan-sb
-gp_space: normalized
+extends: g1-walk-push-gait.yaml
 init_std: 0.6
-action_scale_by: effort
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
-symmetry_loss: 1.0
-value_learning_rate: 5.0e-4
-compile: true
-torch_threads: 2
-inference_threads: 1
-checkpoint_every: 100
-env:
-  num_envs: 128
-  nthread: 2
-  reference_init_prob: 0.3
-  commands:
-    mode: reference
-    yaw_rate: [-0.3, 0.3]
-  reference:
-    sampling: frame
-    label_probabilities: {stand: 0.5, walk: 0.5}
-    mirror: true
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true
-    push_interval_s: [2.0, 5.0]
-  gait:
-    clock_period_s: 0.8
-    stance_fraction: 0.55
-    swing_height_m: 0.08
-  rewards:
-    gait_contact: 0.5
-    swing_height: -10.0
