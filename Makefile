@@ -239,22 +239,26 @@ losses: $(LOSS_JOBS)
 loss-job-%: $(STAMP) data/processed/retarget/index.json
 	$(MAKE) --no-print-directory loss LOSS=$(firstword $(subst @, ,$*)) SEED=$(lastword $(subst @, ,$*))
 
-# Issue 14: Unitree G1 on its own walk clips (one core; G1_TWO_CORES=1: both): make g1
-# [G1_CONFIG=...] [G1_RUN=...] [G1_ITERS=N] [G1_FROM=models/...]; running it again resumes
-# for G1_ITERS more. g1-effort.yaml: per-joint action scales; g1-push.yaml: pushes and walk
-# commands, warm-started from g1-stand.
+# Issue 14: Unitree G1 on its own walk clips. make g1 trains the committed G1 policy's recipe
+# (models/g1-walk-push-gait-wide-2h: the gait clock, seed 0, both cores, until 2.0 h of collect +
+# update); running it again resumes for G1_ITERS more (MAX_HOURS=H moves the budget; the stop is
+# timed, so a run on another machine stops at another iteration). G1_CONFIG=... G1_RUN=...
+# [G1_FROM=models/...] trains another recipe (pipelines/configs/g1-*.yaml); G1_TWO_CORES= (empty)
+# runs on one core, as the ablations do.
 G1_CLIPS  = $(addprefix $(DATA)/mocap/,cmu_02_01_walk.bvh sfu_0005_Walking001.bvh cmu_131_01_start_walk_stop.bvh)
 G1_INDEX  = data/processed/retarget-g1-walk/index.json
-G1_CONFIG ?= pipelines/configs/g1-effort.yaml
-G1_RUN    ?= runs/g1-effort
-G1_ITERS  ?= 3000
+G1_CONFIG ?= pipelines/configs/g1-walk-push-gait-wide.yaml
+G1_RUN    ?= runs/g1-walk-push-gait-wide
+G1_ITERS  ?= 20000
+G1_HOURS  ?= 2.0
+G1_TWO_CORES ?= 1
 # G1_TWO_CORES=1: the config's own threads (both cores) instead of one core
 G1_THREADS = $(if $(G1_TWO_CORES),--set checkpoint_every=100,$(ABL_ONE_CORE))
 $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --robot g1 --index $(G1_INDEX) --iterations $(G1_ITERS) \
-	  -o $(G1_RUN) $(G1_THREADS) $(MAX_HOURS_FLAG) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
+	  -o $(G1_RUN) $(G1_THREADS) --max-hours $(or $(MAX_HOURS),$(G1_HOURS)) $(if $(wildcard $(G1_RUN)/checkpoint.pt),--resume,--config $(G1_CONFIG) \
 	  $(if $(G1_FROM),--init-from $(G1_FROM)))
 
 # The arm's gait (with frames), sweep, yaw tracking and push matrix on seed 12345 (not a
