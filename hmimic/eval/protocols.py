@@ -313,10 +313,10 @@ def stand_under_pushes(env: VecEnv, policy: Policy, seconds: float = 20.0) -> di
                      "fell_s": fell * env.dt if fell >= 0 else float("nan"),
                      "since_push_s": (fell * env.dt - p[-1] if fell >= 0 and len(p)
                                       else float("nan"))})
-    rc = env.pushes.rc
+    rc, survivors = env.pushes.rc, int((rec.fell_at < 0).sum())
     return {"table": pd.DataFrame(rows), "push_table": pushes,
-            "survival": float((rec.fell_at < 0).mean()), "seconds": seconds, "episodes": env.n,
-            "survival_ci95": wilson_interval(int((rec.fell_at < 0).sum()), env.n), "recording": rec,
+            "survival": survivors / env.n, "seconds": seconds, "episodes": env.n,
+            "survival_ci95": wilson_interval(survivors, env.n), "recording": rec,
             "pushes": {"interval_s": list(rc.push_interval_s),
                        "max_per_axis_m_s": float(rc.push_velocity_m_s)}}
 
