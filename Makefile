@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits clean
 
 setup: $(STAMP)
 
@@ -270,6 +270,19 @@ ablation-eval: $(STAMP)
 
 ablation-table: $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(ABL_FROM) $(sort $(patsubst %/config.json,%,$(wildcard runs/ablation-*/config.json))) -o reports/ablation
+
+# Issue 39: one JAXON policy for every gait (pipelines/configs/jaxon-all-gaits.yaml), from the
+# committed walker. Resumable: running it again continues the run until the run's collect +
+# update time reaches ALL_GAITS_HOURS (the lineage budget is 30 h, of which the walker's
+# lineage took 7.37 h, so the run itself may take 22.6 h). Both cores.
+ALL_GAITS_RUN   ?= runs/jaxon-all-gaits
+ALL_GAITS_FROM  ?= models/ablation-arms
+ALL_GAITS_HOURS ?= 22.6
+ALL_GAITS_ITERS ?= 200000
+all-gaits: $(STAMP) data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) -o $(ALL_GAITS_RUN) \
+	  --max-hours $(ALL_GAITS_HOURS) $(if $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),--resume,\
+	  --config pipelines/configs/jaxon-all-gaits.yaml --init-from $(ALL_GAITS_FROM))
 
 clean:
 	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache

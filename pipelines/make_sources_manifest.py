@@ -60,8 +60,21 @@ CMU_EXCERPTS = {
     "cmu_143_41_crouch_walk": ("143/143_41", "-22.3059 14.5681 2.3514 -178.2030", 4, 93,
                                ".0333333"),
 }
+# The two brisk walks (issue 39) are excerpts of the same mirror's earlier cgspeed folder layout
+# (SOURCES.md: the later commit's data/ tree has no separate copy of either take).
+CMU_MIRROR_MB2 = ("una-dinosauria/cmu-mocap", "1eb6cbdd0db2ae3f8ae76c8f39c9282b90ebe635")
+CMU_MB2_EXCERPTS = {
+    "cmu_07_12_fast_walk": ("cmuconvert-mb2-01-09/07/07_12", "8.0779 15.9521 -37.7837 -2.5470",
+                            2, 129, ".0166666"),
+    "cmu_105_17_fast_walk": ("cmuconvert-mb2-102-111/105/105_17",
+                             "8.4193 15.2743 20.9114 -181.2390", 2, 100, ".0166666"),
+}
 for _name, (_src, _prefix, _step, _count, _time) in CMU_EXCERPTS.items():
     ORIGINS[f"mocap/{_name}.bvh"] = (*CMU_MIRROR, f"data/{_src}.bvh", CMU)
+    DERIVED[f"mocap/{_name}.bvh"] = {"kind": "bvh_excerpt", "first_row_prefix": _prefix,
+                                     "step": _step, "count": _count, "frame_time": _time}
+for _name, (_src, _prefix, _step, _count, _time) in CMU_MB2_EXCERPTS.items():
+    ORIGINS[f"mocap/{_name}.bvh"] = (*CMU_MIRROR_MB2, f"{_src}.bvh", CMU)
     DERIVED[f"mocap/{_name}.bvh"] = {"kind": "bvh_excerpt", "first_row_prefix": _prefix,
                                      "step": _step, "count": _count, "frame_time": _time}
 

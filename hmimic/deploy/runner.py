@@ -63,11 +63,21 @@ def build_model(mjcf_xml: str, layout: dict[str, Any], setup: Setup) -> tuple[mu
     m.body_inertia[:] *= setup.mass_scale
     pd = layout["pd"]
     kp, kd = np.asarray(pd["kp"]), np.asarray(pd["kd"])
-    m.actuator_gainprm[:, 0] = kp
-    m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2] = -kp, -kd
+    _set_pd_gains(m, kp, kd)
     eff = np.asarray(pd["effort_limit_nm"]) * setup.motor_strength
     m.actuator_forcerange[:] = np.stack([-eff, eff], axis=1)
     return m, substeps
+
+
+def _set_pd_gains(m: mujoco.MjModel, kp: Array, kd: Array) -> None:
+    """kp, kd into the model's actuators: position servos (gain, bias) or DC motors (the
+    on-board controller's gains, gainprm 4 and 6: hmimic.sim.actuators, restated here so the
+    runner stays standalone)."""
+    dc = m.actuator_gaintype == int(mujoco.mjtGain.mjGAIN_DCMOTOR)
+    m.actuator_gainprm[dc, 4], m.actuator_gainprm[dc, 6] = kp[dc], kd[dc]
+    pos = ~dc
+    m.actuator_gainprm[pos, 0] = kp[pos]
+    m.actuator_biasprm[pos, 1], m.actuator_biasprm[pos, 2] = -kp[pos], -kd[pos]
 
 
 def _rotate_inverse(q: Array, v: Array) -> Array:

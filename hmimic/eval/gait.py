@@ -1,11 +1,14 @@
-"""Gait metrics from body trajectories, one rule for the simulated robot and the reference clip.
+"""Gait metrics from body trajectories and contact masks.
 
-A foot is in contact when its sole point is less than `max_height_m` above the ground *and*
-moves horizontally slower than `max_speed_m_s`; a swing (no contact) counts only if it lasts at
-least `min_swing_s`, so that chatter is not a step. Everything here takes arrays sampled at a
-fixed step `dt_s` (policy rate for the robot, clip rate for the reference): sole positions in
-the world (T, 2, 3) with the left foot first, base position (T, 3) and base quaternion (T, 4),
-(w, x, y, z) as everywhere in hmimic.
+Two contact rules. The simulated robot's (`force_contact`, issue 39): a foot is in stance while
+its sole sensor's vertical force exceeds `stance_force_n` (20 N). A reference clip has no
+forces, so its rule is kinematic (`kinematic_contact`): the sole point less than
+`max_height_m` above the ground *and* slower than `max_speed_m_s` horizontally. Under both a
+swing counts only if it lasts at least `min_swing_s`, so that chatter is not a step.
+
+Everything here takes arrays sampled at a fixed step `dt_s` (policy rate for the robot, clip
+rate for the reference): sole positions in the world (T, 2, 3) with the left foot first, base
+position (T, 3) and base quaternion (T, 4), (w, x, y, z) as everywhere in hmimic.
 """
 
 from __future__ import annotations
@@ -27,11 +30,20 @@ class ContactRule:
     max_height_m: float = 0.06  # the sole point rises ~5 cm at heel-off with the toe down
     max_speed_m_s: float = 0.3
     min_swing_s: float = 0.06
-    # a gait with more flight than this is a run: by the sole force sensors (simulation), or
-    # by the kinematic rule (reference clips: its heel-strike/toe-off edges read as ~7% flight
-    # in the CMU walk, so the kinematic threshold is higher)
-    flight_run_fraction: float = 0.05
+    # the simulated robot's rule (force_contact): a sole is in stance while its contact
+    # sensor's vertical force exceeds this; swings shorter than min_swing_s are chatter
+    stance_force_n: float = 20.0
+    # gaits by the share of time with neither foot in stance (by force on the robot): walk
+    # below walk_flight_max, run from run_flight_min, "mixed" between; reference clips by the
+    # kinematic rule, whose heel-strike/toe-off edges read as ~7 % flight in the CMU walk
+    walk_flight_max: float = 0.05
+    run_flight_min: float = 0.20
     kinematic_flight_run_fraction: float = 0.25
+    # the kinematic rule's speed threshold grows with the motion: max(max_speed_m_s, this x the
+    # clip's speed). A running foot lands at 1-1.5 m/s and slows to rest over 2-4 frames at
+    # 50 Hz, so 0.3 m/s split each stance (CMU 35_24: 10-19 % duty, 1.18 m strides at 2.97
+    # m/s); at walking speeds the threshold stays 0.3-0.37 m/s
+    speed_fraction: float = 0.35
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -69,10 +81,12 @@ def fill_short_swings(contact: Mask, dt_s: float, min_swing_s: float) -> Mask:
 
 
 def kinematic_contact(sole_pos_world_m: Array, dt_s: float, rule: ContactRule = ContactRule(),
-                      ground_height_m: Array | float = 0.0) -> Mask:
-    """(T, 2) contact mask of both feet by the height-and-speed rule."""
+                      ground_height_m: Array | float = 0.0, speed_m_s: float = 0.0) -> Mask:
+    """(T, 2) contact mask of both feet by the height-and-speed rule; `speed_m_s`, the
+    motion's mean speed, raises the speed threshold (rule.speed_fraction)."""
     h = sole_pos_world_m[..., 2] - ground_height_m
-    raw = (h < rule.max_height_m) & (horizontal_speed(sole_pos_world_m, dt_s) < rule.max_speed_m_s)
+    v_max = max(rule.max_speed_m_s, rule.speed_fraction * abs(speed_m_s))
+    raw = (h < rule.max_height_m) & (horizontal_speed(sole_pos_world_m, dt_s) < v_max)
     return np.stack([fill_short_swings(raw[:, f], dt_s, rule.min_swing_s) for f in range(2)],
                     axis=1)
 
@@ -146,10 +160,29 @@ def foot_metrics(contact: Mask, sole_pos_world_m: Array, dt_s: float,
     return out
 
 
+def alternating_steps(contact: Mask, sole_pos_world_m: Array, dt_s: float
+                      ) -> tuple[float, float, int]:
+    """Per-foot step frequency [Hz] and stride [m] from the steps between alternating
+    touchdowns (a left touchdown, then a right one, ...): frequency 1 / (2 x mean step time),
+    stride 2 x mean distance between the two touchdown points, and the number of steps. For
+    windows too short for two touchdowns of each foot (the run clips: 0.4-1.6 s)."""
+    td = sorted((int(t), f) for f in (0, 1) for t in _touchdowns(contact[:, f]))
+    pairs = [(a, b) for a, b in zip(td, td[1:], strict=False) if a[1] != b[1] and b[0] > a[0]]
+    if not pairs:
+        return float("nan"), float("nan"), 0
+    times = [(t1 - t0) * dt_s for (t0, _), (t1, _) in pairs]
+    lengths = [float(np.linalg.norm(sole_pos_world_m[t1, f1, :2] - sole_pos_world_m[t0, f0, :2]))
+               for (t0, f0), (t1, f1) in pairs]
+    return 0.5 / float(np.mean(times)), 2.0 * float(np.mean(lengths)), len(pairs)
+
+
 def contact_slip_metrics(contact_speed_m_s: Array, c: Mask) -> dict[str, float]:
-    """The simulated feet's contact-point speed (T, 2) (hmimic.sim.contacts; NaN: no contact)
-    over the stance frames `c` (T, 2) of the kinematic rule that `slip_m_s` uses, overall and
-    over the last third of the stances (push-off), both feet averaged."""
+    """The simulated feet's slip: the speed of each foot's own material at its MuJoCo contacts,
+    weighted by normal force (T, 2) (hmimic.sim.contacts; NaN: no contact), over the stance
+    frames `c` (T, 2) (the force rule's), overall and over the last third of the stances
+    (push-off), both feet averaged. A heel or toe roll is no slip by this measure: the foot
+    turns about its contact edge, where its material is at rest, though the sole centre (the
+    kinematic `slip_m_s`) moves."""
     overall, late = [], []
     for f in range(2):
         v = contact_speed_m_s[:, f]
@@ -217,6 +250,10 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
               *(f"slip_{part}_m_s" for part in STANCE_PARTS)):
         pair = [v for v in (m[f"{k}_l"], m[f"{k}_r"]) if np.isfinite(v)]  # mean of both feet
         m[k] = float(np.mean(pair)) if pair else float("nan")
+    if min(m["steps_l"], m["steps_r"]) < 2:  # no full stride of each foot in the window
+        freq, stride, n_steps = alternating_steps(c, sole_pos_world_m, dt_s)
+        if n_steps:
+            m["step_freq_hz"], m["stride_m"] = freq, stride
     m["double_support"] = float((c[:, 0] & c[:, 1]).mean())
     m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
     m["speed_heading_m_s"] = float(along.mean())
@@ -230,13 +267,24 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
 
 
 def classify_gait(m: dict[str, float], rule: ContactRule = DEFAULT_RULE) -> str:
-    """stand (no steps), run (flight phases above the rule's fraction) or walk. Uses the
-    force-sensor flight fraction `flight_force` when present, else the kinematic one."""
+    """stand (no steps), else by the share of flight: with the force sensors' `flight_force`
+    (the robot) walk below rule.walk_flight_max, run from rule.run_flight_min, mixed between;
+    without (a reference clip) run above the kinematic threshold, else walk."""
     if m["steps_l"] + m["steps_r"] == 0:
         return "stand"
     if "flight_force" in m:
-        return "run" if m["flight_force"] > rule.flight_run_fraction else "walk"
+        f = m["flight_force"]
+        return "walk" if f < rule.walk_flight_max else "run" if f >= rule.run_flight_min \
+            else "mixed"
     return "run" if m["flight"] > rule.kinematic_flight_run_fraction else "walk"
+
+
+def force_contact(sole_force_z_n: Array, dt_s: float, rule: ContactRule = DEFAULT_RULE) -> Mask:
+    """(T, 2) stance of both simulated feet: vertical sole force above rule.stance_force_n,
+    swings shorter than rule.min_swing_s filled (chatter at touchdown is not a step)."""
+    raw = sole_force_z_n > rule.stance_force_n
+    return np.stack([fill_short_swings(raw[:, f], dt_s, rule.min_swing_s) for f in range(2)],
+                    axis=1)
 
 
 def per_cycle_speed(contact: Mask, along: Array, dt_s: float) -> tuple[Array, Array]:

@@ -19,6 +19,7 @@ from hmimic.eval.gait import (
     base_yaw,
     classify_gait,
     contact_slip_metrics,
+    force_contact,
     gait_metrics,
     heading_speed,
     kinematic_contact,
@@ -33,25 +34,32 @@ from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ClipArrays, clip_style_features
 
 Array = NDArray[np.float64]
-SOLE_LOADED_N = 20.0  # a sole carries weight above this vertical force (its sensor)
+SOLE_LOADED_N = DEFAULT_RULE.stance_force_n  # a sole carries weight above this force (sensor)
+
+
+KINEMATIC_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight", "clearance_m",
+                  "slip_m_s")
 
 
 def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactRule,
                    joint_names: list[str], q_lo: Array, q_hi: Array) -> dict[str, Any] | None:
     """Gait and posture metrics of environment i over steps [start, stop), None if it was
-    not alive for at least half of them."""
+    not alive for at least half of them. Stance is the force rule's (hmimic.eval.gait.
+    force_contact); the kinematic rule's numbers are kept beside them as `<key>_kin`."""
     w = rec.env(i, start, stop)
     if len(w["base_pos_m"]) < max(0.5 * (stop - start), 10):
         return None
-    c = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, w["ground_under_soles_m"])
+    ground = w["ground_under_soles_m"]
+    c = force_contact(w["sole_force_z_n"], rec.dt_s, rule)
     m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
-                                     w["base_quat_wxyz"], rec.dt_s, rule,
-                                     w["ground_under_soles_m"], contact=c)
+                                     w["base_quat_wxyz"], rec.dt_s, rule, ground, contact=c)
+    c_kin = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, ground)
+    kin = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"], w["base_quat_wxyz"], rec.dt_s,
+                       rule, ground, contact=c_kin)
+    m |= {f"{k}_kin": kin[k] for k in KINEMATIC_KEYS}
     if "contact_slip_m_s" in w:
         m |= contact_slip_metrics(w["contact_slip_m_s"], c)
-    force_contact = w["sole_force_z_n"] > SOLE_LOADED_N
-    m["duty_force"] = float(force_contact.mean())
-    m["flight_force"] = float((~force_contact.any(axis=1)).mean())
+    m["duty_force"], m["flight_force"] = m["duty"], m["flight"]
     m["gait"] = classify_gait(m, rule)  # physics flight: a sliding foot is not a flight
     m["mean_force_z_n_l"], m["mean_force_z_n_r"] = (float(x) for x in w["sole_force_z_n"].mean(0))
     m.update(posture_metrics(w["q"], joint_names, q_lo, q_hi))
@@ -94,7 +102,7 @@ def _bin_row(lo: float, width: float, alive: list[dict[str, Any]], falls: int, n
     keys = ("command_m_s", "tracking_error_m_s", "speed_heading_m_s", "speed_world_x_m_s",
             "yaw_rate_deg_s", "step_freq_hz_l", "step_freq_hz_r", "stride_m", "duty",
             "double_support", "flight", "duty_force", "flight_force", "clearance_m", "slip_m_s",
-            "base_height_m", "trunk_pitch_deg")
+            "base_height_m", "trunk_pitch_deg", *(f"{k}_kin" for k in KINEMATIC_KEYS))
     for k in keys:
         vals = [m[k] for m in alive if np.isfinite(m[k])]
         row[k] = float(np.mean(vals)) if vals else float("nan")
@@ -120,7 +128,7 @@ def sweep_series(rec: Recording, rule: ContactRule, i: int = 0) -> pd.DataFrame:
     n = int(rec.alive[:, i].sum())
     w = rec.env(i)
     along, world_x = heading_speed(w["base_pos_m"], w["base_quat_wxyz"], rec.dt_s)
-    c = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, w["ground_under_soles_m"])
+    c = force_contact(w["sole_force_z_n"], rec.dt_s, rule)
     mids, cyc = per_cycle_speed(c, along, rec.dt_s)
     t = np.arange(n) * rec.dt_s
     df = pd.DataFrame({"t_s": t, "command_m_s": w["command"][:, 0], "speed_heading_m_s": along,
@@ -140,7 +148,9 @@ def clip_speed(c: ClipArrays) -> float:
 def reference_metrics(c: ClipArrays, rule: ContactRule, joint_names: list[str], q_lo: Array,
                       q_hi: Array) -> dict[str, Any]:
     dt = 1.0 / c.fps
-    m: dict[str, Any] = gait_metrics(c.feet_pos_world_m, c.root_pos_m, c.root_quat_wxyz, dt, rule)
+    contact = kinematic_contact(c.feet_pos_world_m, dt, rule, speed_m_s=clip_speed(c))
+    m: dict[str, Any] = gait_metrics(c.feet_pos_world_m, c.root_pos_m, c.root_quat_wxyz, dt, rule,
+                                     contact=contact)
     m.update(posture_metrics(c.q, joint_names, q_lo, q_hi))
     m["command_m_s"] = clip_speed(c)
     return m

@@ -17,7 +17,7 @@ class WalkTargets:
     rel_step_freq: float = 0.30     # per foot, |policy / ref - 1| <=
     rel_stride: float = 0.30
     min_clearance_m: float = 0.05   # swing-foot peak height
-    max_slip_m_s: float = 0.05      # stance-foot horizontal speed
+    max_slip_m_s: float = 0.05      # stance-foot slip (the policy's contact-point slip)
     duty_abs: float = 0.15          # |policy - ref| <=
     max_heading_drift_deg_s: float = 0.5
 
@@ -40,6 +40,10 @@ def walk_target_checks(row: dict[str, Any], t: WalkTargets = WalkTargets()) -> d
           "joints_near_limit_over_20pct")}
     r = {k: _get(row, f"{k}_ref") for k in
          ("step_freq_hz", "stride_m", "duty", "joints_near_limit_over_20pct")}
+    # the policy's slip is its feet's speed at their contacts in force stance (issue 39's rule:
+    # a heel or toe roll is not a slip); a row without it (older reports) keeps the sole's
+    slip = _get(row, "contact_slip_m_s_policy")
+    p["slip_m_s"] = slip if math.isfinite(slip) else p["slip_m_s"]
     ref_limits = r["joints_near_limit_over_20pct"]
     ref_limits = ref_limits if math.isfinite(ref_limits) else 0.0
     return {

@@ -37,6 +37,11 @@ class SimConfig(BaseModel):
     armature: Literal["vrml", "none"] = Field("vrml", description=(
         "vrml: rotor inertia from the robot's rotor model (the spec's armature_kgm2, else "
         "JAXON's VRML gear_ratio^2 x rotor inertia); none: no armature"))
+    actuator: Literal["position", "dcmotor"] = Field("position", description=(
+        "joint actuator law (hmimic.sim.actuators): position, the PD servo within a constant "
+        "effort box; dcmotor, the same PD law with a DC motor's torque-speed envelope (the "
+        "driving torque falls to zero at the joint's velocity limit, braking capped at the "
+        "effort limit)"))
     gains: tuple[PdGain, ...] | None = Field(None, description=(
         "override of the robot spec's actuator gains by joint-name prefix (first match wins); "
         "joints no prefix matches, and None, keep the spec's"))

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
 from hmimic.sim import support
+from hmimic.sim.actuators import delivered_torque, is_dcmotor
 from hmimic.sim.backend import STATE_SPEC, make_backend
 from hmimic.sim.commands import CommandRamp, CommandSampler
 from hmimic.sim.env_config import EnvConfig
@@ -62,6 +63,7 @@ def _command_sampler(cfg: EnvConfig, dt_s: float,
     if cfg.commands.mode != "reference" or reference is None:
         return CommandSampler(cfg.commands, dt_s)
     ranges = {lbl: reference.label_speed_range(lbl) for lbl in reference.labels}
+    ranges |= {k: v for k, v in (cfg.commands.label_speed_m_s or {}).items() if k in ranges}
     return CommandSampler(cfg.commands, dt_s, reference.labels, reference.label_p, ranges)
 
 
@@ -90,6 +92,7 @@ class VecEnv:
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
         self._nominal = nominal_params(model)
+        self._dcmotor = bool(is_dcmotor(model).any())
         self.pool = VariantPool(model, self.n, cfg.randomization.pool_size) \
             if cfg.randomization.enabled and cfg.randomization.pool_size else None
         self.models = ([copy.copy(model) for _ in range(self.n)]
@@ -289,6 +292,13 @@ class VecEnv:
                 self.randomize(ids)
         self.reset(ids)
 
+    def _torque(self, q: Array, qv: Array) -> Array:
+        """The actuators' torque for the current targets (the nominal model's law and gains)."""
+        if self._dcmotor:
+            return delivered_torque(self.model, self.action, q, qv)
+        return R.pd_torque(self.action, q, qv, self.model.actuator_gainprm[:, 0],
+                           -self.model.actuator_biasprm[:, 2], self.model.actuator_forcerange[:, 1])
+
     def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
         w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
         quat = qp[:, 3:7]
@@ -298,10 +308,7 @@ class VecEnv:
         lin, yaw = R.velocity_tracking(self.command[:, :2], lin_local[:, :2], self.command[:, 2],
                                        yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
                                        w.lambda_yaw, w.min_command)
-        kp = self.model.actuator_gainprm[:, 0]
-        kd = -self.model.actuator_biasprm[:, 2]
-        tau = R.pd_torque(self.action, qp[:, 7:], qv[:, 6:], kp, kd,
-                          self.model.actuator_forcerange[:, 1])
+        tau = self._torque(qp[:, 7:], qv[:, 6:])
         soles = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
                           s[:, self.sens["r_sole_contact"]][:, 0]], axis=1)  # contact counts
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)

@@ -21,11 +21,25 @@ class CommandConfig(BaseModel):
         "uniform: vx uniform in lin_vel_x (stand_prob zeros); reference: a motion label by "
         "the reference mix, then vx in its measured speed range (stand: 0), and reference-"
         "initialised resets in a frame of that label"))
+    label_speed_m_s: dict[str, tuple[float, float]] | None = Field(None, description=(
+        "reference mode: the forward-speed range [m/s] commanded for each label named here, in "
+        "place of its measured range (5th-95th percentile of its frames); e.g. contiguous "
+        "bands so that the speeds between the walks and the runs are asked for too; None: "
+        "every label's measured range"))
     ramp_prob: float = Field(0.0, ge=0, le=1, description=(
         "share of forward-speed draws approached at a limited rate instead of jumped to: "
         "from 0 after a reset in the stand pose, from the old command at a resample"))
     ramp_accel_m_s2: tuple[float, float] = Field((0.1, 1.0), description=(
         "range of the ramps' rates [m/s^2], drawn uniformly per ramp"))
+
+    @field_validator("label_speed_m_s")
+    @classmethod
+    def _ordered_ranges(cls, v: dict[str, tuple[float, float]] | None
+                        ) -> dict[str, tuple[float, float]] | None:
+        for label, (lo, hi) in (v or {}).items():
+            if not 0.0 <= lo <= hi:
+                raise ValueError(f"{label}: needs 0 <= low <= high, got {[lo, hi]}")
+        return v
 
     @field_validator("ramp_accel_m_s2")
     @classmethod

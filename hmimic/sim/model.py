@@ -9,7 +9,9 @@ adapted in hmimic.sim.model_mjcf, with the same floor, sites, sensors and actuat
   hull's bounding box), a capsule along the principal axis for every other link; contacts only
   between the robot and the floor (no self-collision);
 - one position actuator per actuated joint: tau = kp (q* - q) - kd qdot, clipped at the URDF
-  effort (forcerange), target within the joint range.
+  effort (forcerange), target within the joint range; with `sim.actuator: dcmotor` also within
+  a DC motor's torque-speed envelope reaching zero at the URDF velocity limit
+  (hmimic.sim.actuators).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from numpy.typing import NDArray
 
 from hmimic.robot.spec import ActuatorGroup, RobotSpec
 from hmimic.robot.vrml import VrmlModel
+from hmimic.sim.actuators import add_actuator
 from hmimic.sim.config import PdGain, SimConfig
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
@@ -94,7 +97,7 @@ def build_spec(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel
     feet = _feet(config)
     soles = {feet.left.link, feet.right.link}
     _add_geoms(spec, config, hulls, soles, sim.floor_friction)
-    _joints_and_actuators(spec, config, sim, vrml)
+    _joints_and_actuators(spec, config, sim, vrml, urdf_velocity_limits(urdf_xml))
     add_sites(spec, config)
     return spec
 
@@ -196,8 +199,18 @@ def _options(spec: mujoco.MjSpec, sim: SimConfig) -> None:
     o.impratio = sim.impratio
 
 
+def urdf_velocity_limits(urdf_xml: str) -> dict[str, float]:
+    """Joint name -> the URDF's velocity limit [rad/s] (joints that state one)."""
+    out = {}
+    for j in ET.fromstring(urdf_xml).findall("joint"):
+        lim = j.find("limit")
+        if lim is not None and lim.get("velocity") is not None:
+            out[str(j.get("name"))] = float(lim.get("velocity", "0"))
+    return out
+
+
 def _joints_and_actuators(spec: mujoco.MjSpec, config: RobotSpec, sim: SimConfig,
-                          vrml: VrmlModel | None) -> None:
+                          vrml: VrmlModel | None, velocity_limits: dict[str, float]) -> None:
     for j in spec.joints:
         if j.type != mujoco.mjtJoint.mjJNT_HINGE:
             continue
@@ -210,19 +223,16 @@ def _joints_and_actuators(spec: mujoco.MjSpec, config: RobotSpec, sim: SimConfig
         j.frictionloss = sim.joint_frictionloss
         if group.effort_nm is not None:
             j.actfrcrange = [-group.effort_nm, group.effort_nm]
-        add_position_actuator(spec, j, sim.gain_for(j.name, group))
+        add_position_actuator(spec, j, sim.gain_for(j.name, group), sim.actuator,
+                              group.velocity_rad_s or velocity_limits.get(j.name))
 
 
-def add_position_actuator(spec: mujoco.MjSpec, j: mujoco.MjsJoint, gain: PdGain | ActuatorGroup
-                          ) -> None:
+def add_position_actuator(spec: mujoco.MjSpec, j: mujoco.MjsJoint, gain: PdGain | ActuatorGroup,
+                          law: str = "position", velocity_rad_s: float | None = None) -> None:
     """tau = kp (q* - q) - kd qdot on joint `j`, target within its range, force within its
-    actfrcrange."""
-    act = spec.add_actuator()
-    act.name, act.target = j.name, j.name
-    act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-    act.set_to_position(kp=gain.kp, kv=gain.kd)
-    act.ctrlrange, act.ctrllimited = list(j.range), True
-    act.forcerange, act.forcelimited = list(j.actfrcrange), True
+    actfrcrange; with law `dcmotor` also within the DC motor's torque-speed envelope
+    (hmimic.sim.actuators)."""
+    add_actuator(spec, j, gain.kp, gain.kd, law, velocity_rad_s)
 
 
 def build_model(urdf_xml: str, config: RobotSpec, sim: SimConfig, vrml: VrmlModel | None,

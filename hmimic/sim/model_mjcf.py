@@ -143,4 +143,5 @@ def _actuators(spec: mujoco.MjSpec, config: RobotSpec, joints: tuple[str, ...],
         elif not j.actfrcrange[1] > j.actfrcrange[0]:
             raise ConfigError(f"robot spec {config.name}: joint {name!r} has no effort limit "
                               "(actuators effort_nm, or the MJCF's actuatorfrcrange)")
-        add_position_actuator(spec, j, sim.gain_for(name, group))
+        add_position_actuator(spec, j, sim.gain_for(name, group), sim.actuator,
+                              group.velocity_rad_s)

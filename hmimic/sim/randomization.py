@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from hmimic.sim.actuators import is_dcmotor, pd_gains, set_pd_gains
 from hmimic.sim.env_config import RandomizationConfig
 
 Array = NDArray[np.float64]
@@ -37,9 +38,15 @@ def randomize_model(m: mujoco.MjModel, nom: dict[str, Array], rc: RandomizationC
     m.dof_armature[6:] = nom["dof_armature"][6:] * rng.uniform(*rc.inertia_scale)
     kp = rng.uniform(*rc.kp_scale, size=m.nu)
     kd = rng.uniform(*rc.kd_scale, size=m.nu)
-    m.actuator_gainprm[:, 0] = nom["actuator_gainprm"][:, 0] * kp
-    m.actuator_biasprm[:, 1] = nom["actuator_biasprm"][:, 1] * kp
-    m.actuator_biasprm[:, 2] = nom["actuator_biasprm"][:, 2] * kd
+    if is_dcmotor(m).any():
+        m.actuator_gainprm[:] = nom["actuator_gainprm"]
+        m.actuator_biasprm[:] = nom["actuator_biasprm"]
+        kp0, kd0 = pd_gains(m)
+        set_pd_gains(m, kp0 * kp, kd0 * kd)
+    else:  # the position law as it always was (bit for bit)
+        m.actuator_gainprm[:, 0] = nom["actuator_gainprm"][:, 0] * kp
+        m.actuator_biasprm[:, 1] = nom["actuator_biasprm"][:, 1] * kp
+        m.actuator_biasprm[:, 2] = nom["actuator_biasprm"][:, 2] * kd
     m.actuator_forcerange[:] = nom["actuator_forcerange"] * rng.uniform(
         *rc.motor_strength, size=(m.nu, 1))
 

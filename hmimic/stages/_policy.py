@@ -30,6 +30,7 @@ from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
+from hmimic.sim.actuators import no_load_speed, pd_gains
 from hmimic.sim.env import VecEnv
 from hmimic.sim.model import stand_qpos
 from hmimic.sim.spaces import policy_spec
@@ -117,7 +118,9 @@ def deployment_block(tp: TrainedPolicy) -> dict[str, Any]:
                     "integrator": sim.integrator, "solver": "Newton",
                     "solver_iterations": sim.solver_iterations, "cone": sim.cone,
                     "impratio": sim.impratio, "contact_solref": list(sim.contact_solref),
-                    "floor_friction": sim.floor_friction, "actuator": "position",
+                    "floor_friction": sim.floor_friction, "actuator": sim.actuator,
+                    "no_load_speed_rad_s": [float(v) if np.isfinite(v) else None
+                                            for v in no_load_speed(model)],
                     "armature_kgm2": model.dof_armature[6:].tolist(),
                     "joint_damping": model.dof_damping[6:].tolist(),
                     "robot_model": f"hmimic robot export, robot {tp.robot.config.name} "
@@ -148,8 +151,9 @@ def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[
     with atomic_path(ts_path) as tmp, torch.no_grad():
         torch.jit.trace(tp.policy, example).save(str(tmp))
     m = tp.model
-    meta = layout(list(tp.robot.actuated_joints), m.actuator_gainprm[:, 0].tolist(),
-                  (-m.actuator_biasprm[:, 2]).tolist(), m.actuator_forcerange[:, 1].tolist(),
+    kp, kd = pd_gains(m)
+    meta = layout(list(tp.robot.actuated_joints), kp.tolist(), kd.tolist(),
+                  m.actuator_forcerange[:, 1].tolist(),
                   1.0 / (tp.cfg.env.sim.timestep_s * tp.cfg.env.sim.substeps),
                   deployment_block(tp), gait_period_s=period)
     meta["meta"] = make_meta(tp.cfg.model_dump(mode="json"),

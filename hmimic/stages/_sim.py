@@ -17,6 +17,7 @@ from hmimic.rl.runner import Runner
 from hmimic.rl.symmetry import MirrorMaps
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot, RobotSpec
+from hmimic.sim.actuators import pd_gains
 from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
@@ -160,7 +161,7 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
     offset = reference.mean_joint_positions() if cfg.action_offset == "reference_mean" else None
     try:
         scale = action_scale_q(cfg.action_scale_by, cfg.action_scale,
-                               model.actuator_gainprm[:, 0], model.actuator_forcerange[:, 1])
+                               pd_gains(model)[0], model.actuator_forcerange[:, 1])
     except ValueError as e:
         raise ConfigError(f"train config: {e}") from None
     mirror = symmetry_maps(model, env, rm.stand_q() if offset is None else offset, scale,

@@ -48,11 +48,10 @@ def test_gait_protocol_reports_joint_gaps_and_contact_slip_consistent_with_its_t
     assert larm["amplitude_rad_policy"].mean() == pytest.approx(row["amplitude_rad_LARM_policy"])
     assert larm["amplitude_rad_ref"].mean() == pytest.approx(row["amplitude_rad_LARM_ref"])
     # the contact-point slip: recorded per step, reduced over the window as the table says
-    from hmimic.eval.gait import contact_slip_metrics, kinematic_contact
+    from hmimic.eval.gait import contact_slip_metrics, force_contact
     start, stop = res["window"]
     w = res["recording"].env(0, start, stop)
-    stance = kinematic_contact(w["sole_pos_world_m"], res["recording"].dt_s,
-                               ground_height_m=w["ground_under_soles_m"])
+    stance = force_contact(w["sole_force_z_n"], res["recording"].dt_s)  # the robot's rule
     want = contact_slip_metrics(w["contact_slip_m_s"], stance)
     assert row["contact_slip_m_s_policy"] == pytest.approx(want["contact_slip_m_s"])
     assert 0.0 < row["contact_slip_m_s_policy"] < 0.3 and np.isnan(row["contact_slip_m_s_ref"])
