@@ -1,4 +1,4 @@
-"""`hmimic data list|fetch`."""
+"""`hmimic data list|fetch|feasibility`."""
 
 from __future__ import annotations
 
@@ -51,3 +51,34 @@ def fetch(dest: Path = typer.Option(Path("data/raw"), "--dest", help="Folder to 
     if summary:
         write_json(summary, {"dest": str(dest), "files": [
             {"file": str(o.dest), "status": o.status} for o in outcomes]})
+
+
+@app.command("feasibility")
+@user_errors
+def feasibility(index: Path = typer.Option(Path("data/processed/retarget/index.json"), "--index",
+                                           help="Dataset index (hmimic retarget's output)"),
+                output: Path = typer.Option(Path("reports/feasibility"), "-o", "--output",
+                                            help="Report folder"),
+                labels: str = typer.Option("walk,run", "--labels",
+                                           help="Comma-separated motion labels to analyse"),
+                summary: Path = typer.Option(None, "--summary", help=SUMMARY_HELP)) -> None:
+    """What each clip asks of the motors: inverse dynamics with the soles carrying the base;
+    per joint the 95th percentile of torque / effort and speed / velocity limit."""
+    from hmimic.stages import feasibility as feas
+
+    chosen = tuple(x.strip() for x in labels.split(",") if x.strip())
+    with console.status("inverse dynamics") as status:
+        res = feas.run_feasibility(index, output, chosen,
+                                   lambda r: status.update(f"inverse dynamics: {r['clip']}"))
+    table = Table(title=f"motor demand, 95th percentile ({output})")
+    for col in ("clip", "label", "m/s", "torque/effort (joint)", "speed/limit (joint)",
+                "beyond DC envelope", "residual [BW]"):
+        table.add_column(col)
+    for r in res["clips"]:
+        table.add_row(r["clip"], r["label"], f"{r['speed_m_s']:.2f}",
+                      f"{r['torque_p95_max_ratio']:.2f} ({r['torque_worst_joint']})",
+                      f"{r['speed_p95_max_ratio']:.2f} ({r['speed_worst_joint']})",
+                      f"{r['frames_beyond_dc_envelope']:.0%}", f"{r['residual_force_rms_bw']:.2f}")
+    console.print(table)
+    if summary:
+        write_json(summary, res)

@@ -16,7 +16,7 @@ from hmimic.cli._common import (
     user_errors,
 )
 from hmimic.errors import ConfigError
-from hmimic.eval.config import PROTOCOLS, EvaluateConfig
+from hmimic.eval.config import ALL_PROTOCOLS, PROTOCOLS, EvaluateConfig
 from hmimic.io.artifacts import write_json
 from hmimic.stages._config import resolve
 from hmimic.stages._report import compare_runs
@@ -28,8 +28,8 @@ from hmimic.stages.evaluate import run_evaluate
 def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its checkpoint.pt); "
                                               "several with --compare"),
              protocol: str = typer.Option(None, "--protocol",
-                                          help=f"{'|'.join(PROTOCOLS)}|all, or a comma list "
-                                               "[default: all]"),
+                                          help=f"{'|'.join(ALL_PROTOCOLS)}|all, or a comma "
+                                               f"list [default: {','.join(PROTOCOLS)}]"),
              output: Path = typer.Option(None, "-o", "--output",
                                          help="Report folder (default reports/RUN_NAME)"),
              seed: int = typer.Option(None, "--seed", help="Evaluation seed [default: 12345]"),
@@ -71,7 +71,7 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
     r = run[0]
     name = (r if r.is_dir() else r.parent).name
     out = output or Path("reports") / name
-    protos = (None if protocol is None else list(PROTOCOLS) if protocol == "all"
+    protos = (None if protocol is None else list(ALL_PROTOCOLS) if protocol == "all"
               else [p.strip() for p in protocol.split(",")])
     cfg = resolve(EvaluateConfig, config_file=config, sets=parse_overrides(set_), flags={
         "protocols": protos, "seed": seed, "envs": envs, "push_reps": push_reps,

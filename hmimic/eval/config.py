@@ -5,6 +5,10 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 PROTOCOLS = ("sweep", "gait", "turn", "push", "stand", "stairs", "sim2sim")
+# run when named (or with `all`), not by default: the sweep up and back down and the step
+# sequences of issue 39 (about 5 min for a 3.5 m/s top on 2 cores)
+EXTRA_PROTOCOLS = ("transitions",)
+ALL_PROTOCOLS = PROTOCOLS + EXTRA_PROTOCOLS
 
 
 class EvaluateConfig(BaseModel):
@@ -13,10 +17,12 @@ class EvaluateConfig(BaseModel):
     seed: int = 12345
     envs: int = Field(8, ge=1, description="environments per batch")
     push_reps: int = Field(2, ge=1, description="episodes per push-matrix cell")
+    transition_episodes: int = Field(32, ge=1, description=(
+        "transitions: randomised episodes per step sequence"))
     stand_episodes: int = Field(32, ge=1, description=(
         "stand: 20 s episodes standing under the standard random pushes"))
     v_max: float | None = Field(None, gt=0, description=(
-        "sweep top speed [m/s]; None: the run's commanded upper bound"))
+        "sweep and transitions top speed [m/s]; None: the run's commanded upper bound"))
     video: bool = False
     heading_hold_gain: float | None = Field(None, gt=0, description=(
         "gait: a joystick's heading mode, yaw-rate command = gain x heading error [1/s], capped "
@@ -25,7 +31,8 @@ class EvaluateConfig(BaseModel):
     @field_validator("protocols")
     @classmethod
     def _known(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        bad = [p for p in v if p not in PROTOCOLS]
+        bad = [p for p in v if p not in ALL_PROTOCOLS]
         if bad:
-            raise ValueError(f"unknown protocol {bad[0]!r}; valid: {', '.join(PROTOCOLS)}, all")
+            raise ValueError(f"unknown protocol {bad[0]!r}; valid: {', '.join(ALL_PROTOCOLS)}, "
+                             "all")
         return v

@@ -176,6 +176,24 @@ def alternating_steps(contact: Mask, sole_pos_world_m: Array, dt_s: float
     return 0.5 / float(np.mean(times)), 2.0 * float(np.mean(lengths)), len(pairs)
 
 
+def force_and_power_metrics(sole_force_z_n: Array, contact: Mask, body_weight_n: float,
+                            joint_torque_nm: Array | None = None, qvel: Array | None = None,
+                            speed_m_s: float = 0.0) -> dict[str, float]:
+    """Peak vertical sole force per stance (interior and edge stances alike) as a multiple of
+    body weight, averaged over stances; and, given the joints' torque and speed (T, n), the
+    mean absolute mechanical power of the actuators and the cost of transport P / (m g v)
+    (NaN below 0.1 m/s, where it has no meaning)."""
+    peaks = [float(sole_force_z_n[s:e, f].max()) for f in range(2)
+             for s, e, val in mask_runs(contact[:, f]) if val]
+    out = {"peak_force_bw": float(np.mean(peaks)) / body_weight_n if peaks else float("nan")}
+    if joint_torque_nm is not None and qvel is not None:
+        power = float(np.abs(joint_torque_nm * qvel).sum(axis=1).mean())
+        out["power_w"] = power
+        out["cost_of_transport"] = (power / (body_weight_n * speed_m_s) if speed_m_s >= 0.1
+                                    else float("nan"))
+    return out
+
+
 def contact_slip_metrics(contact_speed_m_s: Array, c: Mask) -> dict[str, float]:
     """The simulated feet's slip: the speed of each foot's own material at its MuJoCo contacts,
     weighted by normal force (T, 2) (hmimic.sim.contacts; NaN: no contact), over the stance

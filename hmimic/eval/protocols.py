@@ -19,6 +19,7 @@ from hmimic.eval.gait import (
     base_yaw,
     classify_gait,
     contact_slip_metrics,
+    force_and_power_metrics,
     force_contact,
     gait_metrics,
     heading_speed,
@@ -60,6 +61,9 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     if "contact_slip_m_s" in w:
         m |= contact_slip_metrics(w["contact_slip_m_s"], c)
     m["duty_force"], m["flight_force"] = m["duty"], m["flight"]
+    m |= force_and_power_metrics(w["sole_force_z_n"], c, rec.body_weight_n,
+                                 w.get("joint_torque_nm"), w.get("qvel"),
+                                 float(m["speed_heading_m_s"]))
     m["gait"] = classify_gait(m, rule)  # physics flight: a sliding foot is not a flight
     m["mean_force_z_n_l"], m["mean_force_z_n_r"] = (float(x) for x in w["sole_force_z_n"].mean(0))
     m.update(posture_metrics(w["q"], joint_names, q_lo, q_hi))
@@ -89,22 +93,23 @@ def velocity_sweep(env: VecEnv, policy: Policy, v_max: float, accel: float = 0.1
                                   env.q_hi) for i in range(env.n)]
         alive = [m for m in per_env if m is not None]
         falls = int(sum((rec.fell_at >= sel[0]) & (rec.fell_at <= sel[-1])))
-        rows.append(_bin_row(lo, bin_m_s, alive, falls, env.n))
+        rows.append(bin_row(lo, bin_m_s, alive, falls, env.n))
     table = pd.DataFrame(rows)
     return {"table": table, "recording": rec, "transitions": detect_transitions(table),
             "series": sweep_series(rec, rule)}
 
 
-def _bin_row(lo: float, width: float, alive: list[dict[str, Any]], falls: int, n: int
+def bin_row(lo: float, width: float, alive: list[dict[str, Any]], falls: int, n: int
              ) -> dict[str, Any]:
     row: dict[str, Any] = {"bin_m_s": f"{lo:.2f}-{lo + width:.2f}", "envs_alive": len(alive),
                            "falls": falls}
     keys = ("command_m_s", "tracking_error_m_s", "speed_heading_m_s", "speed_world_x_m_s",
             "yaw_rate_deg_s", "step_freq_hz_l", "step_freq_hz_r", "stride_m", "duty",
             "double_support", "flight", "duty_force", "flight_force", "clearance_m", "slip_m_s",
-            "base_height_m", "trunk_pitch_deg", *(f"{k}_kin" for k in KINEMATIC_KEYS))
+            "base_height_m", "trunk_pitch_deg", "peak_force_bw", "power_w", "cost_of_transport",
+            *(f"{k}_kin" for k in KINEMATIC_KEYS))
     for k in keys:
-        vals = [m[k] for m in alive if np.isfinite(m[k])]
+        vals = [m[k] for m in alive if k in m and np.isfinite(m[k])]
         row[k] = float(np.mean(vals)) if vals else float("nan")
     gaits = [m["gait"] for m in alive]
     row["gait"] = max(set(gaits), key=gaits.count) if gaits else "fell"

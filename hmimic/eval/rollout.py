@@ -18,6 +18,7 @@ from hmimic.eval.gait import yaw_of
 from hmimic.sim.contacts import feet_contact_slip
 from hmimic.sim.env import VecEnv
 from hmimic.sim.model import sole_geoms
+from hmimic.sim.support import GRAVITY_M_S2
 from hmimic.sim.terrain import terrain_height
 
 Array = NDArray[np.float64]
@@ -43,6 +44,11 @@ class Recording:
     command: Array  # (T, N, 3) the command each step ran under
     alive: NDArray[np.bool_]  # (T, N): step t belongs to the first episode
     fell_at: Array = field(default_factory=lambda: np.zeros(0))  # (N,) step of the fall or -1
+    # (T, N, nu) joint speeds and the actuators' torque at the end of each step (the law's
+    # numpy twin of MuJoCo's force, hmimic.sim.actuators), for power and saturation
+    qvel: Array | None = None
+    joint_torque_nm: Array | None = None
+    body_weight_n: float = float("nan")  # the nominal model's total weight
     # (T, N, 2) contact-point speed of each foot (hmimic.sim.contacts; NaN: no contact), when
     # recorded with contact_slip=True
     contact_slip_m_s: Array | None = None
@@ -57,8 +63,8 @@ class Recording:
         live = np.flatnonzero(self.alive[start:stop, i]) + start
         keys = ["base_pos_m", "base_quat_wxyz", "sole_pos_world_m", "ground_under_soles_m",
                 "sole_force_z_n", "q", "style", "command"]
-        if self.contact_slip_m_s is not None:
-            keys.append("contact_slip_m_s")
+        keys += [k for k in ("contact_slip_m_s", "qvel", "joint_torque_nm")
+                 if getattr(self, k) is not None]
         return {k: getattr(self, k)[live, i] for k in keys}
 
 
@@ -70,7 +76,8 @@ def _snapshot(env: VecEnv) -> dict[str, Array]:
             "ground_under_soles_m": terrain_height(env.terrain_boxes, soles[..., :2]),
             "sole_force_z_n": np.abs(np.stack([s[:, env.sens["l_sole_contact"]][:, 3],
                                                s[:, env.sens["r_sole_contact"]][:, 3]], 1)),
-            "q": env.qpos[:, 7:].copy(), "style": env.style()}
+            "q": env.qpos[:, 7:].copy(), "style": env.style(), "qvel": env.qvel[:, 6:].copy(),
+            "joint_torque_nm": env.applied_torque()}
 
 
 def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
@@ -103,7 +110,8 @@ def record(env: VecEnv, policy: Policy, schedule: Schedule, steps: int,
         if progress:
             progress(t)
     arr = {k: np.stack(v) for k, v in frames.items()}
-    return Recording(env.dt, alive=alive_t, fell_at=fell_at, **arr)
+    weight = float(env.model.body_mass.sum()) * GRAVITY_M_S2
+    return Recording(env.dt, alive=alive_t, fell_at=fell_at, body_weight_n=weight, **arr)
 
 
 def heading_hold(gain_per_s: float, max_rate_rad_s: float = 0.5) -> Hook:

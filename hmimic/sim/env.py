@@ -292,6 +292,10 @@ class VecEnv:
                 self.randomize(ids)
         self.reset(ids)
 
+    def applied_torque(self) -> Array:
+        """(N, nu) the actuators' torque [N m] for the current targets at the current state."""
+        return self._torque(self.qpos[:, 7:], self.qvel[:, 6:])
+
     def _torque(self, q: Array, qv: Array) -> Array:
         """The actuators' torque for the current targets (the nominal model's law and gains)."""
         if self._dcmotor:

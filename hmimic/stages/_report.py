@@ -13,6 +13,7 @@ import pandas as pd
 from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import config_from, read_run_json
 from hmimic.stages._files import save_fig
+from hmimic.stages._transitions import transitions_section
 
 
 def md_table(df: pd.DataFrame, cols: list[str] | None = None, digits: int = 3) -> str:
@@ -29,9 +30,9 @@ def md_table(df: pd.DataFrame, cols: list[str] | None = None, digits: int = 3) -
 
 SWEEP_COLS = ["bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "tracking_error_m_s",
               "speed_heading_m_s", "speed_world_x_m_s", "yaw_rate_deg_s", "step_freq_hz_l",
-              "step_freq_hz_r", "stride_m", "duty", "double_support", "flight", "duty_force",
-              "flight_force", "clearance_m",
-              "slip_m_s", "base_height_m", "trunk_pitch_deg"]
+              "step_freq_hz_r", "stride_m", "duty", "double_support", "flight", "flight_kin",
+              "clearance_m", "slip_m_s", "peak_force_bw", "cost_of_transport", "base_height_m",
+              "trunk_pitch_deg"]
 GAIT_KEYS = ["step_freq_hz", "stride_m", "duty", "double_support", "flight", "duty_force",
              "flight_force", "clearance_m",
              "slip_m_s", "slip_early_m_s", "slip_mid_m_s", "slip_late_m_s", "contact_slip_m_s",
@@ -149,9 +150,10 @@ def _sweep_section(r: dict[str, Any]) -> list[str]:
     return ["## Velocity sweep (`sweep`, paper Fig. 4)", "",
             f"Forward command 0 -> {r['v_max']:g} m/s at 0.1 m/s^2 after 2 s of standing, "
             "zero lateral and yaw command. Per 0.25 m/s command bin (mean over the "
-            "environments alive in it); `duty`/`flight` by the kinematic contact rule, "
-            "`duty_force`/`flight_force` by the sole force sensors (> 20 N); "
-            "`trunk_pitch_deg` is the base (pelvis) pitch, positive forward:", "",
+            "environments alive in it); stances by the sole force sensors (> 20 N), "
+            "`flight_kin` by the kinematic rule; `peak_force_bw`: each stance's peak vertical "
+            "force in body weights; `cost_of_transport`: the actuators' mean absolute power / "
+            "(m g v); `trunk_pitch_deg` is the base (pelvis) pitch, positive forward:", "",
             md_table(r["table"], SWEEP_COLS), "",
             f"Detected gait transitions: {r['transitions'] or 'none'}", "",
             "![sweep](sweep.png)", ""]
@@ -248,7 +250,8 @@ def _sim2sim_section(r: dict[str, Any]) -> list[str]:
 
 SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_section,
             "push": _push_section, "stand": _stand_section, "stairs": _stairs_section,
-            "sim2sim": _sim2sim_section}
+            "sim2sim": _sim2sim_section,
+            "transitions": lambda r: transitions_section(r, md_table)}
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],

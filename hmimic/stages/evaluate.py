@@ -37,6 +37,7 @@ from hmimic.stages._index import read_index
 from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
 from hmimic.stages._report import write_report
 from hmimic.stages._sim import index_robot, load_reference, load_sim, write_video
+from hmimic.stages._transitions import run_transitions, summarize_transitions
 
 DEFAULT_INDEX = Path("data/processed/retarget/index.json")
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
@@ -306,6 +307,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
         if not index.is_file():
             raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
         read_index(index)  # a malformed index fails now, before the policy is loaded
+    transitions_index = gait_index(run, index) if "transitions" in protocols else None
     ctx = Context(run, robot, seed)
     if "gait" in protocols and index is not None:
         _check_index_robot(index, ctx.tp.resolved)
@@ -320,7 +322,9 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
         "push": lambda: run_push(ctx, out, push_reps, video),
         "stand": lambda: run_stand(ctx, out, cfg.stand_episodes, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
-        "sim2sim": lambda: run_sim2sim(ctx, out)}
+        "sim2sim": lambda: run_sim2sim(ctx, out),
+        "transitions": lambda: run_transitions(ctx, out, envs, cfg.transition_episodes, v_max,
+                                               transitions_index, video, _video)}
     for p in protocols:
         if progress:
             progress(p)
@@ -375,4 +379,6 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
     if "sim2sim" in results:
         s["sim2sim"] = {"table": _records(results["sim2sim"]["table"]),
                         "training_randomization": results["sim2sim"]["randomization"]}
+    if "transitions" in results:
+        s["transitions"] = summarize_transitions(results["transitions"])
     return s

@@ -27,11 +27,13 @@ def sweep_figure(series: pd.DataFrame, table: pd.DataFrame, title: str) -> Figur
     ax[1].set_xlabel("time [s]")
     ax[1].legend(fontsize=8)
     if not table.empty:
-        codes = {"stand": 0, "walk": 1, "run": 2, "fell": -1}
+        codes = {"stand": 0, "walk": 1, "mixed": 1.5, "run": 2, "fell": -1}
         x = np.arange(len(table))
         ax[2].bar(x, [codes.get(g, -1) for g in table["gait"]], color="tab:green")
-        ax[2].set_xticks(x, table["bin_m_s"], rotation=45, fontsize=7)
-        ax[2].set_yticks([-1, 0, 1, 2], ["fell", "stand", "walk", "run"])
+        labels = (table["phase"].str[0] + " " + table["bin_m_s"] if "phase" in table
+                  else table["bin_m_s"])
+        ax[2].set_xticks(x, labels, rotation=60, fontsize=6)
+        ax[2].set_yticks([-1, 0, 1, 1.5, 2], ["fell", "stand", "walk", "mixed", "run"])
         ax2 = ax[2].twinx()
         ax2.plot(x, table["step_freq_hz_l"], "o-", color="tab:red", label="step freq L [Hz]")
         ax2.set_ylabel("step frequency [Hz]")
@@ -110,5 +112,35 @@ def compare_figure(runs: dict[str, pd.DataFrame]) -> Figure:
     for a in ax:
         a.set_xlabel("samples [M]")
         a.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def gait_speed_figure(table: pd.DataFrame, run_fit: dict | None, walk_refs: pd.DataFrame | None,
+                      title: str) -> Figure:
+    """Step frequency, stride, duty and peak force per command bin against the measured speed,
+    beside the run clips' fit (lines with +-1 residual std) and the walk clips (points)."""
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7))
+    v = table["speed_heading_m_s"]
+    for a, key, label in ((ax[0, 0], "step_freq_hz", "step frequency per foot [Hz]"),
+                          (ax[0, 1], "stride_m", "stride [m]"), (ax[1, 0], "duty", "duty"),
+                          (ax[1, 1], "peak_force_bw", "peak vertical force [body weights]")):
+        y = (table[["step_freq_hz_l", "step_freq_hz_r"]].mean(axis=1) if key == "step_freq_hz"
+             else table[key])
+        a.scatter(v, y, c=[{"stand": 0, "walk": 1, "mixed": 2, "run": 3}.get(g, 4)
+                           for g in table["gait"]], cmap="viridis", label="policy (per bin)")
+        if run_fit and key in run_fit:
+            f = run_fit[key]
+            xs = np.linspace(2.3, 4.6, 20)
+            mid = f["intercept"] + f["slope"] * xs
+            a.plot(xs, mid, "r-", label="run clips' fit")
+            a.fill_between(xs, mid - f["residual_std"], mid + f["residual_std"], color="r",
+                           alpha=0.2)
+        if walk_refs is not None and key in walk_refs:
+            a.plot(walk_refs["speed_m_s"], walk_refs[key], "ks", label="walk clips")
+        a.set_xlabel("measured speed along the heading [m/s]")
+        a.set_ylabel(label)
+        a.legend(fontsize=7)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig

@@ -1,0 +1,62 @@
+"""Issue 39's transition protocols (hmimic.eval.transitions): the schedules and the settling
+time by hand, and both protocols on the committed walker, with their numbers traced back to
+the recorded physics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hmimic.eval.transitions import UpDown, sequence_schedule, settle_time
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_up_down_schedule_by_hand() -> None:
+    plan = UpDown(v_max=1.0, accel=0.5, hold_start_s=2.0, hold_top_s=3.0)
+    assert (plan.top_at_s, plan.down_at_s, plan.zero_at_s) == (4.0, 7.0, 9.0)
+    f = plan.schedule(2)
+    for s, v in ((0.0, 0.0), (3.0, 0.5), (5.0, 1.0), (8.0, 0.5), (9.5, 0.0)):
+        np.testing.assert_allclose(f(0, s)[:, 0], v)
+    g = sequence_schedule(((0.0, 5.0), (2.0, 5.0), (0.0, 5.0)), 1)
+    assert [float(g(0, s)[0, 0]) for s in (4.99, 5.0, 9.9, 10.0, 20.0)] == [0, 2, 2, 0, 0]
+
+
+def test_settle_time_by_hand() -> None:
+    td = np.zeros(500, dtype=bool)  # 10 s at 50 Hz
+    td[[10, 60, 80]] = True  # touchdowns at 0.2, 1.2, 1.6 s
+    assert settle_time(td, 0.02, 2.0) == pytest.approx(1.62)  # still from the step after 1.6 s
+    td[200] = True  # 4.0 s: the 1.62-4.0 gap (2.38 s) still counts
+    assert settle_time(td, 0.02, 2.0) == pytest.approx(1.62)
+    assert np.isnan(settle_time(td[:100], 0.02, 2.0))  # 2 s never pass in the window
+
+
+def test_protocols_on_the_committed_walker(data_dir) -> None:
+    """The walker up to 1 m/s and back at 0.5 m/s^2: it survives and its hold speed is the mean
+    of its base's heading speed in the recording; the step sequence's survival counts falls."""
+    from hmimic.eval.gait import heading_speed
+    from hmimic.eval.transitions import step_transitions, sweep_up_down
+    from hmimic.stages.evaluate import Context
+
+    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
+    res = sweep_up_down(ctx.env(2), ctx.act, 1.0, accel=0.5, hold_top_s=3.0,
+                        joint_names=ctx.names)
+    assert res["falls"] == 0 and set(res["table"]["phase"]) == {"up", "down"}
+    rec, sch = res["recording"], res["schedule_s"]
+    a, b = int(round(sch["top_at"] / rec.dt_s)), int(round(sch["down_at"] / rec.dt_s))
+    speeds = [heading_speed(rec.base_pos_m[a:b, i], rec.base_quat_wxyz[a:b, i], rec.dt_s)[0]
+              .mean() for i in range(2)]
+    assert res["hold"]["speed_heading_m_s"] == pytest.approx(np.mean(speeds), rel=1e-9)
+    assert res["hold"]["speed_heading_m_s"] > 0.5
+    assert len(res["stood_again"]) == 2
+    row = res["table"].iloc[-1]
+    assert 0.5 < row["peak_force_bw"] < 4.0  # a walker's stance peaks at 1-2 body weights
+    steps = step_transitions(ctx.env(2), ctx.act, {"0-1-0": ((0.0, 2.0), (1.0, 4.0),
+                                                              (0.0, 4.0))},
+                             joint_names=ctx.names)
+    t = steps["table"].iloc[0]
+    assert t["survival"] == t["survived"] / t["episodes"]
+    seg = steps["segments"]
+    assert list(seg["command_m_s"]) == [0.0, 1.0, 0.0]
