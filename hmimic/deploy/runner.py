@@ -10,6 +10,7 @@ action latency, observation noise). Quaternions (w, x, y, z).
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -144,28 +145,29 @@ def reset(m: mujoco.MjModel, layout: dict[str, Any]) -> mujoco.MjData:
     return d
 
 
-def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: Setup,
-                 commands: Array, seconds: float, seed: int = 0,
-                 min_height_m: float | None = None
-                 ) -> dict[str, Any]:
-    """One episode per command row (batched through the policy): survival and tracking."""
-    m, substeps = build_model(mjcf_xml, layout, setup)
-    if min_height_m is None:  # policy.json v3 carries the robot's fall height
-        min_height_m = float(layout.get("termination", {}).get("min_base_height_m", 0.5))
-    datas = [reset(m, layout) for _ in commands]
-    rng = np.random.default_rng(seed)
-    fields, period = layout["observation"]["fields"], clock_period(layout)
+def _noisy_fields(layout: dict[str, Any]) -> NDArray[np.bool_]:
+    """The observation entries a sensor measures (noise applies to them only)."""
     noisy = np.zeros(layout["observation"]["size"], dtype=bool)
-    for f in fields:
+    for f in layout["observation"]["fields"]:
         if f["name"] not in ("command_vx_vy_m_s_yaw_rad_s", "last_action_rad",
                              "gait_clock_sin_cos"):
             noisy[f["start"]:f["start"] + f["size"]] = True
+    return noisy
+
+
+def _rollout(policy: OnnxPolicy, m: mujoco.MjModel, substeps: int, layout: dict[str, Any],
+             setup: Setup, datas: list[mujoco.MjData], command_at: Callable[[int], Array],
+             steps: int, rng: np.random.Generator, min_height_m: float,
+             on_step: Callable[[int, NDArray[np.bool_]], None] | None = None
+             ) -> NDArray[np.bool_]:
+    """Step every episode `steps` policy steps under command_at(step) (N, 3); returns alive."""
+    fields, period = layout["observation"]["fields"], clock_period(layout)
+    noisy = _noisy_fields(layout)
     last = np.stack([d.qpos[7:].copy() for d in datas])
     pending: deque[Array] = deque([last.copy()] * setup.latency_steps)
     alive = np.ones(len(datas), dtype=bool)
-    steps = int(round(seconds * layout["policy_hz"]))
-    x0 = np.stack([d.qpos[:2].copy() for d in datas])
-    for _ in range(steps):
+    for t in range(steps):
+        commands = command_at(t)
         obs = np.stack([observe(d, c, lt, fields, period)
                         for d, c, lt in zip(datas, commands, last, strict=True)])
         if setup.obs_noise > 0:
@@ -184,6 +186,28 @@ def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setu
             if d.qpos[2] < min_height_m or not np.isfinite(d.qpos).all():
                 alive[i] = False
         last = applied.copy()
+        if on_step is not None:
+            on_step(t, alive)
+    return alive
+
+
+def _fall_height(layout: dict[str, Any], min_height_m: float | None) -> float:
+    if min_height_m is not None:
+        return min_height_m
+    return float(layout.get("termination", {}).get("min_base_height_m", 0.5))  # policy.json v3
+
+
+def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: Setup,
+                 commands: Array, seconds: float, seed: int = 0,
+                 min_height_m: float | None = None
+                 ) -> dict[str, Any]:
+    """One episode per command row (batched through the policy): survival and tracking."""
+    m, substeps = build_model(mjcf_xml, layout, setup)
+    datas = [reset(m, layout) for _ in commands]
+    steps = int(round(seconds * layout["policy_hz"]))
+    x0 = np.stack([d.qpos[:2].copy() for d in datas])
+    alive = _rollout(policy, m, substeps, layout, setup, datas, lambda t: commands, steps,
+                     np.random.default_rng(seed), _fall_height(layout, min_height_m))
     dist = np.stack([d.qpos[:2] for d in datas]) - x0
     speed = dist[:, 0] / seconds
     return {"setup": setup.name, "survival": float(alive.mean()),
@@ -191,6 +215,35 @@ def run_episodes(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setu
             "tracking_error_m_s": float(np.mean(np.abs(speed - commands[:, 0])[alive]))
             if alive.any() else float("nan"), "substeps": substeps,
             "timestep_s": float(m.opt.timestep)}
+
+
+def run_sweep(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: Setup,
+              v_max: float, accel: float = 0.1, hold_start_s: float = 2.0,
+              hold_top_s: float = 3.0, seed: int = 0, min_height_m: float | None = None
+              ) -> dict[str, Any]:
+    """One episode: forward command 0 for hold_start_s, up to v_max at `accel`, held
+    hold_top_s. Survival, the command reached at a fall, and the base's speed along its
+    heading per step (from its positions) for binning."""
+    m, substeps = build_model(mjcf_xml, layout, setup)
+    d = reset(m, layout)
+    hz = layout["policy_hz"]
+    steps = int(round((hold_start_s + v_max / accel + hold_top_s) * hz))
+    vx = np.clip((np.arange(steps) / hz - hold_start_s) * accel, 0.0, v_max)
+    pos, yaw, fell = np.zeros((steps, 2)), np.zeros(steps), [-1]
+
+    def log(t: int, alive: NDArray[np.bool_]) -> None:
+        w, x, y, z = d.qpos[3:7]  # (w, x, y, z): the base's yaw, its heading
+        pos[t], yaw[t] = d.qpos[:2], np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        if not alive[0] and fell[0] < 0:
+            fell[0] = t
+    alive = _rollout(policy, m, substeps, layout, setup, [d],
+                     lambda t: np.array([[vx[t], 0.0, 0.0]]), steps,
+                     np.random.default_rng(seed), _fall_height(layout, min_height_m), log)
+    vel = np.gradient(pos, 1.0 / hz, axis=0)
+    along = vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw)
+    return {"setup": setup.name, "survived": bool(alive[0]), "fell_at_step": fell[0],
+            "command_at_fall_m_s": float(vx[fell[0]]) if fell[0] >= 0 else float("nan"),
+            "command_m_s": vx, "speed_heading_m_s": along}
 
 
 def standard_setups() -> list[Setup]:

@@ -5,9 +5,10 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 PROTOCOLS = ("sweep", "gait", "turn", "push", "stand", "stairs", "sim2sim")
-# run when named (or with `all`), not by default: the sweep up and back down and the step
-# sequences of issue 39 (about 5 min for a 3.5 m/s top on 2 cores)
-EXTRA_PROTOCOLS = ("transitions",)
+# run when named (or with `all`), not by default: issue 39's sweep up and back down with the
+# step sequences (about 5 min for a 3.5 m/s top on 2 cores), and the sweep in the standalone
+# runner under nine physics setups
+EXTRA_PROTOCOLS = ("transitions", "sim2sim_sweep")
 ALL_PROTOCOLS = PROTOCOLS + EXTRA_PROTOCOLS
 
 

@@ -140,7 +140,8 @@ def sweep_series(rec: Recording, rule: ContactRule, i: int = 0) -> pd.DataFrame:
                        "speed_world_x_m_s": world_x, "force_z_l_n": w["sole_force_z_n"][:, 0],
                        "force_z_r_n": w["sole_force_z_n"][:, 1], "contact_l": c[:, 0],
                        "contact_r": c[:, 1]})
-    df["cycle_speed_m_s"] = np.interp(t, mids, cyc) if len(mids) > 1 else np.nan
+    df["cycle_speed_m_s"] = (np.interp(t, mids, cyc, left=np.nan, right=np.nan)  # no cycle: none
+                             if len(mids) > 1 else np.nan)
     return df
 
 

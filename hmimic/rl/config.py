@@ -92,6 +92,10 @@ class TrainConfig(BaseModel):
     buffer_size: int = Field(100_000, ge=1000)
     style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
     checkpoint_every: int = Field(25, ge=1)
+    warm_start_std: float | None = Field(None, gt=0, description=(
+        "train --init-from: raise the actor's action std to at least this on every joint "
+        "(action units), so a policy whose noise has shrunk explores again; None: keep the "
+        "source's std"))
     warm_start_critic: bool = Field(True, description=(
         "train --init-from takes over the source's motion critic when the loss is the same; "
         "false: a fresh critic under every loss (a fair loss comparison from one warm start)"))

@@ -145,7 +145,9 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
     below 1 can come from either side: reference frames the critic scores low (a spread stand
     label) do not mean that the policy's motion passes for the reference's. `heldout_auc`, the
     chance that a reference sample scores above a policy sample (ties half), needs no
-    threshold: 1.0 is a critic that ranks every reference frame above every policy one."""
+    threshold: 1.0 is a critic that ranks every reference frame above every policy one; per
+    label, `heldout_auc_<label>` ranks that label's reference frames against every policy
+    sample (which gait gives the policy away)."""
     with torch.no_grad():
         d_r, d_g = critic(ref), critic(gen)
         mid = 0.0 if loss in ("bce", "lsgan") else float(0.5 * (d_r.mean() + d_g.mean()))
@@ -156,8 +158,16 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
                                     + 0.5 * (d_r[:, None] == d_g[None]).float().mean())}
         for name, mask in (ref_groups or {}).items():
             if bool(mask.any()):
-                out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[mask.to(ref_ok.device)].mean())
+                m = mask.to(ref_ok.device)
+                out[f"heldout_ref_called_ref_{name}"] = float(ref_ok[m].mean())
+                out[f"heldout_auc_{name}"] = _auc(d_r[m], d_g)
         return out
+
+
+def _auc(d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+    """The chance that a reference sample scores above a policy sample (ties half)."""
+    return float((d_r[:, None] > d_g[None]).float().mean()
+                 + 0.5 * (d_r[:, None] == d_g[None]).float().mean())
 
 
 def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0,

@@ -82,3 +82,10 @@ def take_over(alg: Any, state: dict[str, Any], critic: bool = True) -> list[str]
     for name, default in running.items():  # older checkpoints lack d_gen_std: its default
         setattr(alg, name, float(state.get(name, default)))
     return taken + [n for n in running if n in state]
+
+
+@torch.no_grad()
+def raise_std(ac: ActorCritic, floor: float) -> list[float]:
+    """In place: every joint's action std becomes max(std, floor); returns the new stds."""
+    ac.log_std.clamp_(min=float(np.log(floor)))
+    return ac.log_std.exp().tolist()

@@ -13,7 +13,7 @@ import pandas as pd
 from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import config_from, read_run_json
 from hmimic.stages._files import save_fig
-from hmimic.stages._transitions import transitions_section
+from hmimic.stages._transitions import sim2sim_sweep_section, transitions_section
 
 
 def md_table(df: pd.DataFrame, cols: list[str] | None = None, digits: int = 3) -> str:
@@ -251,7 +251,8 @@ def _sim2sim_section(r: dict[str, Any]) -> list[str]:
 SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_section,
             "push": _push_section, "stand": _stand_section, "stairs": _stairs_section,
             "sim2sim": _sim2sim_section,
-            "transitions": lambda r: transitions_section(r, md_table)}
+            "transitions": lambda r: transitions_section(r, md_table),
+            "sim2sim_sweep": lambda r: sim2sim_sweep_section(r, md_table)}
 
 
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],

@@ -37,7 +37,11 @@ from hmimic.stages._index import read_index
 from hmimic.stages._policy import evaluation_env, load_policy, write_policy_files
 from hmimic.stages._report import write_report
 from hmimic.stages._sim import index_robot, load_reference, load_sim, write_video
-from hmimic.stages._transitions import run_transitions, summarize_transitions
+from hmimic.stages._transitions import (
+    run_sim2sim_sweep,
+    run_transitions,
+    summarize_transitions,
+)
 
 DEFAULT_INDEX = Path("data/processed/retarget/index.json")
 PUSH_MAGNITUDES = np.round(np.arange(0.2, 1.01, 0.1), 2)
@@ -324,7 +328,8 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
         "stairs": lambda: run_stairs(ctx, out, envs),
         "sim2sim": lambda: run_sim2sim(ctx, out),
         "transitions": lambda: run_transitions(ctx, out, envs, cfg.transition_episodes, v_max,
-                                               transitions_index, video, _video)}
+                                               transitions_index, video, _video),
+        "sim2sim_sweep": lambda: run_sim2sim_sweep(ctx, out, v_max)}
     for p in protocols:
         if progress:
             progress(p)
@@ -381,4 +386,8 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
                         "training_randomization": results["sim2sim"]["randomization"]}
     if "transitions" in results:
         s["transitions"] = summarize_transitions(results["transitions"])
+    if "sim2sim_sweep" in results:
+        r = results["sim2sim_sweep"]
+        s["sim2sim_sweep"] = {"table": _records(r["table"]), "v_max": r["v_max"],
+                              "survived_changed": r["survived_changed"], "changed": r["changed"]}
     return s

@@ -284,6 +284,10 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     if remapped:
         W.remap_actions(runner.alg.ac, old_scale, old_off, runner.action_scale_q,
                         runner.action_offset_q)
+    std_note = ""
+    if runner.cfg.warm_start_std is not None:
+        W.raise_std(runner.alg.ac, runner.cfg.warm_start_std)
+        std_note = f"; action std raised to at least {runner.cfg.warm_start_std:g}"
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
     critic_note = "" if keep_critic else \
         f"; motion critic fresh ({_fresh_critic_why(old_cfg, same_loss, same_input)})"
@@ -293,7 +297,7 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
             "note": f"warm start from {src} (iteration {state['iteration']}, "
                     f"{int(state.get('samples', 0)):,} samples): networks and normalisers "
                     f"taken over{', actor remapped to the new action mapping' if remapped else ''}"
-                    f"{critic_note}"
+                    f"{critic_note}{std_note}"
                     f"; optimisers, counters and envs fresh; critic buffer refilled by {steps} "
                     "steps of that policy"}
 

@@ -60,3 +60,20 @@ def test_protocols_on_the_committed_walker(data_dir) -> None:
     assert t["survival"] == t["survived"] / t["episodes"]
     seg = steps["segments"]
     assert list(seg["command_m_s"]) == [0.0, 1.0, 0.0]
+
+
+def test_sim2sim_sweep_in_the_standalone_runner(tmp_path, data_dir) -> None:
+    """The walker exported and swept to 0.6 m/s at 0.3 m/s^2 in the standalone runner under
+    the training physics: it survives, and its per-step heading speed is its base's."""
+    from hmimic.deploy import runner as D
+    from hmimic.stages._policy import write_policy_files
+    from hmimic.stages.evaluate import Context
+
+    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
+    write_policy_files(ctx.tp, tmp_path / "policy")
+    layout = D.load_layout(str(tmp_path / "policy.json"))
+    pol = D.OnnxPolicy(str(tmp_path / "policy.onnx"))
+    r = D.run_sweep(pol, ctx.xml, layout, D.Setup(), 0.6, accel=0.3, hold_top_s=2.0)
+    assert r["survived"] and np.isnan(r["command_at_fall_m_s"])
+    assert r["command_m_s"][-1] == pytest.approx(0.6) and r["command_m_s"][0] == 0.0
+    assert 0.3 < float(np.mean(r["speed_heading_m_s"][-50:])) < 0.9

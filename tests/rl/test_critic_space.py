@@ -67,5 +67,7 @@ def test_latest_transitions_and_heldout_accuracy():
     assert r["heldout_ref_called_ref_stand"] == 0.75 and "heldout_ref_called_ref_run" not in r
     assert abs(r["heldout_accuracy"] - 0.95) < 1e-6
     assert abs(r["heldout_auc"] - 0.9) < 1e-6  # the misplaced one ranks below all 10 policy
+    # per label: stand's 4 frames hold the misplaced one (3 of 4 rank above every policy one)
+    assert abs(r["heldout_auc_stand"] - 0.75) < 1e-6 and r["heldout_auc_walk"] == 1.0
     assert heldout_rates(c, gen, gen, "bce")["heldout_auc"] == 0.5  # all tied
 

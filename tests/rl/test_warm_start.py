@@ -176,3 +176,31 @@ def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_pat
     (tmp_path / "mid" / "config.json").write_text("{not json")  # a damaged source: one line
     with pytest.raises(InputFileError, match=r"mid.config\.json"):
         lineage_rows(Path("top"), json.loads(Path("top/config.json").read_text()))
+
+
+def test_warm_start_std_raises_the_noise_and_keeps_the_mean(urdf, retargeted, tmp_path):
+    """warm_start_std: every joint's action std at least the floor after the warm start, the
+    larger ones and the actor's mean untouched (issue 39: the walker's legs had shrunk to
+    0.04-0.06, which pinned the KL rule's rate at lr_min)."""
+    from hmimic.rl.warm_start import raise_std
+    from hmimic.stages._sim import build_runner
+    from hmimic.stages.train import resolve_config, warm_start
+
+    src = tmp_path / "src"
+    _train(["--index", str(retargeted), *TINY, "-o", str(src)])
+    state = torch.load(src / "checkpoint.pt", weights_only=False)
+    state["ac"]["log_std"][:3] = float(np.log(0.05))
+    state["ac"]["log_std"][3:] = float(np.log(0.5))
+    tiny = {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
+            "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000}
+    cfg = resolve_config("demo", None, {"env": {"num_envs": 4}}, tiny | {"warm_start_std": 0.2})
+    runner = build_runner(cfg, None, retargeted)
+    lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
+    std = runner.alg.ac.log_std.exp().detach().numpy()
+    np.testing.assert_allclose(std[:3], 0.2, rtol=1e-6)
+    np.testing.assert_allclose(std[3:], 0.5, rtol=1e-6)
+    assert "action std raised to at least 0.2" in lineage["note"]
+    for k, v in runner.alg.ac.actor.state_dict().items():  # the mean: the source's
+        np.testing.assert_array_equal(v.numpy(), state["ac"][f"actor.{k}"].numpy())
+    ac = ActorCritic(2, 2, (4,), (4,), init_std=0.01)
+    assert raise_std(ac, 0.1) == pytest.approx([0.1, 0.1])
