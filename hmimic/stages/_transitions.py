@@ -53,6 +53,7 @@ def run_transitions(ctx: Any, out: Path, envs: int, episodes: int, v_max: float 
     res["steps"] = T.step_transitions(ctx.env(episodes), ctx.act, joint_names=ctx.names)
     res["run_fit"], walks = reference_by_speed(index, ctx.names, ctx.model.jnt_range[1:, 0],
                                                ctx.model.jnt_range[1:, 1])
+    res["saturation"] = hold_saturation(ctx, res)
     up = res["table"][res["table"]["phase"] == "up"] if not res["table"].empty else res["table"]
     res["transitions"] = detect_transitions(up.reset_index(drop=True))
     res["v_max"] = top
@@ -62,6 +63,7 @@ def run_transitions(ctx: Any, out: Path, envs: int, episodes: int, v_max: float 
                     save_table(res["stood_again"], out / "transitions_stood.parquet"),
                     save_table(res["steps"]["table"], out / "transitions_steps.parquet"),
                     save_table(res["steps"]["segments"], out / "transitions_segments.parquet"),
+                    save_table(res["saturation"], out / "transitions_saturation.parquet"),
                     save_fig(sweep_figure(res["series"], res["table"],
                                           f"{name}: sweep 0 -> {top:g} -> 0 m/s at 0.1 m/s^2"),
                              out / "sweep_updown.png"),
@@ -71,6 +73,27 @@ def run_transitions(ctx: Any, out: Path, envs: int, episodes: int, v_max: float 
     if video and video_fn is not None:
         res["files"].append(video_fn(ctx, res["recording"], out / f"sweep_0-{top:g}-0mps.mp4"))
     return res
+
+
+def hold_saturation(ctx: Any, res: dict[str, Any]) -> pd.DataFrame:
+    """Per joint over the top hold (all environments alive): the share of steps whose torque
+    sits on the actuator law's envelope (hmimic.sim.actuators.saturation), the share at 95 % of
+    the velocity limit or more, and the 95th percentiles of |torque| / effort and |speed| /
+    velocity limit."""
+    from hmimic.sim.actuators import effort_limits, saturation
+
+    rec, sch = res["recording"], res["schedule_s"]
+    a, b = int(round(sch["top_at"] / rec.dt_s)), int(round(sch["down_at"] / rec.dt_s))
+    live = rec.alive[a:b]
+    tau, qv = rec.joint_torque_nm[a:b][live], rec.qvel[a:b][live]  # (K, nu)
+    v_max, eff = ctx.robot.v_max, effort_limits(ctx.model)
+    if len(tau) == 0:
+        return pd.DataFrame({"joint": ctx.names})
+    sat = saturation(ctx.model, tau, qv)
+    return pd.DataFrame({"joint": ctx.names, "torque_on_envelope": sat.mean(axis=0),
+                         "speed_over_95pct": (np.abs(qv) >= 0.95 * v_max).mean(axis=0),
+                         "torque_p95_ratio": np.percentile(np.abs(tau) / eff, 95, axis=0),
+                         "speed_p95_ratio": np.percentile(np.abs(qv) / v_max, 95, axis=0)})
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
@@ -85,6 +108,7 @@ def summarize_transitions(r: dict[str, Any]) -> dict[str, Any]:
             "stood_within_3s": int((stood["settle_s"] <= 3.0).sum()),
             "steps": _records(r["steps"]["table"]),
             "segments": _records(r["steps"]["segments"]), "run_fit": r["run_fit"],
+            "saturation_at_top": _records(r["saturation"]),
             "schedule_s": r["schedule_s"]}
 
 
@@ -111,6 +135,11 @@ def transitions_section(r: dict[str, Any], md_table: Any) -> list[str]:
             "Step sequences (each value held 5 s; speed and gait over each segment's last "
             "3 s):", "", md_table(r["steps"]["table"]), "",
             md_table(r["steps"]["segments"]), "",
+            "Actuators over the top hold, the ten joints most often on the torque envelope "
+            "(`transitions_saturation.parquet` has all):", "",
+            md_table(r["saturation"].sort_values("torque_on_envelope", ascending=False)
+                     .head(10)) if "torque_on_envelope" in r["saturation"] else "(none alive)",
+            "",
             "![sweep up and down](sweep_updown.png)", "",
             "![gait against speed](gait_vs_speed.png)", ""]
 

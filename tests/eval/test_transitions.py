@@ -53,6 +53,13 @@ def test_protocols_on_the_committed_walker(data_dir) -> None:
     assert len(res["stood_again"]) == 2
     row = res["table"].iloc[-1]
     assert 0.5 < row["peak_force_bw"] < 4.0  # a walker's stance peaks at 1-2 body weights
+    from hmimic.stages._transitions import hold_saturation
+
+    sat = hold_saturation(ctx, res)
+    assert list(sat["joint"]) == ctx.names
+    assert ((sat["torque_on_envelope"] >= 0) & (sat["torque_on_envelope"] <= 1)).all()
+    legs = sat[sat["joint"].str.contains("LEG")]
+    assert (legs["speed_p95_ratio"] < 1.0).all()  # a walk is far from 17 rad/s
     steps = step_transitions(ctx.env(2), ctx.act, {"0-1-0": ((0.0, 2.0), (1.0, 4.0),
                                                               (0.0, 4.0))},
                              joint_names=ctx.names)
