@@ -176,6 +176,14 @@ def alternating_steps(contact: Mask, sole_pos_world_m: Array, dt_s: float
     return 0.5 / float(np.mean(times)), 2.0 * float(np.mean(lengths)), len(pairs)
 
 
+def midstance_knee(contact: Mask, q_knees: Array) -> float:
+    """Mean knee flexion [rad] at the middle frame of each interior stance of each foot:
+    `q_knees` (T, 2), the left and right knee angles (the paper's "straight-leg" walking)."""
+    vals = [float(q_knees[(s + e - 1) // 2, f]) for f in range(2)
+            for s, e, val in mask_runs(contact[:, f]) if val and s > 0 and e < len(contact)]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
 def force_and_power_metrics(sole_force_z_n: Array, contact: Mask, body_weight_n: float,
                             joint_torque_nm: Array | None = None, qvel: Array | None = None,
                             speed_m_s: float = 0.0) -> dict[str, float]:

@@ -25,6 +25,7 @@ from hmimic.eval.gait import (
     heading_speed,
     kinematic_contact,
     mask_runs,
+    midstance_knee,
     per_cycle_speed,
     yaw_of,
 )
@@ -43,7 +44,8 @@ KINEMATIC_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight"
 
 
 def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactRule,
-                   joint_names: list[str], q_lo: Array, q_hi: Array) -> dict[str, Any] | None:
+                   joint_names: list[str], q_lo: Array, q_hi: Array,
+                   knees: tuple[int, int] | None = None) -> dict[str, Any] | None:
     """Gait and posture metrics of environment i over steps [start, stop), None if it was
     not alive for at least half of them. Stance is the force rule's (hmimic.eval.gait.
     force_contact); the kinematic rule's numbers are kept beside them as `<key>_kin`."""
@@ -67,6 +69,8 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     m["gait"] = classify_gait(m, rule)  # physics flight: a sliding foot is not a flight
     m["mean_force_z_n_l"], m["mean_force_z_n_r"] = (float(x) for x in w["sole_force_z_n"].mean(0))
     m.update(posture_metrics(w["q"], joint_names, q_lo, q_hi))
+    if knees is not None:
+        m["knee_midstance_rad"] = midstance_knee(c, w["q"][:, list(knees)])
     cmd = w["command"][:, 0]
     m["command_m_s"] = float(cmd.mean())
     m["tracking_error_m_s"] = float(abs(m["speed_heading_m_s"] - cmd.mean()))
@@ -152,12 +156,14 @@ def clip_speed(c: ClipArrays) -> float:
 
 
 def reference_metrics(c: ClipArrays, rule: ContactRule, joint_names: list[str], q_lo: Array,
-                      q_hi: Array) -> dict[str, Any]:
+                      q_hi: Array, knees: tuple[int, int] | None = None) -> dict[str, Any]:
     dt = 1.0 / c.fps
     contact = kinematic_contact(c.feet_pos_world_m, dt, rule, speed_m_s=clip_speed(c))
     m: dict[str, Any] = gait_metrics(c.feet_pos_world_m, c.root_pos_m, c.root_quat_wxyz, dt, rule,
                                      contact=contact)
     m.update(posture_metrics(c.q, joint_names, q_lo, q_hi))
+    if knees is not None:
+        m["knee_midstance_rad"] = midstance_knee(contact, c.q[:, list(knees)])
     m["command_m_s"] = clip_speed(c)
     return m
 
@@ -165,7 +171,8 @@ def reference_metrics(c: ClipArrays, rule: ContactRule, joint_names: list[str], 
 def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], reps: int,
                       joint_names: list[str], rule: ContactRule = DEFAULT_RULE,
                       accel: float = 0.5, settle_s: float = 2.0, window_s: float = 8.0,
-                      hooks: tuple[Hook, ...] = ()) -> dict[str, Any]:
+                      hooks: tuple[Hook, ...] = (), knees: tuple[int, int] | None = None
+                      ) -> dict[str, Any]:
     """Policy at each clip's measured speed (reps envs each) beside the clip itself.
 
     env_for(n) builds an env of n environments; `hooks` run before each step (e.g. the heading
@@ -185,10 +192,10 @@ def gait_vs_reference(env_for: Any, policy: Policy, clips: list[ClipArrays], rep
     rec = record(env, policy, schedule, steps, hooks, contact_slip=True)
     rows, feats, gaps = [], {}, []
     for k, c in enumerate(clips):
-        ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi)
+        ref = reference_metrics(c, rule, joint_names, env.q_lo, env.q_hi, knees)
         ids = range(k * reps, (k + 1) * reps)
-        pol = [window_metrics(rec, i, start, steps, rule, joint_names, env.q_lo, env.q_hi)
-               for i in ids]
+        pol = [window_metrics(rec, i, start, steps, rule, joint_names, env.q_lo, env.q_hi,
+                              knees) for i in ids]
         alive = [m for m in pol if m is not None]
         rows.append(_pair_row(c, ref, alive, reps))
         wins = [rec.env(i, start, steps) for i in ids]
@@ -208,7 +215,7 @@ PAIR_KEYS = ("step_freq_hz", "stride_m", "duty", "double_support", "flight", "cl
              "contact_slip_late_m_s", "speed_heading_m_s", "yaw_rate_deg_s", "yaw_sway_deg",
              "step_time_asym", "step_length_asym",
              "base_height_m", "trunk_pitch_deg", "amplitude_rad_LARM", "amplitude_rad_RARM",
-             "amplitude_rad_LLEG", "amplitude_rad_CHEST", "near_limit_max",
+             "amplitude_rad_LLEG", "amplitude_rad_CHEST", "knee_midstance_rad", "near_limit_max",
              "joints_near_limit_over_20pct")
 
 

@@ -62,6 +62,14 @@ class Context:
         self.model, self.xml = self.tp.model, self.tp.xml
         self.names = list(self.robot.actuated_joints)
 
+    @property
+    def knees(self) -> tuple[int, int] | None:
+        """The knee joints' indices (the spec's l_knee / r_knee roles), where it names both."""
+        roles = self.robot.config.roles
+        l, r = roles.get("l_knee"), roles.get("r_knee")
+        return (self.names.index(l), self.names.index(r)) if l in self.names and \
+            r in self.names else None
+
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.tp.act(obs)
 
@@ -106,7 +114,8 @@ def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: 
     ref = load_reference(index)
     clips = [c for c in ref.clips if c.label != "stand"]
     hooks = (heading_hold(heading_hold_gain),) if heading_hold_gain else ()
-    res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names, hooks=hooks)
+    res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names, hooks=hooks,
+                              knees=ctx.knees)
     res["heading_hold_gain"] = heading_hold_gain
     labels = {c.name: c.label for c in clips}
     w1 = pd.DataFrame(distance_table(res["policy_features"], res["reference_features"], labels,

@@ -69,3 +69,16 @@ def test_line_fit_by_hand_and_alternating_steps() -> None:
     pos[:, 1, 0] = 1.0
     freq, stride, n = alternating_steps(c, pos, dt)
     assert n == 2 and freq == pytest.approx(1.25) and stride == pytest.approx(2.0)
+
+
+def test_midstance_knee_by_hand() -> None:
+    from hmimic.eval.gait import midstance_knee
+
+    c = np.zeros((20, 2), dtype=bool)
+    c[2:7, 0] = True  # interior stance, middle frame 4
+    c[10:14, 1] = True  # interior stance, middle frame (10 + 13) // 2 = 11
+    c[16:20, 0] = True  # runs to the window's end: not counted
+    q = np.zeros((20, 2))
+    q[4, 0], q[11, 1], q[18, 0] = 0.2, 0.4, 9.0
+    assert midstance_knee(c, q) == pytest.approx(0.3)
+    assert np.isnan(midstance_knee(np.zeros((5, 2), dtype=bool), q[:5]))
