@@ -18,8 +18,8 @@ from hmimic.cli._common import (
 from hmimic.errors import ConfigError
 from hmimic.eval.config import ALL_PROTOCOLS, PROTOCOLS, EvaluateConfig
 from hmimic.io.artifacts import write_json
+from hmimic.stages._compare import compare_runs
 from hmimic.stages._config import resolve
-from hmimic.stages._report import compare_runs
 from hmimic.stages._robot import resolve_robot
 from hmimic.stages.evaluate import run_evaluate
 

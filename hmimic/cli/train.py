@@ -17,7 +17,7 @@ from hmimic.cli._common import (
 )
 from hmimic.io.artifacts import write_json
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
-from hmimic.stages.train import resolve_config, run_train
+from hmimic.stages.train import check_output, resolve_config, run_train
 
 
 @user_errors
@@ -50,6 +50,7 @@ def train(
     """Train a velocity-conditioned policy against the motion critic.
 
     Config precedence: defaults < --preset < --config < explicit flags < --set."""
+    check_output(output, resume)  # a refusal before the config line and the progress bar
     over = parse_overrides(set_)
     flags: dict = {"loss": loss, "seed": seed}
     if num_envs is not None:

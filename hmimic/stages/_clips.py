@@ -119,6 +119,15 @@ class PreparedClip:
     skip: int
 
 
+def check_clip(job: ClipJob) -> None:
+    """Read the clip and bind it (a malformed file, a missing joint or a bad binding raises the
+    same one-line error retarget would), without solving anything: run on every input before
+    the first output is written, so a bad clip leaves nothing behind."""
+    clip = read_bvh(job.bvh)
+    skel, _, _ = skeleton_from_bvh(clip, *_bvh_units(job))
+    _binding_for(job, load_model(job.robot), skel, clip.joint_lines)
+
+
 def prepare_clip(job: ClipJob) -> PreparedClip:
     clip = read_bvh(job.bvh)
     skel, motion, _ = skeleton_from_bvh(clip, *_bvh_units(job))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import json
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
@@ -47,3 +48,34 @@ def locked_output(arg: str, command: str) -> Callable[[F], F]:
                 return fn(*args, **kwargs)
         return wrapper  # type: ignore[return-value]
     return deco
+
+
+#: what an evaluation's sim-to-sim protocols export into the report folder
+EXPORT_FILES = ("export/policy.json", "export/policy.onnx", "export/policy.ts")
+
+
+def previous_outputs(out: Path) -> list[str]:
+    """The files an earlier evaluation wrote into `out` (its summary.json's list; an older
+    one without the list: its tables, figures and videos), [] where `out` holds none."""
+    old = out / "summary.json"
+    if not old.is_file():
+        return []
+    try:
+        prev = json.loads(old.read_text())
+    except (OSError, ValueError):
+        return []
+    if prev.get("schema", {}).get("name") != "hmimic.evaluation":
+        return []  # not an evaluation's folder: nothing here is ours to remove
+    if "files" in prev:
+        return list(prev["files"])
+    return [p.name for ext in ("parquet", "png", "mp4") for p in out.glob(f"*.{ext}")]
+
+
+def remove_stale(out: Path, previous: list[str], written: set[str]) -> None:
+    """Remove what the earlier evaluation wrote and this one did not (a report's folder holds
+    one report: no tables of a protocol that did not run beside it)."""
+    for f in previous:
+        if f in written or (f.startswith("export/") and any(w.startswith("export/")
+                                                            for w in written)):
+            continue
+        (out / f).unlink(missing_ok=True)

@@ -1,5 +1,5 @@
-"""Shared by the stages (not a stage): report.md of an evaluation folder and the loss comparison
-(`hmimic evaluate --compare`)."""
+"""Shared by the stages (not a stage): report.md of an evaluation folder (the loss comparison,
+`hmimic evaluate --compare`, is hmimic.stages._compare)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from hmimic.io.artifacts import atomic_path, write_json
-from hmimic.stages._checkpoint import config_from, read_run_json
-from hmimic.stages._files import save_fig
+from hmimic.io.artifacts import atomic_path
 from hmimic.stages._transitions import sim2sim_sweep_section, transitions_section
 
 
@@ -98,7 +96,7 @@ def _gait_section(res: dict[str, Any]) -> list[str]:
 
 
 def _targets_text(t: pd.DataFrame) -> str:
-    rows = _gait_rows(t.to_dict("records"))
+    rows = gait_rows(t.to_dict("records"))
     return md_table(pd.DataFrame(rows)) if rows else "(no walk clip in the index)"
 
 
@@ -255,6 +253,18 @@ SECTIONS = {"sweep": _sweep_section, "gait": _gait_section, "turn": _turn_sectio
             "sim2sim_sweep": lambda r: sim2sim_sweep_section(r, md_table)}
 
 
+def randomisation_note(cfg: Any) -> str:
+    """Which physics the evaluation's environments run: environment 0 the nominal, the others
+    a draw from the config's randomisation ranges, which the run trained under or not."""
+    trained = bool(getattr(getattr(cfg, "env", None), "randomization", None)
+                   and cfg.env.randomization.enabled)
+    return ("Environment 0 of each batch has the nominal physics, the others draw theirs from "
+            "the randomisation ranges the run trained under." if trained else
+            "Environment 0 of each batch has the nominal physics, the others draw theirs from "
+            "the config's randomisation ranges, which this run did not train under "
+            "(env.randomization.enabled false).")
+
+
 def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dict[str, Any],
                  cfg: Any) -> Path:
     """report.md: a header, then one section per protocol run (in SECTIONS' order), videos."""
@@ -263,8 +273,7 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
              f"hmimic {meta['hmimic_version']} at commit {meta['git_commit']}; seed "
              f"{meta['config']['seed']}; deterministic actions. Every number below comes from "
              "the simulated physics (body positions, contact sensors), not from the policy's "
-             "outputs. Environment 0 of each batch has the nominal physics, the others draw "
-             "theirs from the training randomisation ranges. Contact rule: "
+             f"outputs. {randomisation_note(cfg)} Contact rule: "
              f"`{json.dumps(meta['config']['contact_rule'])}`.", ""]
     for name, section in SECTIONS.items():
         if name in results:
@@ -278,114 +287,7 @@ def write_report(out: Path, run_name: str, results: dict[str, Any], summary: dic
     return path
 
 
-LAST_10 = {"critic/d_ref_mean": "D_ref", "critic/d_gen_mean": "D_gen",
-           "critic/heldout_accuracy": "heldout_acc",
-           "critic/heldout_policy_called_policy": "policy_called_policy",
-           "critic/heldout_auc": "heldout_auc",
-           "reward/style_reward": "rS_mean",
-           "reward/style_reward_std": "rS_std", "reward/vel_lin": "rV_lin",
-           "episode_length": "episode_len", "vel_x_abs_err": "vx_err_m_s"}
-IGNORED_KEYS = ("torch_threads", "inference_threads", "env.nthread", "checkpoint_every",
-                "iterations", "device", "compile")
-
-
-def _flat(d: dict[str, Any], pre: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        out |= _flat(v, f"{pre}{k}.") if isinstance(v, dict) else {f"{pre}{k}": v}
-    return out
-
-
-def config_changes(cfgs: list[dict[str, Any]]) -> list[str]:
-    """Per run, the config fields that differ from the first run (threads and the like
-    ignored), as `key=value` text: what an ablation arm changed. Fields that only some runs
-    have (configs of different hmimic versions) are left out."""
-    flat = [_flat(c) for c in cfgs]
-    keys = sorted(set.intersection(*(set(f) for f in flat)))
-    out = []
-    for f in flat:
-        diff = [f"{k}={f.get(k)}" for k in keys if f.get(k) != flat[0].get(k)
-                and not k.endswith(IGNORED_KEYS)]
-        out.append(", ".join(diff) or "-")
-    return out
-
-
-def training_row(df: pd.DataFrame) -> dict[str, Any]:
-    """Fig. 5 numbers (range and last-half std of D and r^S) and the last-10 % means."""
-    row: dict[str, Any] = {"samples": int(df["samples"].iloc[-1])}
-    half, tail = df.iloc[len(df) // 2:], df.iloc[-max(1, len(df) // 10):]
-    for col in ("critic/d_ref_mean", "critic/d_gen_mean", "reward/style_reward"):
-        if col in df:
-            row[f"{col} range"] = float(df[col].max() - df[col].min())
-            row[f"{col} last-half std"] = float(half[col].std())
-    row |= {name: float(tail[col].mean()) for col, name in LAST_10.items() if col in df}
-    return row
-
-
-def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
-    """Paper Fig. 5 and the ablation table: per run, what its config changed against the first
-    run, the critic and style-reward numbers over the last 10 % of training, W-1 to the walk
-    references and the gait at matched commands (from each run's evaluation, if there is
-    one), with the walking targets checked."""
-    from hmimic.viz.eval_plots import compare_figure
-
-    dfs: dict[str, pd.DataFrame] = {}
-    rows: list[dict[str, Any]] = []
-    gait_rows: list[dict[str, Any]] = []
-    cfgs: list[dict[str, Any]] = []
-    for r in runs:
-        df = pd.read_parquet(r / "metrics.parquet")
-        cfg = read_run_json(r / "config.json")["config"]
-        dfs[r.name] = df
-        # resolved in today's schema: a field newer than a run's config shows its default
-        cfgs.append(config_from(cfg, r / "config.json").model_dump(mode="json"))
-        summary = _evaluation_summary(r)
-        rows.append({"run": r.name, "loss": cfg["loss"]} | training_row(df)
-                    | _w1_numbers(summary))
-        gait_rows += [{"run": r.name} | g
-                      for g in _gait_rows(summary.get("gait", {}).get("table", []))]
-    for row, change in zip(rows, config_changes(cfgs), strict=True):
-        row["changes"] = change
-    out.mkdir(parents=True, exist_ok=True)
-    table, gait = pd.DataFrame(rows), pd.DataFrame(gait_rows)
-    fig = save_fig(compare_figure(dfs), out / "compare.png")
-    lines = ["# Run comparison", "", "Training numbers: `range` and `last-half std` over the "
-             "run (paper Fig. 5), the rest means over its last 10 % of iterations. `changes`: "
-             "config fields that differ from the first run.", "", md_table(table), ""]
-    if not gait.empty:
-        lines += ["## Gait at matched commands (policy / reference)", "",
-                  "From each run's `gait` evaluation; `targets` counts the walking targets met "
-                  "(step frequency and stride within 30 %, clearance >= 5 cm, slip <= 5 cm/s, "
-                  "duty within 0.15, heading drift <= 0.5 deg/s, joint limits).", "",
-                  md_table(gait), ""]
-    lines += [f"![compare]({fig})", ""]
-    with atomic_path(out / "compare.md") as tmp:
-        tmp.write_text("\n".join(lines) + "\n")
-    res = {"table": json.loads(table.to_json(orient="records")),
-           "gait": json.loads(gait.to_json(orient="records")), "figure": fig}
-    write_json(out / "compare.json", res)
-    return res
-
-
-def _evaluation_summary(run: Path) -> dict[str, Any]:
-    """The run's evaluation summary.json (reports/RUN or RUN/evaluation), or {}."""
-    for cand in (Path("reports") / run.name / "summary.json", run / "evaluation" /
-                 "summary.json"):
-        if cand.is_file():
-            return dict(json.loads(cand.read_text()))
-    return {}
-
-
-def _w1_numbers(summary: dict[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for r in summary.get("gait", {}).get("w1", []):
-        if r["group"] == "all" and r["reference"] == "label:walk":
-            out["w1_walk"], out["w1_walk_floor"] = r["w1_mean"], r["floor_mean"]
-            out["w1_walk_excess"] = r["w1_mean"] - r["floor_mean"]
-    return out
-
-
-def _gait_rows(table: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def gait_rows(table: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per walk clip of a gait table: policy / reference pairs and the walking targets met."""
     from hmimic.eval.targets import walk_target_checks
 

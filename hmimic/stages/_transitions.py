@@ -17,7 +17,7 @@ from hmimic.eval import transitions as T
 from hmimic.eval.gait import DEFAULT_RULE
 from hmimic.eval.protocols import detect_transitions, reference_metrics
 from hmimic.eval.run_fit import run_reference_fit
-from hmimic.stages._files import save_fig, save_table
+from hmimic.stages._files import EXPORT_FILES, save_fig, save_table
 from hmimic.stages._sim import load_reference
 
 COLS = ["phase", "bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "speed_heading_m_s",
@@ -179,7 +179,7 @@ def run_sim2sim_sweep(ctx: Any, out: Path, v_max: float | None, bin_m_s: float =
     changed = table[table["setup"] != "training"]
     return {"table": table, "v_max": top, "survived_changed": int(changed["survived"].sum()),
             "changed": len(changed),
-            "files": [save_table(table, out / "sim2sim_sweep.parquet"), "export/policy.json"]}
+            "files": [save_table(table, out / "sim2sim_sweep.parquet"), *EXPORT_FILES]}
 
 
 def sim2sim_sweep_section(r: dict[str, Any], md_table: Any) -> list[str]:

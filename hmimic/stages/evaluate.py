@@ -30,7 +30,7 @@ from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
 from hmimic.stages._checkpoint import run_config
-from hmimic.stages._files import locked_output
+from hmimic.stages._files import EXPORT_FILES, locked_output, previous_outputs, remove_stale
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
 from hmimic.stages._index import read_index
@@ -112,7 +112,8 @@ def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: 
     from hmimic.viz.eval_plots import gait_bars
 
     ref = load_reference(index)
-    clips = [c for c in ref.clips if c.label != "stand"]
+    # the forward gaits only: a stand has no speed to match, a sidestep moves across its heading
+    clips = [c for c in ref.clips if c.label not in ("stand", "sidestep")]
     hooks = (heading_hold(heading_hold_gain),) if heading_hold_gain else ()
     res = P.gait_vs_reference(ctx.env, ctx.act, clips, reps, ctx.names, hooks=hooks,
                               knees=ctx.knees)
@@ -258,7 +259,7 @@ def run_sim2sim(ctx: Context, out: Path, seconds: float = 10.0) -> dict[str, Any
     table = pd.DataFrame(rows)
     return {"table": table, "randomization": ctx.cfg.env.randomization.model_dump(mode="json"),
             "fall_height_m": float(layout.get("termination", {}).get("min_base_height_m", 0.5)),
-            "files": [_save_table(table, out / "sim2sim.parquet"), "export/policy.json"]}
+            "files": [_save_table(table, out / "sim2sim.parquet"), *EXPORT_FILES]}
 
 
 def _video(ctx: Context, rec: Any, path: Path, env_i: int = 0) -> str:
@@ -325,6 +326,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
     if "gait" in protocols and index is not None:
         _check_index_robot(index, ctx.tp.resolved)
     out.mkdir(parents=True, exist_ok=True)
+    previous = previous_outputs(out)
     results: dict[str, Any] = {}
     timing: dict[str, float] = {}
     steps: dict[str, Callable[[], dict[str, Any]]] = {
@@ -353,12 +355,16 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
               "contact_rule": ContactRule().as_dict(),
               "push_magnitudes_m_s": PUSH_MAGNITUDES.tolist(),
               "stair_heights_m": list(STAIR_HEIGHTS_M)}
+    written = sorted({f for r in results.values() for f in r.get("files", [])}
+                     | {"summary.json", "report.md"})
     summary = summarize(results) | {"timing_s": timing,
-                                    "meta": make_meta(config, inputs),
+                                    "meta": make_meta(config, inputs), "files": written,
                                     "schema": {"name": "hmimic.evaluation", "version": 1}}
     write_json(out / "summary.json", summary)
     write_report(out, ctx.run.name, results, summary, ctx.cfg)
+    remove_stale(out, previous, set(written))
     return summary
+
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:

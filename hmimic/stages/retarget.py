@@ -23,7 +23,7 @@ from hmimic.robot.kinematics import fk_frames, fk_joints, tree_from_robot
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
-from hmimic.stages._clips import ClipJob, prepare_clip, sole_corners
+from hmimic.stages._clips import ClipJob, check_clip, prepare_clip, sole_corners
 from hmimic.stages._files import locked_output, save_fig
 from hmimic.stages._robot import (
     as_robot,
@@ -257,6 +257,9 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
     todo = [ClipJob(c, robot, out_dir / f"{c.stem}.parquet",
                     (bindings[i] if len(bindings) > 1 else bindings[0]) if bindings else None,
                     cfg, force) for i, c in enumerate(clips)]
+    for job in todo:  # every input checked before the first output is written
+        if _up_to_date(job) is None:
+            check_clip(job)
     reports = []
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:

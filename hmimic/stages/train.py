@@ -116,6 +116,17 @@ def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> Res
     return robot_for_input(explicit, index_robot(index), str(index))
 
 
+def check_output(out: Path, resume: bool) -> None:
+    """The run folder's refusals, before anything is printed or built: a resume needs a
+    checkpoint; a new run needs a folder without one."""
+    ckpt = out / "checkpoint.pt"
+    if resume and not ckpt.is_file():
+        raise ConfigError(f"--resume: no checkpoint in {out}")
+    if not resume and ckpt.is_file():
+        raise ConfigError(f"{out} already holds a run (checkpoint.pt): --resume continues "
+                          "it; give another -o for a new run")
+
+
 @locked_output("out", "train")
 def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
                      index: Path, resume: bool, init_from: Path | None

@@ -78,15 +78,20 @@ def push_heatmap(table: pd.DataFrame, title: str) -> Figure:
 
 
 def gait_bars(table: pd.DataFrame, keys: list[str], title: str) -> Figure:
-    """Policy beside reference for each clip and metric."""
-    fig, axes = plt.subplots(1, len(keys), figsize=(3.2 * len(keys), 4))
+    """Policy beside reference for each clip, one row per metric; the clip names once, under
+    the last row, with room for each (issue 40: side-by-side panels overlapped them)."""
+    n = len(table)
+    fig, axes = plt.subplots(len(keys), 1, figsize=(max(8.0, 0.55 * n + 2.0), 1.9 * len(keys)),
+                             sharex=True)
+    x = np.arange(n)
     for ax, k in zip(np.atleast_1d(axes), keys, strict=True):
-        x = np.arange(len(table))
         ax.bar(x - 0.2, table[f"{k}_ref"], 0.4, label="reference")
         ax.bar(x + 0.2, table[f"{k}_policy"], 0.4, label="policy")
-        ax.set_xticks(x, table["clip"], rotation=70, fontsize=6)
-        ax.set_title(k, fontsize=9)
-    np.atleast_1d(axes)[0].legend(fontsize=7)
+        ax.set_ylabel(k, fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    last = np.atleast_1d(axes)[-1]
+    last.set_xticks(x, table["clip"], rotation=35, ha="right", fontsize=7)
+    np.atleast_1d(axes)[0].legend(fontsize=7, ncol=2)
     fig.suptitle(title)
     fig.tight_layout()
     return fig

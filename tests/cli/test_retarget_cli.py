@@ -101,3 +101,5 @@ def test_a_bad_clip_in_a_parallel_retarget_is_named(data_dir, tmp_path):
     assert "bad.bvh:5: CHANNELS declares 6 channels but lists 1" in res.output
     assert "Traceback" not in res.output
     assert not [p for p in out.rglob("*") if ".tmp" in p.name]
+    # every input is checked before the first is written: the good clip left nothing either
+    assert not out.exists() or not any(out.iterdir()), sorted(out.iterdir())

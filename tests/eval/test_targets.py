@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from hmimic.eval.targets import walk_target_checks
-from hmimic.stages._report import compare_runs, config_changes
+from hmimic.stages._compare import compare_runs, config_changes
 
 REF = {"step_freq_hz_ref": 0.9, "stride_m_ref": 1.2, "duty_ref": 0.5,
        "joints_near_limit_over_20pct_ref": 1.0}
