@@ -59,3 +59,70 @@ def walk_target_checks(row: dict[str, Any], t: WalkTargets = WalkTargets()) -> d
                          and p["joints_near_limit_over_20pct"]
                          <= ref_limits),
     }
+
+
+@dataclass(frozen=True)
+class AllGaitTargets:
+    """Issue 39's targets on the transitions protocol (its sweep up and down and step
+    sequences), all from the physics."""
+
+    track_m_s: float = 0.3  # |mean speed - mean command| per bin, bins 0.25 to 3.0 m/s
+    track_from_m_s: float = 0.25
+    track_to_m_s: float = 3.0
+    hold_min_m_s: float = 3.25  # mean speed over the top hold (a 3.5 m/s top)
+    run_from_m_s: float = 2.5  # run (force rule) in every up bin from here
+    run_fit_band: tuple[float, float] = (2.5, 3.0)  # step freq and stride vs the run fit
+    rel_run: float = 0.30
+    step_survival: float = 0.95
+    settle_s: float = 3.0
+
+
+def _bin_lo(label: str) -> float:
+    return float(label.split("-")[0])
+
+
+def all_gait_checks(s: dict[str, Any], t: AllGaitTargets = AllGaitTargets()) -> dict[str, Any]:
+    """Pass/fail per target from a transitions summary (hmimic.stages._transitions), with the
+    numbers each rests on. A target whose bins are missing (the robot fell before them) fails."""
+    up = [r for r in s["table"] if r["phase"] == "up"]
+    down = [r for r in s["table"] if r["phase"] == "down"]
+    track = [r for r in up if t.track_from_m_s - 1e-9 <= _bin_lo(r["bin_m_s"]) < t.track_to_m_s]
+    errs = [abs(r["speed_heading_m_s"] - r["command_m_s"]) for r in track]
+    want_bins = int(round((t.track_to_m_s - t.track_from_m_s) / 0.25))
+    runs = [r for r in up if _bin_lo(r["bin_m_s"]) >= t.run_from_m_s - 1e-9]
+    out: dict[str, Any] = {
+        "sweep_no_fall": s["falls"] == 0,
+        "sweep_tracking": len(errs) == want_bins and all(e <= t.track_m_s for e in errs),
+        "sweep_tracking_worst_m_s": max(errs) if errs else float("nan"),
+        "hold_speed": s["hold"]["speed_heading_m_s"] >= t.hold_min_m_s,
+        "stands_again": s["stood_within_3s"] == len(s["stood_again"]) and s["falls"] == 0,
+        "stand_at_zero": bool(up) and up[0]["gait"] == "stand",
+        "run_from_2_5": bool(runs) and all(r["gait"] == "run" for r in runs),
+        "down_bins_alive": bool(down) and all(r["envs_alive"] > 0 for r in down),
+        "step_sequences": bool(s["steps"]) and all(r["survival"] >= t.step_survival
+                                                   for r in s["steps"]),
+    }
+    out |= _run_fit_checks(up, s.get("run_fit"), t)
+    return out
+
+
+def _run_fit_checks(up: list[dict[str, Any]], fit: dict[str, Any] | None, t: AllGaitTargets
+                    ) -> dict[str, Any]:
+    """Running at 2.5-3.0 m/s: per-foot step frequency and stride within rel_run of the run
+    clips' fit at the bin's measured speed, and a flight phase (the force rule's run)."""
+    lo, hi = t.run_fit_band
+    rows = [r for r in up if lo - 1e-9 <= _bin_lo(r["bin_m_s"]) < hi]
+    if not fit or not rows:
+        return {"running_like_the_fit": False, "running_rows": []}
+    checks = []
+    for r in rows:
+        v = r["speed_heading_m_s"]
+        f_ref = fit["step_freq_hz"]["intercept"] + fit["step_freq_hz"]["slope"] * v
+        s_ref = fit["stride_m"]["intercept"] + fit["stride_m"]["slope"] * v
+        f_pol = 0.5 * (r["step_freq_hz_l"] + r["step_freq_hz_r"])
+        checks.append({"bin_m_s": r["bin_m_s"], "freq_ratio": f_pol / f_ref,
+                       "stride_ratio": r["stride_m"] / s_ref, "flight": r["flight"],
+                       "ok": (_rel_ok(f_pol, f_ref, t.rel_run)
+                              and _rel_ok(r["stride_m"], s_ref, t.rel_run)
+                              and r["gait"] == "run")})
+    return {"running_like_the_fit": all(c["ok"] for c in checks), "running_rows": checks}

@@ -101,8 +101,10 @@ def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
 
 
 def summarize_transitions(r: dict[str, Any]) -> dict[str, Any]:
+    from hmimic.eval.targets import all_gait_checks
+
     stood = r["stood_again"]
-    return {"table": _records(r["table"]), "hold": r["hold"], "falls": r["falls"],
+    s = {"table": _records(r["table"]), "hold": r["hold"], "falls": r["falls"],
             "v_max": r["v_max"], "transitions": r["transitions"],
             "stood_again": _records(stood),
             "stood_within_3s": int((stood["settle_s"] <= 3.0).sum()),
@@ -110,6 +112,7 @@ def summarize_transitions(r: dict[str, Any]) -> dict[str, Any]:
             "segments": _records(r["steps"]["segments"]), "run_fit": r["run_fit"],
             "saturation_at_top": _records(r["saturation"]),
             "schedule_s": r["schedule_s"]}
+    return s | {"targets": all_gait_checks(s)}
 
 
 def transitions_section(r: dict[str, Any], md_table: Any) -> list[str]:
@@ -132,6 +135,9 @@ def transitions_section(r: dict[str, Any], md_table: Any) -> list[str]:
             f"within 3 s of the zero command: {s['stood_within_3s']} of {len(stood)}.", "",
             md_table(r["table"], COLS), "",
             f"Gait changes on the way up: {r['transitions'] or 'none'}. {fit_line}", "",
+            "Issue 39's targets on this protocol (hmimic.eval.targets.all_gait_checks): "
+            + ", ".join(f"{k} {'met' if v else 'missed'}" for k, v in s["targets"].items()
+                        if isinstance(v, bool)) + ".", "",
             "Step sequences (each value held 5 s; speed and gait over each segment's last "
             "3 s):", "", md_table(r["steps"]["table"]), "",
             md_table(r["steps"]["segments"]), "",

@@ -84,3 +84,38 @@ def test_sim2sim_sweep_in_the_standalone_runner(tmp_path, data_dir) -> None:
     assert r["survived"] and np.isnan(r["command_at_fall_m_s"])
     assert r["command_m_s"][-1] == pytest.approx(0.6) and r["command_m_s"][0] == 0.0
     assert 0.3 < float(np.mean(r["speed_heading_m_s"][-50:])) < 0.9
+
+
+def _row(phase, lo, v, gait, f=1.0, stride=1.0, flight=0.0):
+    return {"phase": phase, "bin_m_s": f"{lo:.2f}-{lo + 0.25:.2f}", "command_m_s": lo + 0.125,
+            "speed_heading_m_s": v, "gait": gait, "step_freq_hz_l": f, "step_freq_hz_r": f,
+            "stride_m": stride, "flight": flight, "envs_alive": 8}
+
+
+def test_all_gait_targets_by_hand() -> None:
+    """A made-up summary that tracks every bin within 0.3 m/s, runs from 2.5 m/s like the fit
+    (1.28 Hz, 2.05 m at 2.5 m/s) and survives everything meets every target; one bin off by
+    0.4 m/s, or a walk at 2.75, fails exactly its target."""
+    from hmimic.eval.targets import all_gait_checks
+
+    fit = {"step_freq_hz": {"intercept": 0.90, "slope": 0.152},
+           "stride_m": {"intercept": 0.92, "slope": 0.452}}
+    up = [_row("up", 0.0, 0.0, "stand")]
+    for k in range(1, 14):
+        lo = 0.25 * k
+        v = lo + 0.125
+        run = lo >= 2.5
+        up.append(_row("up", lo, v, "run" if run else "walk", 0.90 + 0.152 * v if run else 1.0,
+                       0.92 + 0.452 * v if run else 1.0, 0.3 if run else 0.0))
+    s = {"table": up + [_row("down", 1.0, 1.1, "walk")], "falls": 0,
+         "hold": {"speed_heading_m_s": 3.3}, "stood_within_3s": 8,
+         "stood_again": [{}] * 8, "steps": [{"survival": 1.0}, {"survival": 0.97}],
+         "run_fit": fit}
+    ok = all_gait_checks(s)
+    assert all(v for k, v in ok.items() if isinstance(v, bool)), ok
+    up[5]["speed_heading_m_s"] += 0.4
+    up[12]["gait"] = "walk"
+    bad = all_gait_checks(s)
+    failed = {k for k, v in bad.items() if v is False}
+    assert failed == {"sweep_tracking", "run_from_2_5"}, failed
+    assert bad["sweep_tracking_worst_m_s"] == pytest.approx(0.4)
