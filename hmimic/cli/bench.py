@@ -64,7 +64,7 @@ def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_0
 
 @app.command("sim")
 @user_errors
-def sim(envs: int = typer.Option(64, "--envs", help="Number of environments"),
+def sim(envs: int = typer.Option(64, "--envs", min=1, help="Number of environments"),
         seconds: float = typer.Option(5.0, "--seconds",
                                       help="Measuring time per side (all rounds)"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
@@ -106,7 +106,8 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
                                      help="Dataset index of the retargeted clips"),
           iterations: int = typer.Option(4, "--iterations", min=1,
                                          help="Training iterations per round (after one warm-up)"),
-          envs: int = typer.Option(None, "--envs", help="Environments (default: the preset's)"),
+          envs: int = typer.Option(None, "--envs", min=1,
+                                   help="Environments [default: the preset's]"),
           preset: str = typer.Option("demo", "--preset", help="demo or paper"),
           compile_loss: bool = flag(None, "--compile/--no-compile",
                                     help="torch.compile the PPO loss [default: the preset's]"),

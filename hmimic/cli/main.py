@@ -62,5 +62,27 @@ def main(version: bool = flag(False, "--version", callback=_version, is_eager=Tr
     """hmimic: bind -> retarget -> train -> evaluate."""
 
 
+def run() -> None:
+    """The console entry point: the app, with command-line mistakes (a value out of range, an
+    unknown option) as one line naming the flag, exit code 2, like every other refusal
+    (typer's own boxed message otherwise)."""
+    import sys
+
+    from typer.exceptions import Abort, TyperException
+
+    try:
+        rv = app(standalone_mode=False)
+    except TyperException as e:
+        if type(e).__name__ == "NoArgsIsHelpError":  # a bare group: its help, as typer shows
+            e.show()  # type: ignore[attr-defined]
+        else:
+            print(f"error: {e.format_message()}", file=sys.stderr)
+        sys.exit(e.exit_code)
+    except Abort:
+        print("aborted", file=sys.stderr)
+        sys.exit(1)
+    sys.exit(rv if isinstance(rv, int) else 0)
+
+
 if __name__ == "__main__":
-    app()
+    run()
