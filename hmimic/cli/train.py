@@ -84,8 +84,10 @@ def train(
     for n in res["notes"]:
         if n.startswith(("interrupted", "warm start", "time budget")):
             err_console.print(f"[yellow]{n}[/]")
-    console.print(f"{res['iterations']} iterations, {res['samples']:,} samples, "
-                  f"{res['samples_per_s']:,.0f} samples/s, {res['wall_s']:.0f} s; "
-                  f"checkpoint {res['checkpoint']}")
+    console.print(f"{res['iterations']} iterations, {res['samples']:,} samples; "
+                  f"{res['samples_per_s_learning']:,.0f} samples/s collecting and updating (the "
+                  f"bar's), {res['samples_per_s']:,.0f} samples/s over the {res['wall_s']:.0f} s "
+                  f"wall clock (with checkpoint writes and warm-up); checkpoint "
+                  f"{res['checkpoint']}")
     if summary:
         write_json(summary, res)

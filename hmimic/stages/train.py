@@ -252,7 +252,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
                 on_note(n)
     else:
         _write_new_run(out, cfg, robot, index, record, lineage, init_from)
-    t0, samples0 = time.perf_counter(), runner.samples
+    t0, samples0, n_before = time.perf_counter(), runner.samples, len(runner.metrics)
     interrupted, budget = _learn(runner, out, record, iterations, on_iteration, max_hours)
     if interrupted:
         notes.append(f"interrupted: stopped after iteration {runner.iteration}, which the "
@@ -263,8 +263,14 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path
                      f"{max_hours:g}), which the checkpoint holds")
     wall = time.perf_counter() - t0
     final = {k: v for k, v in runner.metrics[-1].items()} if runner.metrics else {}
+    now = [m for m in runner.metrics[n_before:] if "collect_s" in m]
+    learn_s = sum(m["collect_s"] + m["update_s"] for m in now)
     return {"iterations": runner.iteration, "samples": runner.samples,
             "samples_per_s": (runner.samples - samples0) / wall,  # run now (interrupts stop early)
+            # what the progress bar shows: collecting and updating only (no checkpoint writes,
+            # metrics, buffer refills or the first iteration's warm-up)
+            "samples_per_s_learning": (runner.samples - samples0) / learn_s if learn_s > 0
+            else float("nan"),
             "wall_s": wall, "final": final, "checkpoint": str(out / "checkpoint.pt"),
             "run": str(out), "robot": robot.spec.name, "notes": notes,
             "interrupted": interrupted, "time_budget_reached": budget,

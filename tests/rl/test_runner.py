@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
@@ -75,6 +76,12 @@ def test_train_cli_two_tiny_iterations(loss, urdf, retargeted, tmp_path):
     assert res.exit_code == 0, res.output
     s = json.loads(summ.read_text())
     assert s["iterations"] == 2 and s["samples"] == 2 * 4 * 4 and s["samples_per_s"] > 0
+    # the final line's two rates: the bar's (collect + update) and the wall clock's, named
+    m = pd.read_parquet(out / "metrics.parquet")
+    assert s["samples_per_s_learning"] == pytest.approx(32 / (m["collect_s"] + m["update_s"])
+                                                        .sum())
+    assert s["samples_per_s_learning"] >= s["samples_per_s"]
+    assert "collecting and updating (the bar's)" in res.output
     assert (out / "checkpoint.pt").is_file() and (out / "metrics.parquet").is_file()
     assert "critic/d_ref_mean" in s["final"] and "reward/vel_lin" in s["final"]
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
