@@ -11,15 +11,17 @@ from rich.table import Table
 from hmimic.cli._common import DATA_DIR_HELP, console, flag, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.io.datadir import find_clips, resolve_data_dir
-from hmimic.stages._robot import ROBOT_HELP, resolve_robot
+from hmimic.stages._robot import ROBOT_HELP, ROBOT_HELP_NO_INPUT, resolve_robot
 from hmimic.stages.bench import bench_bvh, bench_retarget
 
-app = typer.Typer(help="Benchmarks (throughput against a stated limit).", no_args_is_help=True)
+app = typer.Typer(rich_markup_mode=None, help="Benchmarks (throughput against a stated limit).",
+                  no_args_is_help=True)
 
 
 @app.command("bvh")
 @user_errors
-def bvh(clips: list[Path] = typer.Argument(None, help="BVH files (default: all in the data dir)"),
+def bvh(clips: list[Path] = typer.Argument(None, metavar="CLIP.bvh",
+                                           help="BVH files (default: all in the data dir)"),
         repeat: int = typer.Option(5, help="Repetitions; the best time is kept"),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
         data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
@@ -40,8 +42,9 @@ def bvh(clips: list[Path] = typer.Argument(None, help="BVH files (default: all i
 
 @app.command("retarget")
 @user_errors
-def retarget(clip: Path = typer.Argument(None, help="BVH clip (default: cmu_02_01_walk.bvh)"),
-             robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
+def retarget(clip: Path = typer.Argument(None, metavar="CLIP.bvh",
+                                         help="BVH clip (default: cmu_02_01_walk.bvh)"),
+             robot: str = typer.Option(None, "--robot", help=ROBOT_HELP_NO_INPUT),
              summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
              data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """IK frames/s on one core, against a per-frame mink differential-IK baseline."""
@@ -68,11 +71,12 @@ def sim(envs: int = typer.Option(64, "--envs", min=1, help="Number of environmen
         seconds: float = typer.Option(5.0, "--seconds",
                                       help="Measuring time per side (all rounds)"),
         threads: int = typer.Option(2, "--threads", help="Rollout threads"),
-        randomize: bool = flag(False, "--randomize/--nominal", help="Randomised "
-                                       "physics per episode and pushes in the env"),
+        randomize: bool = flag(False, "--randomize/--no-randomize", help="Randomised "
+                                       "physics per episode and pushes in the env (else the "
+                                       "nominal physics)"),
         pool: int = typer.Option(0, "--pool", min=0, help="With --randomize: K shared model "
                                  "variants (0: one copy per environment)"),
-        robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
+        robot: str = typer.Option(None, "--robot", help=ROBOT_HELP_NO_INPUT),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
         data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Env policy steps/s against raw batched MuJoCo stepping of the nominal model."""
@@ -113,7 +117,7 @@ def train(index: Path = typer.Option(Path("data/processed/retarget/index.json"),
                                     help="torch.compile the PPO loss [default: the preset's]"),
           rounds: int = typer.Option(5, "--rounds", min=1, help="Interleaved rounds of "
                                      "training and env-only stepping (the median is shown)"),
-          robot: str = typer.Option(None, "--robot", help=ROBOT_HELP),
+          robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "index")),
           summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
           data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Training samples/s against env-only stepping, and the update cost per sample."""

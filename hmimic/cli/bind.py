@@ -15,8 +15,9 @@ from hmimic.stages.bind import BindConfig, BindResult, run_bind
 
 @user_errors
 def bind(
-    skeleton: Path = typer.Argument(..., help="BVH file of the human skeleton"),
-    robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
+    skeleton: Path = typer.Argument(..., metavar="SKELETON.bvh",
+                                    help="BVH file of the human skeleton"),
+    robot_arg: str = typer.Argument(None, metavar="ROBOT", help=ROBOT_HELP),
     output: Path = typer.Option(
         None, "-o", "--output",
         help="Binding artifact (default data/processed/bindings/NAME.binding.json)"),

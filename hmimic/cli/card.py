@@ -11,7 +11,7 @@ from hmimic.stages.card import write_card
 
 
 @user_errors
-def card(run: Path = typer.Argument(..., help="Run folder (or its checkpoint.pt)"),
+def card(run: Path = typer.Argument(..., metavar="RUN", help="Run folder (or its checkpoint.pt)"),
          evaluation: list[Path] = typer.Option(
              None, "--evaluation", "-e",
              help="An `hmimic evaluate -o` folder (or its summary.json) to record in the run's "

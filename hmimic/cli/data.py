@@ -11,7 +11,8 @@ from hmimic.cli._common import DATA_DIR_HELP, SUMMARY_HELP, console, user_errors
 from hmimic.io.artifacts import write_json
 from hmimic.stages import data as stage
 
-app = typer.Typer(help="List or download the default data (mocap clips, robot models).",
+app = typer.Typer(rich_markup_mode=None,
+                  help="List or download the default data (mocap clips, robot models).",
                   no_args_is_help=True)
 
 

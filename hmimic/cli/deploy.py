@@ -9,17 +9,19 @@ import typer
 from rich.table import Table
 
 from hmimic.cli._common import console, user_errors
+from hmimic.deploy.runner import standard_setups
 from hmimic.errors import ConfigError, InputFileError
 from hmimic.io.artifacts import write_json
 
 
 @user_errors
-def deploy(policy: Path = typer.Argument(..., help="Exported ONNX policy"),
+def deploy(policy: Path = typer.Argument(..., metavar="POLICY.onnx", help="Exported ONNX policy"),
            layout: Path = typer.Option(..., "--layout", help="Its policy.json"),
            model: Path = typer.Option(..., "--model",
                                       help="MuJoCo MJCF of the robot (hmimic robot export)"),
-           setups: str = typer.Option("all", "--setup",
-                                      help="Comma list of setup names, or all"),
+           setups: str = typer.Option("all", "--setup", help=(
+               "Comma list of setup names, or all: " + ", ".join(
+                   f"'{s.name}'" for s in standard_setups()))),
            seconds: float = typer.Option(10.0, "--seconds", min=0.1, help="Episode length"),
            speeds: str = typer.Option("0,0.5,1.0", "--speeds", help="Forward commands [m/s]"),
            seed: int = typer.Option(0, "--seed", help="Observation-noise seed"),

@@ -25,7 +25,8 @@ from hmimic.stages.evaluate import run_evaluate
 
 
 @user_errors
-def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its checkpoint.pt); "
+def evaluate(run: list[Path] = typer.Argument(..., metavar="RUN",
+                                              help="Run folder (or its checkpoint.pt); "
                                               "several with --compare"),
              protocol: str = typer.Option(None, "--protocol",
                                           help=f"{'|'.join(ALL_PROTOCOLS)}|all, or a comma "
@@ -34,7 +35,9 @@ def evaluate(run: list[Path] = typer.Argument(..., help="Run folder (or its chec
                                          help="Report folder (default reports/RUN_NAME)"),
              seed: int = typer.Option(None, "--seed", help="Evaluation seed [default: 12345]"),
              envs: int = typer.Option(None, "--envs", min=1,
-                                      help="Environments per batch [default: 8]"),
+                                      help="Environments per batch of the sweep, turn, stairs "
+                                           "and transitions protocols; the gait protocol runs "
+                                           "envs // 4 per clip (at least 2) [default: 8]"),
              push_reps: int = typer.Option(None, "--push-reps", min=1,
                                            help="Episodes per push-matrix cell [default: 2]"),
              v_max: float = typer.Option(None, "--max", help="Sweep top speed [m/s] (default: "

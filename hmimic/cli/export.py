@@ -13,7 +13,7 @@ from hmimic.stages.export import export_run
 
 
 @user_errors
-def export(run: Path = typer.Argument(..., help="Run folder (or its checkpoint.pt)"),
+def export(run: Path = typer.Argument(..., metavar="RUN", help="Run folder (or its checkpoint.pt)"),
            onnx: bool = flag(True, "--onnx/--no-onnx", help="Also write ONNX"),
            output: Path = typer.Option(None, "-o", "--output",
                                        help="Folder for policy.ts, policy.onnx and policy.json "

@@ -30,6 +30,7 @@ from hmimic.cli import (  # noqa: E402
 from hmimic.cli._common import flag  # noqa: E402
 
 app = typer.Typer(
+    rich_markup_mode=None,  # plain help: square brackets ([default: ...], [h]) print as written
     name="hmimic",
     help="Humanoid locomotion by Wasserstein adversarial imitation of human motion capture.",
     no_args_is_help=True,

@@ -11,7 +11,7 @@ from hmimic.stages._robot import resolve_robot
 
 
 @user_errors
-def play(run: Path = typer.Argument(..., help="Run folder (or its checkpoint.pt)"),
+def play(run: Path = typer.Argument(..., metavar="RUN", help="Run folder (or its checkpoint.pt)"),
          robot: str = typer.Option(None, "--robot", help="Robot (default: the run's)"),
          seed: int = typer.Option(0, "--seed", help="Seed of the environment"),
          data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:

@@ -14,7 +14,7 @@ from hmimic.stages.sim import replay as run_replay
 
 
 @user_errors
-def replay(clip: Path = typer.Argument(..., help="Retargeted clip (Parquet)"),
+def replay(clip: Path = typer.Argument(..., metavar="CLIP", help="Retargeted clip (Parquet)"),
            robot: str = typer.Option(None, "--robot", help="Robot (default: the clip's)"),
            physics: bool = flag(False, "--physics", help="Track it with the PD control"),
            hold_base: bool = flag(False, "--hold-base",

@@ -37,7 +37,8 @@ SCALE = {"key_joint_err_mean_m": 100, "foot_skate_mean_m_s": 100, "penetration_m
 
 @user_errors
 def retarget(
-    clips: list[Path] = typer.Argument(..., help="BVH clips (several skeleton families may mix)"),
+    clips: list[Path] = typer.Argument(..., metavar="CLIP.bvh",
+                                       help="BVH clips (several skeleton families may mix)"),
     robot: str = typer.Option(None, "--robot", help=ROBOT_HELP.replace("artifact", "binding")),
     binding: list[Path] = typer.Option(None, "--binding", help="Binding artifact(s)"),
     manifest: Path = typer.Option(None, "--manifest", help="Clip manifest YAML: labels and "

@@ -9,15 +9,16 @@ from rich.table import Table
 
 from hmimic.cli._common import DATA_DIR_HELP, SUMMARY_HELP, console, one_robot, user_errors
 from hmimic.io.artifacts import write_json
-from hmimic.stages._robot import ROBOT_HELP, resolve_robot
+from hmimic.stages._robot import ROBOT_HELP_NO_INPUT, resolve_robot
 from hmimic.stages.robot import robot_info
 
-app = typer.Typer(help="Inspect robot descriptions.", no_args_is_help=True)
+app = typer.Typer(rich_markup_mode=None, help="Inspect robot descriptions.", no_args_is_help=True)
 
 
 @app.command("info")
 @user_errors
-def info(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
+def info(robot_arg: str = typer.Argument(None, metavar="ROBOT",
+                                            help=ROBOT_HELP_NO_INPUT),
          robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
          summary: Path = typer.Option(None, "--summary", help=SUMMARY_HELP),
          data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
@@ -55,7 +56,8 @@ def info(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HEL
 
 @app.command("export")
 @user_errors
-def export(robot_arg: str = typer.Argument(None, metavar="[ROBOT]", help=ROBOT_HELP),
+def export(robot_arg: str = typer.Argument(None, metavar="ROBOT",
+                                            help=ROBOT_HELP_NO_INPUT),
            robot: str = typer.Option(None, "--robot", help="Same as ROBOT"),
            output: Path = typer.Option(None, "-o", "--output",
                                        help="MJCF file [default: ROBOT_NAME.xml]"),

@@ -16,7 +16,9 @@ class EvaluateConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
     protocols: tuple[str, ...] = PROTOCOLS
     seed: int = 12345
-    envs: int = Field(8, ge=1, description="environments per batch")
+    envs: int = Field(8, ge=1, description=(
+        "environments per batch (sweep, turn, stairs, transitions); gait: envs // 4 per clip, "
+        "at least 2"))
     push_reps: int = Field(2, ge=1, description="episodes per push-matrix cell")
     transition_episodes: int = Field(32, ge=1, description=(
         "transitions: randomised episodes per step sequence"))

@@ -31,6 +31,9 @@ from hmimic.robot.spec import (
 DEFAULT_ROBOT = "jaxon"
 ROBOT_HELP = ("Robot: a bundled name (jaxon, g1), a robot spec YAML or a model file (URDF/MJCF); "
               "default: the input artifact's robot, else jaxon")
+#: the same for commands that read no artifact (robot info/export, bench sim and retarget)
+ROBOT_HELP_NO_INPUT = ("Robot: a bundled name (jaxon, g1), a robot spec YAML or a model file "
+                       "(URDF/MJCF) [default: jaxon]")
 
 
 def bundled_names() -> list[str]:
