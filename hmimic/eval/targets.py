@@ -81,20 +81,26 @@ def _bin_lo(label: str) -> float:
     return float(label.split("-")[0])
 
 
+def _num(v: Any) -> float:
+    """A table value as a float; None (a JSON NaN: every environment fell) as NaN."""
+    return float("nan") if v is None else float(v)
+
+
 def all_gait_checks(s: dict[str, Any], t: AllGaitTargets = AllGaitTargets()) -> dict[str, Any]:
     """Pass/fail per target from a transitions summary (hmimic.stages._transitions), with the
     numbers each rests on. A target whose bins are missing (the robot fell before them) fails."""
     up = [r for r in s["table"] if r["phase"] == "up"]
     down = [r for r in s["table"] if r["phase"] == "down"]
     track = [r for r in up if t.track_from_m_s - 1e-9 <= _bin_lo(r["bin_m_s"]) < t.track_to_m_s]
-    errs = [abs(r["speed_heading_m_s"] - r["command_m_s"]) for r in track]
+    errs = [abs(_num(r["speed_heading_m_s"]) - _num(r["command_m_s"])) for r in track]
     want_bins = int(round((t.track_to_m_s - t.track_from_m_s) / 0.25))
     runs = [r for r in up if _bin_lo(r["bin_m_s"]) >= t.run_from_m_s - 1e-9]
     out: dict[str, Any] = {
         "sweep_no_fall": s["falls"] == 0,
         "sweep_tracking": len(errs) == want_bins and all(e <= t.track_m_s for e in errs),
-        "sweep_tracking_worst_m_s": max(errs) if errs else float("nan"),
-        "hold_speed": s["hold"]["speed_heading_m_s"] >= t.hold_min_m_s,
+        "sweep_tracking_worst_m_s": (max(errs) if errs and not any(map(math.isnan, errs))
+                                     else float("nan")),  # NaN: a bin nobody reached alive
+        "hold_speed": _num(s["hold"]["speed_heading_m_s"]) >= t.hold_min_m_s,
         "stands_again": s["stood_within_3s"] == len(s["stood_again"]) and s["falls"] == 0,
         "stand_at_zero": bool(up) and up[0]["gait"] == "stand",
         "run_from_2_5": bool(runs) and all(r["gait"] == "run" for r in runs),
@@ -116,13 +122,14 @@ def _run_fit_checks(up: list[dict[str, Any]], fit: dict[str, Any] | None, t: All
         return {"running_like_the_fit": False, "running_rows": []}
     checks = []
     for r in rows:
-        v = r["speed_heading_m_s"]
+        v = _num(r["speed_heading_m_s"])
         f_ref = fit["step_freq_hz"]["intercept"] + fit["step_freq_hz"]["slope"] * v
         s_ref = fit["stride_m"]["intercept"] + fit["stride_m"]["slope"] * v
-        f_pol = 0.5 * (r["step_freq_hz_l"] + r["step_freq_hz_r"])
+        f_pol = 0.5 * (_num(r["step_freq_hz_l"]) + _num(r["step_freq_hz_r"]))
+        stride = _num(r["stride_m"])
         checks.append({"bin_m_s": r["bin_m_s"], "freq_ratio": f_pol / f_ref,
-                       "stride_ratio": r["stride_m"] / s_ref, "flight": r["flight"],
+                       "stride_ratio": stride / s_ref, "flight": _num(r["flight"]),
                        "ok": (_rel_ok(f_pol, f_ref, t.rel_run)
-                              and _rel_ok(r["stride_m"], s_ref, t.rel_run)
+                              and _rel_ok(stride, s_ref, t.rel_run)
                               and r["gait"] == "run")})
     return {"running_like_the_fit": all(c["ok"] for c in checks), "running_rows": checks}

@@ -29,7 +29,8 @@ def sweep_figure(series: pd.DataFrame, table: pd.DataFrame, title: str) -> Figur
     if not table.empty:
         codes = {"stand": 0, "walk": 1, "mixed": 1.5, "run": 2, "fell": -1}
         x = np.arange(len(table))
-        ax[2].bar(x, [codes.get(g, -1) for g in table["gait"]], color="tab:green")
+        ax[2].bar(x, [codes.get(g, -1) for g in table["gait"]],
+                  color=["tab:red" if g == "fell" else "tab:green" for g in table["gait"]])
         labels = (table["phase"].str[0] + " " + table["bin_m_s"] if "phase" in table
                   else table["bin_m_s"])
         ax[2].set_xticks(x, labels, rotation=60, fontsize=6)

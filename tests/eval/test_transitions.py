@@ -119,3 +119,6 @@ def test_all_gait_targets_by_hand() -> None:
     failed = {k for k, v in bad.items() if v is False}
     assert failed == {"sweep_tracking", "run_from_2_5"}, failed
     assert bad["sweep_tracking_worst_m_s"] == pytest.approx(0.4)
+    up[8]["speed_heading_m_s"] = None  # a bin every environment fell before (JSON's NaN)
+    fell = all_gait_checks(s)
+    assert not fell["sweep_tracking"] and fell["sweep_tracking_worst_m_s"] != 0.4
