@@ -79,7 +79,13 @@ class Runner:
             self.hist[res.done] = s[:, None]
             self.priv[res.done] = s
         self.obs = res.obs
-        return r_style, float(np.abs(cmd[:, 0] - env.qvel[:, 0]).mean())
+        err = np.abs(cmd[:, 0] - env.qvel[:, 0])
+        for li, name in enumerate(env.commands.labels or []):  # per commanded motion label
+            sel = label == li
+            if sel.any():
+                acc[f"_err_{name}"] = acc.get(f"_err_{name}", 0.0) + float(err[sel].sum())
+                acc[f"_n_{name}"] = acc.get(f"_n_{name}", 0.0) + float(sel.sum())
+        return r_style, float(err.mean())
 
     def refill_buffer(self) -> int:
         """After a resume without the buffer file: run the current (stochastic) policy without
@@ -98,7 +104,10 @@ class Runner:
         r_s = torch.stack([s for s, _ in steps])
         acc["style_reward"], acc["style_reward_std"] = float(r_s.mean()), float(r_s.std())
         acc["style_reward_max"] = float(r_s.max())
-        out = {f"reward/{k}": v for k, v in acc.items()}
+        out = {f"reward/{k}": v for k, v in acc.items() if not k.startswith("_")}
+        for k in [k for k in acc if k.startswith("_err_")]:  # |v*_x - v_x| per command label
+            name = k[len("_err_"):]
+            out[f"vel_x_abs_err/{name}"] = acc[k] / acc[f"_n_{name}"]
         out["episode_length"] = float(np.mean(lens)) if lens else float(self.ep_len.mean())
         out["vel_x_abs_err"] = float(np.mean([e for _, e in steps]))
         return out

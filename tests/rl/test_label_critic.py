@@ -106,3 +106,21 @@ def test_each_environment_knows_the_label_its_command_was_drawn_for(retargeted):
         seen |= set(zip(range(env.n), env.command_label.tolist(), strict=True))
         env.step(np.tile(runner.stand_q, (env.n, 1)))
     assert len(seen) > env.n  # labels were drawn anew while the episodes went on
+
+
+def test_velocity_error_is_logged_per_commanded_label(retargeted):
+    """vel_x_abs_err/<label>: the commanded-minus-measured forward speed over the steps that
+    obeyed a command of that label; their step-weighted mean is the overall error."""
+    from hmimic.stages._sim import build_runner
+    from hmimic.stages.train import resolve_config
+
+    cfg = resolve_config("demo", None, {}, {
+        "steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
+        "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000,
+        "env": {"num_envs": 16, "commands": {"mode": "reference"}}})
+    runner = build_runner(cfg, None, retargeted)
+    m = runner.train_iteration()
+    per = {k.split("/")[1]: v for k, v in m.items() if k.startswith("vel_x_abs_err/")}
+    assert set(per) <= set(runner.env.commands.labels) and per
+    assert all(v >= 0 for v in per.values())
+    assert not [k for k in m if "_err_" in k or "_n_" in k]  # the sums stay internal
