@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits collapse-arm clean
 
 setup: $(STAMP)
 
@@ -283,6 +283,15 @@ all-gaits: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) -o $(ALL_GAITS_RUN) \
 	  --max-hours $(ALL_GAITS_HOURS) $(if $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),--resume,\
 	  --config pipelines/configs/jaxon-all-gaits.yaml --init-from $(ALL_GAITS_FROM))
+
+# ... and its mode-collapse arms (pipelines/configs/jaxon-all-gaits-{wgan,bce}.yaml): the same
+# settings under another loss from the same walker, 13,021 iterations = 20.0 M samples each
+# (resumable); the wgan-sb arm is the main lineage's first 20 M samples.
+ARM_ITERS ?= 13021
+collapse-arm: $(STAMP) data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ARM_ITERS) -o runs/collapse-$(ARM) \
+	  $(if $(wildcard runs/collapse-$(ARM)/checkpoint.pt),--resume,\
+	  --config pipelines/configs/jaxon-all-gaits-$(ARM).yaml --init-from $(ALL_GAITS_FROM))
 
 clean:
 	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache
