@@ -1,4 +1,4 @@
-"""The layering rules (README "Design notes", after ../shared/docs/STYLE.md), checked on the
+"""The layering rules (docs/architecture.md, after ../shared/docs/STYLE.md), checked on the
 source with `ast`:
 
 - the core (io, skeleton, robot, retarget, sim, rl, eval, viz, deploy) never imports the CLI or

@@ -1,6 +1,6 @@
 """BVH reader: hierarchy (joints, offsets, channel orders, End Sites) and motion.
 
-A small hand-written parser (see the README's design notes for why not a PyPI package): it keeps
+A small hand-written parser (docs/architecture.md says why not a PyPI package): it keeps
 line numbers for every error, accepts any rotation order, 3- and 6-channel (any 1-6) joints and
 leaf joints without an End Site, and parses the MOTION block in one vectorised numpy call.
 
