@@ -65,9 +65,15 @@ demo: $(STAMP) data
 	$(MAKE) evaluate-demo
 
 # A short evaluation of the committed policy (all protocols, few environments): reports/.
+# The demo ends on the best committed policy, the JAXON walker: its gait beside every reference
+# clip (report, gait frames beside the human walks) and the sweep to 1.25 m/s as an MP4.
+DEMO_RUN ?= models/ablation-arms
+DEMO_OUT ?= reports/demo
 evaluate-demo: $(STAMP)
-	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-stand --envs 4 \
-	  --push-reps 1 -o reports/wgan-sb-stand-demo
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(DEMO_RUN) --protocol gait,sweep \
+	  --max 1.25 --envs 8 --video -o $(DEMO_OUT)
+	@echo "the walker beside the human clips: $(DEMO_OUT)/report.md, gait frames" \
+	  "$(DEMO_OUT)/gait_frames_cmu_02_01_walk.png, video $(DEMO_OUT)/sweep_0-1.25mps.mp4"
 
 # End-to-end reproduction: fetch -> bind -> retarget -> train -> evaluate. Make skips a stage
 # whose inputs have not changed (file dependencies; retarget also skips unchanged clips and

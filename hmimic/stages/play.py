@@ -20,6 +20,7 @@ from hmimic.errors import HmimicError
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.spaces import quat_rotate
 from hmimic.stages._policy import evaluation_env, load_policy
+from hmimic.viz.video import follow_base
 
 KEY_UP, KEY_DOWN, KEY_LEFT, KEY_RIGHT, KEY_SPACE = 265, 264, 263, 262, 32
 
@@ -98,5 +99,7 @@ def run_play(run: Path, robot: ResolvedRobot | str | Path | None, seed: int = 0)
     steering = Steering()
     data = mujoco.MjData(tp.model)
     with mujoco.viewer.launch_passive(tp.model, data, key_callback=steering.key) as viewer:
+        with viewer.lock():
+            follow_base(viewer.cam, tp.model)  # the whole robot in view, as in the videos
         return play_loop(step, steering, viewer, env.dt)
 

@@ -23,6 +23,19 @@ def _speed_bar(img: NDArray[np.uint8], command: float, measured: float, v_max: f
         img[y0 - 6:y0 + 22, x:x + 2] = 0
 
 
+SIDE_VIEW = {"distance": 4.8, "elevation": -8.0}  # frames JAXON's whole body, feet to head
+
+
+def follow_base(cam: mujoco.MjvCamera, model: mujoco.MjModel) -> None:
+    """A camera that follows the floating base from the side at the videos' distance, so the
+    whole robot stays in view as it walks (MuJoCo's tracking camera; the user can still turn
+    and zoom it)."""
+    cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    cam.trackbodyid = int(model.jnt_bodyid[0])  # the body of the free joint: the base
+    cam.distance, cam.elevation = SIDE_VIEW["distance"], SIDE_VIEW["elevation"]
+    cam.azimuth = 90.0  # looking along +y: the robot walks to the right
+
+
 def render_frames(model: mujoco.MjModel, qpos: Array, command: Array, measured: Array,
                   every: int = 2, size: tuple[int, int] = (480, 640)) -> list[NDArray[np.uint8]]:
     """Frames of qpos (T, nq) every `every` steps; command and measured speed (T,) [m/s]."""
@@ -30,7 +43,7 @@ def render_frames(model: mujoco.MjModel, qpos: Array, command: Array, measured: 
     d = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.distance, cam.elevation = 4.8, -8.0
+    cam.distance, cam.elevation = SIDE_VIEW["distance"], SIDE_VIEW["elevation"]
     v_max = max(float(np.nanmax(command)) if len(command) else 1.0, 1.0)
     frames = []
     for t in range(0, len(qpos), every):
