@@ -9,7 +9,7 @@ from typing import Any
 
 import pandas as pd
 
-from hmimic.io.artifacts import atomic_path
+from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import read_run_json
 from hmimic.stages._report import bound_split
 
@@ -50,13 +50,37 @@ def lineage_rows(run: Path, saved: dict[str, Any]) -> list[dict[str, Any]]:
             break
         src = Path(w["checkpoint"]).parent
         if not ((src / "config.json").is_file() and (src / "metrics.parquet").is_file()):
-            rows.append({"run": str(src), "iterations": int(w["iteration"]),
-                         "samples": int(w["samples"]), "training_h": float("nan"),
-                         "missing": True})
+            frozen = frozen_lineage(cur, str(src))
+            rows += frozen or [{"run": str(src), "iterations": int(w["iteration"]),
+                                "samples": int(w["samples"]), "training_h": float("nan"),
+                                "missing": True}]
             break
         cur, cur_saved = src, read_run_json(src / "config.json")
         upto = int(w["iteration"])
     return rows
+
+
+LINEAGE_FILE = "lineage.json"  # a kept model's lineage, frozen before its parents left the tree
+
+
+def freeze_lineage(run: Path) -> Path:
+    """Write RUN/lineage.json: the lineage rows as they read now (hmimic.stages._card.
+    lineage_rows), so the run's card and budget still add up once its parents' folders are
+    gone."""
+    rows = lineage_rows(run, read_run_json(run / "config.json"))
+    path = run / LINEAGE_FILE
+    write_json(path, {"schema": {"name": "hmimic.lineage", "version": 1}, "rows": rows})
+    return path
+
+
+def frozen_lineage(run: Path, source: str) -> list[dict[str, Any]]:
+    """The rows of `run`'s frozen lineage from `source` on (newest first), [] without one."""
+    path = run / LINEAGE_FILE
+    if not path.is_file():
+        return []
+    rows = json.loads(path.read_text())["rows"]
+    names = [r["run"] for r in rows]
+    return [r | {"frozen": True} for r in rows[names.index(source):]] if source in names else []
 
 
 def _lineage_table(run: Path, saved: dict[str, Any]) -> list[str]:
@@ -65,7 +89,8 @@ def _lineage_table(run: Path, saved: dict[str, Any]) -> list[str]:
     rows = lineage_rows(run, saved)
     lines = ["", "## Lineage (warm starts, newest first)", "",
              "| run | iterations | samples | training time [h] |", "|---|---|---|---|"]
-    lines += [f"| `{r['run']}`{' (not here: counts as recorded)' if r.get('missing') else ''} "
+    lines += [f"| `{r['run']}`{' (not here: counts as recorded)' if r.get('missing') else ''}"
+              f"{' (not here: from the frozen lineage.json)' if r.get('frozen') else ''} "
               f"| {r['iterations']} | {r['samples']:,} | {r['training_h']:.2f} |" for r in rows]
     known_h = sum(r["training_h"] for r in rows if not r.get("missing"))
     more = " + the missing source's" if any(r.get("missing") for r in rows) else ""

@@ -173,6 +173,22 @@ def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_pat
     assert rows[-1]["missing"] and rows[-1]["samples"] == 700 and len(rows) == 2
     table = _lineage_table(Path("orphan"), json.loads(Path("orphan/config.json").read_text()))
     assert table[-1] == "| total | | 1,700 | 0.10 + the missing source's |"
+    # a kept model's lineage frozen before its parents leave the tree (issue 40): the card and
+    # the budget still read the whole chain, from the file, and the total is unchanged
+    import shutil
+
+    from hmimic.stages._card import freeze_lineage
+
+    run("next", 20, {"checkpoint": "top/checkpoint.pt", "iteration": 50, "samples": 5000})
+    freeze_lineage(Path("top"))
+    shutil.rmtree("mid")
+    shutil.rmtree("scratch")
+    rows = lineage_rows(Path("next"), json.loads(Path("next/config.json").read_text()))
+    assert [(r["run"], r["iterations"], r.get("frozen", False)) for r in rows] == [
+        ("next", 20, False), ("top", 50, False), ("mid", 100, True), ("scratch", 200, True)]
+    table = _lineage_table(Path("next"), json.loads(Path("next/config.json").read_text()))
+    assert table[-1] == "| total | | 37,000 | 3.70 |"
+    run("mid", 100, {"checkpoint": "scratch/checkpoint.pt", "iteration": 200, "samples": 20000})
     (tmp_path / "mid" / "config.json").write_text("{not json")  # a damaged source: one line
     with pytest.raises(InputFileError, match=r"mid.config\.json"):
         lineage_rows(Path("top"), json.loads(Path("top/config.json").read_text()))
