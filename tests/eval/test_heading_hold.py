@@ -50,13 +50,13 @@ def test_the_target_follows_the_scheduled_yaw_rate():
 
 
 def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
-    """models/ablation-combined drifts +5 to +9 deg/s at 1 m/s open loop (its card); with the
+    """models/ablation-arms drifts about -1.7 deg/s at 1 m/s open loop (seed 12345); with the
     heading closed at the command level its heading stays put."""
     from hmimic.eval.gait import base_yaw
     from hmimic.eval.rollout import ramp, record
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(ROOT / "models/ablation-combined", None, 12345)
+    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
     rates, cmds = [], []
     for hooks in ((), (heading_hold(1.0),)):
         env = ctx.env(1)
@@ -68,8 +68,8 @@ def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
         rates.append(np.degrees(np.polyfit(np.arange(len(yaw)) * env.dt, yaw, 1)[0]))
         cmds.append(rec.command[last, 0, 2])
     print(f"yaw rate over the last 6 s, open loop / held: {rates[0]:+.2f} / {rates[1]:+.2f} deg/s")
-    assert abs(rates[0]) > 2.0, rates  # open loop it turns
-    assert abs(rates[1]) < 0.5, rates  # held, it does not
+    assert abs(rates[0]) > 1.0, rates  # open loop it turns
+    assert abs(rates[1]) < min(0.5, abs(rates[0]) / 3), rates  # held, it does not
     assert np.abs(cmds[0]).max() == 0.0 and 0 < np.abs(cmds[1]).max() <= 0.5
 
 
@@ -82,7 +82,7 @@ def test_evaluation_runs_the_policy_on_one_thread():
     before = torch.get_num_threads()
     try:
         torch.set_num_threads(2)
-        Context(ROOT / "models/ablation-combined", None, 0)
+        Context(ROOT / "models/ablation-arms", None, 0)
         assert torch.get_num_threads() == 1
     finally:
         torch.set_num_threads(before)
