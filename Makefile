@@ -84,7 +84,7 @@ SCALE       ?= cpu
 REPRO_ITERS ?= $(if $(filter paper,$(SCALE)),20000,5000)
 REPRO_LOSS  ?= wgan-sb
 DEVICE      ?= cpu
-REPRO_RUN    = models/repro-$(SCALE)-$(REPRO_LOSS)
+REPRO_RUN    = runs/repro-$(SCALE)-$(REPRO_LOSS)
 BINDINGS     = $(patsubst $(DATA)/mocap/%.bvh,data/processed/bindings/%.binding.json,$(CLIPS))
 
 data/processed/bindings/%.binding.json: $(DATA)/mocap/%.bvh | $(STAMP)
@@ -109,9 +109,9 @@ reproduce: $(STAMP) data $(BINDINGS) reports/repro-$(SCALE)-$(REPRO_LOSS)/report
 # about 1 h on 2 cores); resumable: running it again continues the run.
 train-demo: $(STAMP) data
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 5000 -o models/wgan-sb-demo \
-	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard models/wgan-sb-demo/checkpoint.pt),--resume,)
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate models/wgan-sb-demo --summary models/wgan-sb-demo/evaluation.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 5000 -o runs/wgan-sb-demo \
+	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard runs/wgan-sb-demo/checkpoint.pt),--resume,)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/wgan-sb-demo --summary runs/wgan-sb-demo/evaluation.json
 
 # Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
 # checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
@@ -123,7 +123,10 @@ train-demo: $(STAMP) data
 # term). Each arm is one
 # core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a
 # resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
-ABL_FROM   ?= models/pilot-walk
+# The issue-12 arms' own parents (pilot-walk, ablation-centred0, wgan-sb-walk, ...) left the
+# tree in issue 40 (their numbers: docs/models.md; their folders: git history before it): the
+# arms and the loss comparison now start from the walker unless ABL_FROM says otherwise.
+ABL_FROM   ?= models/ablation-arms
 ABL_ITERS  ?= 6500
 ARM        ?= control
 ABL_SET_control       =
@@ -138,45 +141,45 @@ ABL_SET_standardised  = --set centered_style_reward=true --set style_center=poli
   --set style_standardize=true --set style_max_logit=1.0
 # Second stage, from the best arm so far (models/ablation-centred0, 12.3 M + 10.2 M samples):
 # the same settings continued (the control) and with a feet-air-time regulariser.
-ABL_FROM_centred0-cont    = models/ablation-centred0
-ABL_FROM_centred0-airtime = models/ablation-centred0
+ABL_FROM_centred0-cont    = $(ABL_FROM)
+ABL_FROM_centred0-airtime = $(ABL_FROM)
 ABL_SET_centred0-cont     = $(ABL_SET_centred0)
 ABL_SET_centred0-airtime  = $(ABL_SET_centred0) --set env.rewards.feet_air_time=2.0
 # Third stage, from the committed walking policy (models/wgan-sb-walk = centred0-airtime): the
 # reference clips with left-right mirrored copies (hypothesis 9: the SFU walk turns 27 deg/s).
-ABL_FROM_mirror           = models/wgan-sb-walk
+ABL_FROM_mirror           = $(ABL_FROM)
 ABL_SET_mirror            = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true
 # ... and with half the forward-speed draws ramped (0.1-1 m/s^2, from rest after a reset in the
 # stand pose): the sweep's slow ramp left it standing up to 1.0 m/s.
-ABL_FROM_ramp             = models/wgan-sb-walk
+ABL_FROM_ramp             = $(ABL_FROM)
 ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_prob=0.5
 # ... and with the yaw-rate term's weight doubled (beta_yaw 1.0): it tracks yaw commands with
 # gain 0.32 and a +9.5 deg/s bias at 0.8 m/s (the turn protocol).
-ABL_FROM_yaw              = models/wgan-sb-walk
+ABL_FROM_yaw              = $(ABL_FROM)
 ABL_SET_yaw               = $(ABL_SET_centred0-airtime) --set env.rewards.beta_yaw=1.0
 # ... and with training pushes twice as strong (up to 1 m/s per axis): standing, it does not
 # step after a 0.4 m/s forward push (it topples over 1.5-2 s with both feet loaded).
-ABL_FROM_push             = models/wgan-sb-walk
+ABL_FROM_push             = $(ABL_FROM)
 ABL_SET_push              = $(ABL_SET_centred0-airtime) --set env.randomization.push_velocity_m_s=1.0
 # Fourth stage, the three kept together (mirror + ramp + yaw) from the parent of wgan-sb-walk
 # (models/ablation-centred0, 5.80 h of lineage), so that it matches wgan-sb-walk's 8 h budget.
-ABL_FROM_combined         = models/ablation-centred0
+ABL_FROM_combined         = $(ABL_FROM)
 ABL_SET_combined          = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true \
   --set env.commands.ramp_prob=0.5 --set env.rewards.beta_yaw=1.0
 # Fifth stage, the combined arm with every clip's mean turn taken out (env.reference.straighten;
 # the SFU walk turns 25 deg/s, the CMU one 6): combined drifts +9 deg/s at 1.05 m/s. From
 # models/ablation-centred0 as combined, so that the two differ in this alone.
-ABL_FROM_straight         = models/ablation-centred0
+ABL_FROM_straight         = $(ABL_FROM)
 ABL_SET_straight          = $(ABL_SET_combined) --set env.reference.straighten=true
 # Sixth stage, straight on the clips retargeted with elbows that only flex (the robot spec's
 # retarget_q_limits): the CMU walk's left arm had been retargeted into a backward-bent elbow
 # with a +2.19 rad upper-arm roll, the largest per-joint gap between policy and reference.
-ABL_FROM_arms             = models/ablation-centred0
+ABL_FROM_arms             = $(ABL_FROM)
 ABL_SET_arms              = $(ABL_SET_straight)
 # ... and with r^V's heading term on the yaw rate low-passed over 1 s (rewards.yaw_rate_filter_s):
 # the instantaneous term scores the human walk's own pelvis yaw 0.14 (filtered: 0.60), and the
 # policies hold their hips' yaw 3-6x stiller than the reference.
-ABL_FROM_yaw-filter       = models/ablation-centred0
+ABL_FROM_yaw-filter       = $(ABL_FROM)
 ABL_SET_yaw-filter        = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=1.0
 # Seventh stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): arms
 # with training pushes up to 1 m/s per horizontal axis instead of 0.5 (the stand push matrix
@@ -189,17 +192,17 @@ ABL_SET_arms-push-slip    = $(ABL_SET_arms-push) --set env.rewards.feet_slip=-1.
 # the actor's left-right symmetry loss (hmimic.rl.symmetry; arms answers a mirrored state with
 # an action 0.4 units RMS off the mirrored one and drifts -0.7 to -2.6 deg/s), and the same
 # with arms-push-slip's training pushes and stance-slip penalty from the start.
-ABL_FROM_arms-sym            = models/ablation-centred0
+ABL_FROM_arms-sym            = $(ABL_FROM)
 ABL_SET_arms-sym             = $(ABL_SET_arms) --set symmetry_loss=1.0
-ABL_FROM_arms-sym-push-slip  = models/ablation-centred0
+ABL_FROM_arms-sym-push-slip  = $(ABL_FROM)
 ABL_SET_arms-sym-push-slip   = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0 \
   --set env.rewards.feet_slip=-1.0
 # ... and from models/ablation-arms-sym (7.21 h of lineage, so at most 0.79 h on top): which of
 # the two removes its limp and turn (arms-sym-push-slip steps evenly): the pushes or the slip
 # penalty, one each.
-ABL_FROM_arms-sym-push       = models/ablation-arms-sym
+ABL_FROM_arms-sym-push       = $(ABL_FROM)
 ABL_SET_arms-sym-push        = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0
-ABL_FROM_arms-sym-slip       = models/ablation-arms-sym
+ABL_FROM_arms-sym-slip       = $(ABL_FROM)
 ABL_SET_arms-sym-slip        = $(ABL_SET_arms-sym) --set env.rewards.feet_slip=-1.0
 # Ninth stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): r^V's
 # heading term on the yaw rate low-passed over 3 s with a 10x tighter width (lambda_yaw 0.025:

@@ -36,7 +36,8 @@ def train(
     num_envs: int = typer.Option(None, "--envs", "--num-envs", min=1,
                                  help="Number of environments [default: the preset's, 256]"),
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
-    output: Path = typer.Option(Path("models/run"), "-o", "--output", help="Run folder"),
+    output: Path = typer.Option(Path("runs/run"), "-o", "--output",
+                                help="Run folder (models/ holds the kept policies)"),
     resume: bool = flag(False, "--resume", help="Continue the run in --output"),
     init_from: Path = typer.Option(None, "--init-from", help="Start a new run from this run's "
                                    "networks (a common warm start; fresh counters, optimisers "
