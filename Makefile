@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits collapse-arm clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -279,6 +279,10 @@ ablation-eval: $(STAMP)
 
 ablation-table: $(STAMP)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(ABL_FROM) $(sort $(patsubst %/config.json,%,$(wildcard runs/ablation-*/config.json))) -o reports/ablation
+
+# The README's results table from each kept model's evaluation/summary.json.
+readme: $(STAMP)
+	$(BIN)/python pipelines/readme_results.py
 
 # Issue 39: one JAXON policy for every gait (pipelines/configs/jaxon-all-gaits.yaml), from the
 # committed walker. Resumable: running it again continues the run until the run's collect +
