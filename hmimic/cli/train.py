@@ -16,14 +16,14 @@ from hmimic.cli._common import (
     user_errors,
 )
 from hmimic.io.artifacts import write_json
+from hmimic.rl.critic import LOSSES
 from hmimic.stages._robot import ROBOT_HELP, resolve_robot
 from hmimic.stages.train import check_output, resolve_config, run_train
 
 
 @user_errors
 def train(
-    loss: str = typer.Option(None, "--loss", help="bce, lsgan, wgan or wgan-sb [default: "
-                             "wgan-sb]"),
+    loss: str = typer.Option(None, "--loss", help=f"{', '.join(LOSSES)} [default: wgan-sb]"),
     preset: str = typer.Option("demo", "--preset", help="demo (fast on CPU) or paper"),
     config: Path = typer.Option(None, "--config", help="Training config YAML"),
     set_: list[str] = typer.Option(None, "--set", help="Override a field: key=value (dotted)"),

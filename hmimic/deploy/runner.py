@@ -239,7 +239,7 @@ def run_sweep(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], setup: 
     alive = _rollout(policy, m, substeps, layout, setup, [d],
                      lambda t: np.array([[vx[t], 0.0, 0.0]]), steps,
                      np.random.default_rng(seed), _fall_height(layout, min_height_m), log)
-    vel = np.gradient(pos, 1.0 / hz, axis=0)
+    vel: Array = np.asarray(np.gradient(pos, 1.0 / hz, axis=0))
     along = vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw)
     return {"setup": setup.name, "survived": bool(alive[0]), "fell_at_step": fell[0],
             "command_at_fall_m_s": float(vx[fell[0]]) if fell[0] >= 0 else float("nan"),

@@ -6,14 +6,17 @@ from __future__ import annotations
 import copy
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from hmimic.rl.critic import LOSSES
 from hmimic.sim.env_config import CommandConfig, EnvConfig, RandomizationConfig
 
 
 class TrainConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
-    loss: Literal["bce", "lsgan", "wgan", "wgan-sb"] = "wgan-sb"
+    loss: str = Field("wgan-sb", description=(
+        "the motion critic's loss, a name of hmimic.rl.critic.LOSSES (bce, lsgan, wgan, "
+        "wgan-sb)"))
     seed: int = 0
     device: str = "cpu"
     torch_threads: int = Field(2, ge=1, description="intra-op threads of the updates")
@@ -103,6 +106,13 @@ class TrainConfig(BaseModel):
         num_envs=256, commands=CommandConfig(lin_vel_x=(0.0, 1.0), yaw_rate=(-0.5, 0.5)),
         randomization=RandomizationConfig(enabled=False, pushes=True))
 
+    @field_validator("loss")
+    @classmethod
+    def _known_loss(cls, v: str) -> str:
+        if v not in LOSSES:
+            raise ValueError(f"unknown loss {v!r}; valid: {', '.join(LOSSES)}")
+        return v
+
     @model_validator(mode="after")
     def _minibatches_fit(self) -> TrainConfig:
         samples = self.env.num_envs * self.steps_per_env
@@ -114,10 +124,11 @@ class TrainConfig(BaseModel):
         if self.critic_condition == "label" and self.env.commands.mode != "reference":
             raise ValueError("critic_condition: label needs env.commands.mode: reference (the "
                              "commands must be drawn per motion label)")
-        if self.centered_style_reward and self.loss == "lsgan":
-            raise ValueError("centered_style_reward: the lsgan reward 1 - (D - 1)^2 / 4 peaks at "
-                             "D = 1, so a shifted D would pay most below the reference; use it "
-                             "with bce, wgan or wgan-sb")
+        if self.centered_style_reward and not LOSSES[self.loss].centrable:
+            ok = ", ".join(n for n, lo in LOSSES.items() if lo.centrable)
+            raise ValueError(f"centered_style_reward: the {self.loss} reward 1 - (D - 1)^2 / 4 "
+                             "peaks at D = 1, so a shifted D would pay most below the "
+                             f"reference; use it with {ok}")
         return self
 
 

@@ -22,8 +22,6 @@ from torch import nn
 
 from hmimic.rl.networks import Normalizer, mlp
 
-Loss = Literal["bce", "lsgan", "wgan", "wgan-sb"]
-
 
 class MotionCritic(nn.Module):
     def __init__(self, in_dim: int, hidden: tuple[int, ...]):
@@ -37,7 +35,7 @@ class MotionCritic(nn.Module):
 
 @dataclass(frozen=True)
 class CriticParams:
-    loss: Loss = "wgan-sb"
+    loss: str = "wgan-sb"  # a name of LOSSES
     eta: float = 0.3  # soft boundary (paper: 0.1-0.5)
     gp_weight: float = 10.0  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
     max_logit: float = 10.0
@@ -73,35 +71,144 @@ def gradient_penalty(critic: MotionCritic, x: torch.Tensor, one_sided: bool,
     return (gap**2).mean(), norm
 
 
-def critic_loss(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
-                generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
-    d_r, d_g = critic(ref), critic(gen)
-    stats: dict[str, float] = {}
-    if p.loss in ("bce", "lsgan"):
-        if p.loss == "bce":
-            main = (F.binary_cross_entropy_with_logits(d_r, torch.ones_like(d_r))
-                    + F.binary_cross_entropy_with_logits(d_g, torch.zeros_like(d_g)))
-        else:
-            main = ((d_r - 1.0) ** 2).mean() + ((d_g + 1.0) ** 2).mean()
+class CriticLoss:
+    """One adversarial loss: its main term, its gradient penalty, the rule that calls a sample
+    reference or policy, and the style reward r^S it turns D into. Subclasses are registered
+    by name in LOSSES; nothing else switches on the loss's name."""
+
+    name: str = ""
+    #: whether r^S may be computed on a shifted D (centered_style_reward); lsgan's reward
+    #: 1 - (D - 1)^2 / 4 peaks at D = 1, so a shifted D would pay most below the reference
+    centrable: bool = True
+
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        raise NotImplementedError
+
+    def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
+                p: CriticParams, generator: torch.Generator | None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(the gradient penalty, unweighted; the gradient norms)."""
+        raise NotImplementedError
+
+    def penalty_weight(self, p: CriticParams) -> float:
+        """What the penalty is multiplied by in the critic's loss."""
+        raise NotImplementedError
+
+    def midpoint(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        """The decision threshold on D: above it a sample is called reference."""
+        raise NotImplementedError
+
+    def accuracy(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        raise NotImplementedError
+
+    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        raise NotImplementedError
+
+
+class _LogitLoss(CriticLoss):
+    """bce and lsgan: D is a logit-like score around 0; the penalty is w_gp/2 E|grad D(x_r)|^2
+    on reference samples."""
+
+    def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
+                p: CriticParams, generator: torch.Generator | None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
         x, d_x = _penalised(critic, _in_space(critic, ref, p.gp_space), p.gp_space)
         (grad,) = torch.autograd.grad(d_x.sum(), x, create_graph=True)
         norm = grad.norm(dim=-1)
-        gp = (norm**2).mean()
-        loss = main + 0.5 * p.gp_weight * gp
-        stats["accuracy"] = float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
-    else:
+        return (norm**2).mean(), norm
+
+    def penalty_weight(self, p: CriticParams) -> float:
+        return 0.5 * p.gp_weight
+
+    def midpoint(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        return 0.0
+
+    def accuracy(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        return float(0.5 * ((d_r > 0).float().mean() + (d_g < 0).float().mean()))
+
+
+class Bce(_LogitLoss):
+    name = "bce"
+
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return (F.binary_cross_entropy_with_logits(d_r, torch.ones_like(d_r))
+                + F.binary_cross_entropy_with_logits(d_g, torch.zeros_like(d_g)))
+
+    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        prob = torch.sigmoid(d)
+        return torch.clamp(-torch.log(torch.clamp(1 - prob, min=1e-6)), max=p.bce_reward_clip)
+
+
+class Lsgan(_LogitLoss):
+    name = "lsgan"
+    centrable = False
+
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return ((d_r - 1.0) ** 2).mean() + ((d_g + 1.0) ** 2).mean()
+
+    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return torch.clamp(1.0 - 0.25 * (d - 1.0) ** 2, min=0.0)
+
+
+class Wgan(CriticLoss):
+    """D an unbounded score; the penalty lambda E(|grad D(x^)| - 1)^2 at interpolates x^;
+    samples called by the nearer of the two means of D; r^S = exp(D)."""
+
+    name = "wgan"
+    one_sided = False
+
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return -d_r.mean() + d_g.mean()
+
+    def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
+                p: CriticParams, generator: torch.Generator | None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
         alpha = torch.rand(ref.shape[0], 1, generator=generator).to(ref.device)  # CPU stream
         # interpolate where the penalty acts
         x_hat = (alpha * _in_space(critic, ref, p.gp_space)
                  + (1 - alpha) * _in_space(critic, gen, p.gp_space))
-        gp, norm = gradient_penalty(critic, x_hat, p.loss == "wgan-sb", p.gp_space)
-        if p.loss == "wgan":
-            main = -d_r.mean() + d_g.mean()
-        else:
-            main = -torch.tanh(p.eta * d_r).mean() + torch.tanh(p.eta * d_g).mean()
-        loss = main + p.gp_weight * gp
-        stats["accuracy"] = float(0.5 * ((d_r > d_g.mean()).float().mean()
-                                         + (d_g < d_r.mean()).float().mean()))
+        return gradient_penalty(critic, x_hat, self.one_sided, p.gp_space)
+
+    def penalty_weight(self, p: CriticParams) -> float:
+        return p.gp_weight
+
+    def midpoint(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        return float(0.5 * (d_r.mean() + d_g.mean()))
+
+    def accuracy(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
+        return float(0.5 * ((d_r > d_g.mean()).float().mean()
+                            + (d_g < d_r.mean()).float().mean()))
+
+    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return torch.exp(torch.clamp(d, max=p.max_logit))
+
+
+class WganSb(Wgan):
+    """HumanMimic's soft boundary: tanh(eta D) in the main term, the penalty one-sided."""
+
+    name = "wgan-sb"
+    one_sided = True
+
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+        return -torch.tanh(p.eta * d_r).mean() + torch.tanh(p.eta * d_g).mean()
+
+
+#: the registry: a loss's name (TrainConfig.loss, --loss) -> its object
+LOSSES: dict[str, CriticLoss] = {c.name: c() for c in (Bce, Lsgan, Wgan, WganSb)}
+
+
+def critic_loss(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
+                generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
+    lo = LOSSES[p.loss]
+    d_r, d_g = critic(ref), critic(gen)
+    if isinstance(lo, _LogitLoss):  # the order of the draws and sums as recorded (golden test)
+        main = lo.main(d_r, d_g, p)
+        gp, norm = lo.penalty(critic, ref, gen, p, generator)
+    else:
+        gp, norm = lo.penalty(critic, ref, gen, p, generator)
+        main = lo.main(d_r, d_g, p)
+    loss = main + lo.penalty_weight(p) * gp
+    stats: dict[str, float] = {"accuracy": lo.accuracy(d_r, d_g)}
     dr, dg = d_r.detach(), d_g.detach()
     loss_v, main_v, gp_v = float(loss.detach()), float(main.detach()), float(gp.detach())
     stats |= {"critic_loss": loss_v, "critic_main": main_v, "grad_penalty": gp_v,
@@ -150,7 +257,7 @@ def heldout_rates(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, lo
     sample (which gait gives the policy away)."""
     with torch.no_grad():
         d_r, d_g = critic(ref), critic(gen)
-        mid = 0.0 if loss in ("bce", "lsgan") else float(0.5 * (d_r.mean() + d_g.mean()))
+        mid = LOSSES[loss].midpoint(d_r, d_g)
         ref_ok, gen_ok = (d_r > mid).float(), (d_g < mid).float()
         out = {"heldout_accuracy": float(0.5 * (ref_ok.mean() + gen_ok.mean())),
                "heldout_policy_called_policy": float(gen_ok.mean()),
@@ -177,12 +284,7 @@ def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0,
     samples; a standardised one: also over the running std of D on policy samples)."""
     d = (d - offset) / scale
     with torch.no_grad():
-        if p.loss == "bce":
-            prob = torch.sigmoid(d)
-            return torch.clamp(-torch.log(torch.clamp(1 - prob, min=1e-6)), max=p.bce_reward_clip)
-        if p.loss == "lsgan":
-            return torch.clamp(1.0 - 0.25 * (d - 1.0) ** 2, min=0.0)
-        return torch.exp(torch.clamp(d, max=p.max_logit))
+        return LOSSES[p.loss].reward(d, p)
 
 
 class TransitionBuffer:

@@ -28,11 +28,12 @@ from hmimic.stages._index import read_index
 from hmimic.stages._sim import clip_arrays, index_robot, load_sim, sole_names
 
 
-def _footprints(model, robot) -> np.ndarray:
+def _footprints(model: Any, robot: Any) -> np.ndarray:
     import mujoco
 
-    sites = tuple(int(model.sensor_objid[mujoco.mj_name2id(
+    left, right = (int(model.sensor_objid[mujoco.mj_name2id(
         model, mujoco.mjtObj.mjOBJ_SENSOR, f"{f}_sole_pos_world")]) for f in ("l", "r"))
+    sites = (left, right)
     rect = sole_rectangles(model, stand_qpos(model, robot.stand_q()), sites, sole_geoms(model))
     return np.stack([np.stack([r.min(axis=0), r.max(axis=0)]) for r in rect])  # (2, 2, 2)
 
