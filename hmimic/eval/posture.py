@@ -49,13 +49,6 @@ def posture_metrics(q: Array, names: list[str] | tuple[str, ...], q_lo: Array, q
     return out
 
 
-def joints_near_limit(q: Array, names: list[str] | tuple[str, ...], q_lo: Array, q_hi: Array,
-                      over: float = 0.2) -> dict[str, float]:
-    """The joints that sit within NEAR_LIMIT_RAD of a limit more than `over` of the time."""
-    near = near_limit_fraction(q, q_lo, q_hi)
-    return {names[i]: float(near[i]) for i in np.flatnonzero(near > over)}
-
-
 def joint_gaps(q_policy: Array, q_ref: Array, names: list[str] | tuple[str, ...],
                std_floor_rad: float = 0.05, top: int | None = None) -> list[dict[str, float | str]]:
     """Per joint, how far the policy's posture sits from the reference's, largest first.

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import json
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -281,7 +280,3 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
     except NoMotionClipError:  # the clips are written; an index of them would mislead
         (out_dir / "index.json").unlink(missing_ok=True)
         return reports, None
-
-
-def dump_config(cfg: RetargetConfig) -> str:
-    return json.dumps(cfg.model_dump(), indent=1)
