@@ -147,7 +147,7 @@ def _metric_lines(df: pd.DataFrame) -> list[str]:
     return lines + [f"| {k} | {last[k]:.4g} |" for k in _CARD_METRICS if k in last]
 
 
-_NOT_PROTOCOLS = ("meta", "schema", "timing_s", "push_no_step_bound")
+_NOT_PROTOCOLS = ("meta", "schema", "timing_s", "push_no_step_bound", "files")
 
 
 def _pct(x: float | None) -> str:
@@ -212,6 +212,24 @@ def _sim2sim_lines(s2s: dict[str, Any]) -> list[str]:
                                          or "none")] if rows else []
 
 
+def _transitions_lines(t: dict[str, Any]) -> list[str]:
+    """Issue 39's transitions protocol: the sweep up and down, the hold, the step sequences and
+    its targets, met or missed."""
+    hold = t["hold"]
+    steps = ", ".join(f"{r['sequence']} {r['survived']}/{r['episodes']}" for r in t["steps"])
+    met = [k for k, v in t.get("targets", {}).items() if v is True]
+    missed = [k for k, v in t.get("targets", {}).items() if v is False]
+    return [f"- transitions: sweep 0 -> {t['v_max']:g} -> 0 m/s, {t['falls']} falls of "
+            f"{len(t['stood_again'])}; mean speed over the top hold "
+            f"{hold['speed_heading_m_s']:.2f} m/s; stood again within 3 s: "
+            f"{t['stood_within_3s']} of {len(t['stood_again'])}; step sequences survived: "
+            f"{steps}; gait changes on the way up: "
+            + (", ".join(f"{x['from']} -> {x['to']} at {x['at_bin_m_s']}"
+                         for x in t["transitions"]) or "none"),
+            f"- issue 39 targets met: {', '.join(met) or 'none'}; missed: "
+            f"{', '.join(missed) or 'none'}"]
+
+
 def _evaluation_lines(run: Path) -> list[str]:
     """Every `evaluation/*.json` (an `hmimic evaluate` summary.json copied into the run
     folder), rendered from the simulated physics it measured, with its seed."""
@@ -229,6 +247,7 @@ def _evaluation_lines(run: Path) -> list[str]:
         lines += [_gait_line(r) for r in d.get("gait", {}).get("table", [])]
         lines += _sim2sim_lines(d["sim2sim"]) if "sim2sim" in d else []
         lines += _sweep_lines(d["sweep"]) if "sweep" in d else []
+        lines += _transitions_lines(d["transitions"]) if "transitions" in d else []
     return lines
 
 

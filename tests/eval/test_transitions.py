@@ -122,3 +122,17 @@ def test_all_gait_targets_by_hand() -> None:
     up[8]["speed_heading_m_s"] = None  # a bin every environment fell before (JSON's NaN)
     fell = all_gait_checks(s)
     assert not fell["sweep_tracking"] and fell["sweep_tracking_worst_m_s"] != 0.4
+
+
+def test_the_card_renders_a_transitions_summary() -> None:
+    from hmimic.stages._card import _transitions_lines
+
+    t = {"v_max": 3.5, "falls": 1, "stood_again": [{}, {}], "stood_within_3s": 1,
+         "hold": {"speed_heading_m_s": 3.31},
+         "steps": [{"sequence": "0-2-0", "survived": 30, "episodes": 32}],
+         "transitions": [{"from": "walk", "to": "run", "at_bin_m_s": "2.00-2.25"}],
+         "targets": {"sweep_no_fall": False, "hold_speed": True, "sweep_tracking_worst_m_s": 0.2}}
+    lines = _transitions_lines(t)
+    assert "1 falls of 2" in lines[0] and "3.31 m/s" in lines[0] and "0-2-0 30/32" in lines[0]
+    assert "walk -> run at 2.00-2.25" in lines[0]
+    assert lines[1] == "- issue 39 targets met: hold_speed; missed: sweep_no_fall"
