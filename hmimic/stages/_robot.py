@@ -104,10 +104,20 @@ def as_robot(robot: ResolvedRobot | str | Path | None, data_dir: Path | None = N
 
 
 def load_model(robot: ResolvedRobot | str | Path | None) -> RobotModel:
-    """The robot's pinocchio description (model file read here, reduced in hmimic.robot)."""
+    """The robot's pinocchio description (model file read here, reduced in hmimic.robot), read
+    once per command: the same spec and unchanged model file give the same object (callers
+    only read it)."""
     r = as_robot(robot)
-    full = read_pinocchio_model(r.spec.model_format, r.model_path)
-    return load_robot(r.spec, full, r.model_path)
+    path = Path(r.model_path)
+    return _load_model(r.spec.model_dump_json(), str(path), path.stat().st_mtime_ns
+                       if path.is_file() else 0)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_model(spec_json: str, model_path: str, mtime_ns: int) -> RobotModel:
+    spec = RobotSpec.model_validate_json(spec_json)
+    full = read_pinocchio_model(spec.model_format, model_path)
+    return load_robot(spec, full, model_path)
 
 
 def robot_record(model: RobotModel) -> dict[str, Any]:
