@@ -134,15 +134,15 @@ def run_gait(ctx: Context, out: Path, index: Path, reps: int, seed: int, video: 
 
 
 def _gait_frames(ctx: Context, res: dict[str, Any], clips: list[Any], out: Path) -> list[str]:
-    """Per walk clip: rendered frames of the policy at the clip's speed above the clip's own
-    (`gait_frames_CLIP.png`); clips whose policy environment fell are skipped."""
+    """Per walk or run clip: rendered frames of the policy at the clip's speed above the clip's
+    own (`gait_frames_CLIP.png`); clips whose policy environment fell are skipped."""
     from hmimic.viz.gait_frames import gait_frames_figure
 
     rec, (start, stop), reps = res["recording"], res["window"], res["reps"]
     files = []
     for k, c in enumerate(clips):
         w = rec.env(k * reps, start, stop)
-        if c.label != "walk" or len(w["q"]) < stop - start:
+        if c.label not in ("walk", "run") or len(w["q"]) < stop - start:
             continue
         pol = np.concatenate([w["base_pos_m"], w["base_quat_wxyz"], w["q"]], axis=1)
         ref = np.concatenate([c.root_pos_m, c.root_quat_wxyz, c.q], axis=1)
