@@ -287,14 +287,22 @@ readme: $(STAMP)
 # Issue 39: one JAXON policy for every gait (pipelines/configs/jaxon-all-gaits.yaml), from the
 # committed walker. Resumable: running it again continues the run until the run's collect +
 # update time reaches ALL_GAITS_HOURS (the lineage budget is 30 h, of which the walker's
-# lineage took 7.37 h, so the run itself may take 22.6 h). Both cores.
+# lineage took 7.37 h and a discarded first start 0.24 h, so the run itself may take 22.39 h).
+# Both cores; keep other work off the machine while it trains (contention slows collect +
+# update, and the budget counts those hours, not samples).
 ALL_GAITS_RUN   ?= runs/jaxon-all-gaits
 ALL_GAITS_FROM  ?= models/ablation-arms
-ALL_GAITS_HOURS ?= 22.6
+ALL_GAITS_HOURS ?= 22.39
 ALL_GAITS_ITERS ?= 200000
+# A fresh checkout has no runs/: the lineage resumes from its committed checkpoint
+# (models/jaxon-all-gaits, copied to ALL_GAITS_RUN first), else it starts from the walker.
+ALL_GAITS_KEPT  ?= models/jaxon-all-gaits
 all-gaits: $(STAMP) data/processed/retarget/index.json
+	@if [ ! -f $(ALL_GAITS_RUN)/checkpoint.pt ] && [ -f $(ALL_GAITS_KEPT)/checkpoint.pt ]; then \
+	  mkdir -p $(dir $(ALL_GAITS_RUN)) && cp -r $(ALL_GAITS_KEPT) $(ALL_GAITS_RUN) && \
+	  echo "resuming the committed $(ALL_GAITS_KEPT) in $(ALL_GAITS_RUN)"; fi
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) -o $(ALL_GAITS_RUN) \
-	  --max-hours $(ALL_GAITS_HOURS) $(if $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),--resume,\
+	  --max-hours $(ALL_GAITS_HOURS) $(if $(or $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),$(wildcard $(ALL_GAITS_KEPT)/checkpoint.pt)),--resume,\
 	  --config pipelines/configs/jaxon-all-gaits.yaml --init-from $(ALL_GAITS_FROM))
 
 # ... and its mode-collapse arms (pipelines/configs/jaxon-all-gaits-{wgan,bce}.yaml): the same
