@@ -20,6 +20,9 @@ class EvaluateConfig(BaseModel):
         "environments per batch (sweep, turn, stairs, transitions); gait: envs // 4 per clip, "
         "at least 2"))
     push_reps: int = Field(2, ge=1, description="episodes per push-matrix cell")
+    push_speeds_m_s: tuple[float, ...] = Field((0.5,), description=(
+        "push: the forward speeds kicked while moving, beside standing (above 1 m/s the command "
+        "ramps up at 0.5 m/s^2 first; issue 39 reports 1.0 and 2.5)"))
     transition_episodes: int = Field(32, ge=1, description=(
         "transitions: randomised episodes per step sequence"))
     stand_episodes: int = Field(32, ge=1, description=(

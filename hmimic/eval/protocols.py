@@ -267,10 +267,13 @@ def push_response(sole_force_z_n: Array, fell_at: Array, push_step: int, dt_s: f
 
 
 def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_m_s: float,
-                push_at_s: float = 3.0, after_s: float = 5.0) -> pd.DataFrame:
+                push_at_s: float = 3.0, after_s: float = 5.0,
+                accel_m_s2: float | None = None) -> pd.DataFrame:
     """Paper Fig. 6: one scripted velocity kick per episode, 8 directions relative to the
     robot's heading x magnitudes x reps; survival = no fall until after_s past the kick.
-    env must have len(DIRECTIONS) * len(magnitudes) * reps environments."""
+    env must have len(DIRECTIONS) * len(magnitudes) * reps environments. `accel_m_s2`: the
+    forward command ramps to walk_m_s at that rate (a run is not started from a standstill by a
+    step command), else it holds walk_m_s from the start."""
     nd, nm = len(DIRECTIONS), len(magnitudes)
     assert env.n == nd * nm * reps, (env.n, nd, nm, reps)
     ang = np.repeat(np.arange(nd) * np.pi / 4, nm * reps)
@@ -282,7 +285,9 @@ def push_matrix(env: VecEnv, policy: Policy, magnitudes: Array, reps: int, walk_
             a = yaw_of(e.qpos[:, 3:7]) + ang
             e.kick(np.arange(e.n), np.stack([mag * np.cos(a), mag * np.sin(a)], axis=1))
     steps = push_step + int(round(after_s / env.dt))
-    rec = record(env, policy, constant((walk_m_s, 0.0, 0.0), env.n), steps, (kick,))
+    schedule = constant((walk_m_s, 0.0, 0.0), env.n) if accel_m_s2 is None else \
+        ramp(walk_m_s, accel_m_s2, env.n, hold_s=0.0)
+    rec = record(env, policy, schedule, steps, (kick,))
     survived = rec.alive[-1]
     pre_fall = (rec.fell_at >= 0) & (rec.fell_at < push_step)
     resp = push_response(rec.sole_force_z_n, rec.fell_at, push_step, env.dt)

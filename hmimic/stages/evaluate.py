@@ -198,13 +198,19 @@ def push_falls_by_bound(ctx: Context, pushes: pd.DataFrame) -> dict[str, Any]:
                           stepped_after=(pushes["steps_after"] > 0).to_numpy())
 
 
-def run_push(ctx: Context, out: Path, reps: int, video: bool) -> dict[str, Any]:
+def run_push(ctx: Context, out: Path, reps: int, video: bool,
+             speeds: tuple[float, ...] = (0.5,)) -> dict[str, Any]:
     from hmimic.viz.eval_plots import push_heatmap
 
     n = len(P.DIRECTIONS) * len(PUSH_MAGNITUDES) * reps
     tables, files = {}, []
-    for name, v in (("stand", 0.0), ("walk_0.5", 0.5)):
-        t = P.push_matrix(ctx.env(n), ctx.act, PUSH_MAGNITUDES, reps, v)
+    for v in (0.0, *speeds):
+        name = "stand" if v == 0.0 else f"walk_{v:g}"
+        # beyond a walk the command ramps up at 0.5 m/s^2 and the kick comes 3 s after it peaks
+        ramped = v > 1.0
+        t = P.push_matrix(ctx.env(n), ctx.act, PUSH_MAGNITUDES, reps, v,
+                          push_at_s=v / 0.5 + 3.0 if ramped else 3.0,
+                          accel_m_s2=0.5 if ramped else None)
         tables[name] = t
         files += [_save_table(t, out / f"push_{name}.parquet"),
                   _save_fig(push_heatmap(t, f"{ctx.run.name}: survival after a push, {name}"),
@@ -334,7 +340,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
         "gait": lambda: run_gait(ctx, out, index, max(2, envs // 4), seed,  # type: ignore
                                  video, cfg.heading_hold_gain),
         "turn": lambda: run_turn(ctx, out, v_max),
-        "push": lambda: run_push(ctx, out, push_reps, video),
+        "push": lambda: run_push(ctx, out, push_reps, video, cfg.push_speeds_m_s),
         "stand": lambda: run_stand(ctx, out, cfg.stand_episodes, video),
         "stairs": lambda: run_stairs(ctx, out, envs),
         "sim2sim": lambda: run_sim2sim(ctx, out),
