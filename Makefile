@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits collapse-arm readme clean
+.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -304,6 +304,23 @@ all-gaits: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) -o $(ALL_GAITS_RUN) \
 	  --max-hours $(ALL_GAITS_HOURS) $(if $(or $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),$(wildcard $(ALL_GAITS_KEPT)/checkpoint.pt)),--resume,\
 	  --config pipelines/configs/jaxon-all-gaits.yaml --init-from $(ALL_GAITS_FROM))
+
+# The lineage's report, as issue 39 asks for it (seed 12345; EVAL_SEED=777 for selection): the sweep
+# up to 3.5 m/s and back with the step sequences and an MP4 (8 environments), the gait beside
+# every clip (32: 8 per clip) with frames, 128 stand episodes under pushes, pushes while walking
+# at 1.0 and running at 2.5 m/s, turning at 2.8 m/s, and the sweep to 3.0 m/s in the
+# standalone runner under nine setups. About 20 min on 2 cores with nothing else running.
+ALL_GAITS_EVAL ?= $(ALL_GAITS_RUN)
+EVAL_SEED ?= 12345
+all-gaits-report: $(STAMP)
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(ALL_GAITS_EVAL) --seed $(EVAL_SEED) \
+	  --protocol transitions,turn --max 3.5 --envs 8 --video -o reports/all-gaits-$(EVAL_SEED)/sweep
+	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(ALL_GAITS_EVAL) --seed $(EVAL_SEED) \
+	  --protocol gait,stand,push --envs 32 --video --set stand_episodes=128 \
+	  --set 'push_speeds_m_s=[1.0,2.5]' -o reports/all-gaits-$(EVAL_SEED)/gait
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(ALL_GAITS_EVAL) --seed $(EVAL_SEED) \
+	  --protocol sim2sim_sweep --max 3.0 -o reports/all-gaits-$(EVAL_SEED)/sim2sim
+	@echo "reports/all-gaits-$(EVAL_SEED)/{sweep,gait,sim2sim}/report.md"
 
 # ... and its mode-collapse arms (pipelines/configs/jaxon-all-gaits-{wgan,bce}.yaml): the same
 # settings under another loss from the same walker, 13,021 iterations = 20.0 M samples each
