@@ -67,7 +67,7 @@ demo: $(STAMP) data
 # A short evaluation of the committed policy (all protocols, few environments): reports/.
 # The demo ends on the best committed policy, the JAXON walker: its gait beside every reference
 # clip (report, gait frames beside the human walks) and the sweep to 1.25 m/s as an MP4.
-DEMO_RUN ?= models/ablation-arms
+DEMO_RUN ?= models/jaxon-walk
 DEMO_OUT ?= reports/demo
 evaluate-demo: $(STAMP)
 	MUJOCO_GL=egl HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate $(DEMO_RUN) --protocol gait,sweep \
@@ -126,7 +126,7 @@ train-demo: $(STAMP) data
 # The issue-12 arms' own parents (pilot-walk, ablation-centred0, wgan-sb-walk, ...) left the
 # tree in issue 40 (their numbers: docs/models.md; their folders: git history before it): the
 # arms and the loss comparison now start from the walker unless ABL_FROM says otherwise.
-ABL_FROM   ?= models/ablation-arms
+ABL_FROM   ?= models/jaxon-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
 ABL_SET_control       =
@@ -181,12 +181,12 @@ ABL_SET_arms              = $(ABL_SET_straight)
 # policies hold their hips' yaw 3-6x stiller than the reference.
 ABL_FROM_yaw-filter       = $(ABL_FROM)
 ABL_SET_yaw-filter        = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=1.0
-# Seventh stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): arms
+# Seventh stage, from models/jaxon-walk (7.37 h of lineage, so at most 0.63 h on top): arms
 # with training pushes up to 1 m/s per horizontal axis instead of 0.5 (the stand push matrix
 # fails at 0.4-0.5 m/s), and the same with a stance foot-slip penalty (the CMU walk slips 6.8 cm/s).
-ABL_FROM_arms-push        = models/ablation-arms
+ABL_FROM_arms-push        = models/jaxon-walk
 ABL_SET_arms-push         = $(ABL_SET_arms) --set env.randomization.push_velocity_m_s=1.0
-ABL_FROM_arms-push-slip   = models/ablation-arms
+ABL_FROM_arms-push-slip   = models/jaxon-walk
 ABL_SET_arms-push-slip    = $(ABL_SET_arms-push) --set env.rewards.feet_slip=-1.0
 # Eighth stage, from models/ablation-centred0 at arms' sample count (ABL_ITERS=5107): arms with
 # the actor's left-right symmetry loss (hmimic.rl.symmetry; arms answers a mirrored state with
@@ -197,19 +197,19 @@ ABL_SET_arms-sym             = $(ABL_SET_arms) --set symmetry_loss=1.0
 ABL_FROM_arms-sym-push-slip  = $(ABL_FROM)
 ABL_SET_arms-sym-push-slip   = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0 \
   --set env.rewards.feet_slip=-1.0
-# ... and from models/ablation-arms-sym (7.21 h of lineage, so at most 0.79 h on top): which of
+# ... and from models/jaxon-walk-sym (7.21 h of lineage, so at most 0.79 h on top): which of
 # the two removes its limp and turn (arms-sym-push-slip steps evenly): the pushes or the slip
 # penalty, one each.
 ABL_FROM_arms-sym-push       = $(ABL_FROM)
 ABL_SET_arms-sym-push        = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0
 ABL_FROM_arms-sym-slip       = $(ABL_FROM)
 ABL_SET_arms-sym-slip        = $(ABL_SET_arms-sym) --set env.rewards.feet_slip=-1.0
-# Ninth stage, from models/ablation-arms (7.37 h of lineage, so at most 0.63 h on top): r^V's
+# Ninth stage, from models/jaxon-walk (7.37 h of lineage, so at most 0.63 h on top): r^V's
 # heading term on the yaw rate low-passed over 3 s with a 10x tighter width (lambda_yaw 0.025:
 # at a zero yaw command it scores a 2.6 deg/s drift 0.45 instead of 0.92, a 0.5 deg/s one 0.97;
 # the human pelvis's stride-rate yaw sway passes the filter at 6 % of its amplitude). The
 # arms' open-loop drifts range from -10 to +13 deg/s, of either sign, against a 0.5 target.
-ABL_FROM_arms-heading     = models/ablation-arms
+ABL_FROM_arms-heading     = models/jaxon-walk
 ABL_SET_arms-heading      = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=3.0 \
   --set env.rewards.lambda_yaw=0.025
 # The standardised reward (upside up to e) with a critic conditioned on the motion label: its
@@ -291,7 +291,7 @@ readme: $(STAMP)
 # Both cores; keep other work off the machine while it trains (contention slows collect +
 # update, and the budget counts those hours, not samples).
 ALL_GAITS_RUN   ?= runs/jaxon-all-gaits
-ALL_GAITS_FROM  ?= models/ablation-arms
+ALL_GAITS_FROM  ?= models/jaxon-walk
 ALL_GAITS_HOURS ?= 22.39
 ALL_GAITS_ITERS ?= 200000
 # A fresh checkout has no runs/: the lineage resumes from its committed checkpoint

@@ -14,7 +14,7 @@ from hmimic.eval.rollout import constant, record
 from hmimic.stages.evaluate import Context
 
 ROOT = Path(__file__).resolve().parents[1]
-RUN = ROOT / "models/wgan-sb-stand"
+RUN = ROOT / "models/jaxon-stand"
 GOLDEN = json.loads((ROOT / "tests/data/committed_policy_golden.json").read_text())
 
 
@@ -58,7 +58,8 @@ def test_the_committed_policy_json_matches_a_fresh_export(ctx, tmp_path):
         np.testing.assert_allclose(fresh["pd"][key], committed["pd"][key], rtol=1e-9)
 
 
-COMMITTED = sorted(p.parent for p in (ROOT / "models").glob("*/checkpoint.pt"))
+COMMITTED = sorted(p.parent for p in (ROOT / "models").glob("*/checkpoint.pt")
+                   if not p.parent.is_symlink())  # an old name kept as a link: once
 
 
 @pytest.mark.parametrize("run", COMMITTED, ids=[p.name for p in COMMITTED])

@@ -78,7 +78,8 @@ def result_row(run: Path) -> list[str]:
 def results_block(models: Path) -> str:
     """The Markdown table, one row per kept model (every folder of `models` with a checkpoint),
     between the markers."""
-    runs = sorted(p.parent for p in models.glob("*/checkpoint.pt"))
+    runs = sorted(p.parent for p in models.glob("*/checkpoint.pt")
+                  if not p.parent.is_symlink())  # an old name kept as a link to a kept model
     lines = [BEGIN, "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(result_row(r)) + " |" for r in runs]
     return "\n".join(lines + [END])

@@ -1,9 +1,9 @@
 # Issue 39: one JAXON policy for every gait (stand, walk, run), warm-started from the committed
-# walker models/ablation-arms (whose settings are pilot-walk.yaml + the issue-12 `arms` arm:
+# walker models/jaxon-walk (whose settings are pilot-walk.yaml + the issue-12 `arms` arm:
 # centred style reward, feet air time, mirrored and straightened clips, ramps, yaw weight 1).
 #
 # make all-gaits        (hmimic train --config pipelines/configs/jaxon-all-gaits.yaml
-#                        --init-from models/ablation-arms -o runs/jaxon-all-gaits; resumable)
+#                        --init-from models/jaxon-walk -o runs/jaxon-all-gaits; resumable)
 #
 # What changes against the walker, and why:
 # - the reference mix: the paper's label probabilities (stand 0.15, squat walk 0.20, walk 0.35,

@@ -1,7 +1,7 @@
 """The valid inputs the malformed corpus (tests/corpus/cases.py) is derived from, made at test
 time from the real data (nothing of ../shared/data is copied into the repository): the walk
 clip, JAXON's URDF and G1's MJCF, binding artifacts for both robots, a small dataset (index and
-clips, JAXON), and the committed JAXON run (models/wgan-sb-stand)."""
+clips, JAXON), and the committed JAXON run (models/jaxon-stand)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
-COMMITTED_RUN = ROOT / "models/wgan-sb-stand"
+COMMITTED_RUN = ROOT / "models/jaxon-stand"
 
 
 @dataclass(frozen=True)

@@ -72,7 +72,7 @@ def test_kicks_answered_by_a_step_are_counted_by_hand():
 
 
 def test_stand_support_of_the_committed_jaxon(data_dir):
-    tp = load_policy(Path(__file__).resolve().parents[2] / "models/wgan-sb-stand")
+    tp = load_policy(Path(__file__).resolve().parents[2] / "models/jaxon-stand")
     q0 = stand_qpos(tp.model, tp.robot.stand_q())
     com, pts = stand_support(tp.model, q0)
     d = mujoco.MjData(tp.model)

@@ -15,7 +15,7 @@ from hmimic.stages._policy import load_policy
 from hmimic.stages._sim import load_sim
 from hmimic.stages.export import export_run
 
-COMMITTED = "models/wgan-sb-stand"
+COMMITTED = "models/jaxon-stand"
 
 
 @pytest.fixture(scope="module")

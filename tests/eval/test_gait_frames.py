@@ -11,7 +11,7 @@ import pytest
 from hmimic.eval.gait import ContactRule
 from hmimic.viz.gait_frames import first_left_touchdown, frame_indices, render_poses
 
-PILOT = Path(__file__).resolve().parents[2] / "models/ablation-arms"
+PILOT = Path(__file__).resolve().parents[2] / "models/jaxon-walk"
 
 
 def _soles(T: int, swing: tuple[int, int], dt: float) -> np.ndarray:

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from hmimic.cli.main import app
 from hmimic.stages.evaluate import DEFAULT_INDEX, gait_index
 
-G1_RUN = Path(__file__).resolve().parents[2] / "models/g1-walk-push-gait-wide-2h9"
+G1_RUN = Path(__file__).resolve().parents[2] / "models/g1-walk-clock"
 
 
 def _copy_run(tmp_path: Path, index_path: str) -> Path:

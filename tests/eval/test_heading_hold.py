@@ -50,13 +50,13 @@ def test_the_target_follows_the_scheduled_yaw_rate():
 
 
 def test_heading_hold_stops_the_committed_walkers_drift(data_dir):
-    """models/ablation-arms drifts about -1.7 deg/s at 1 m/s open loop (seed 12345); with the
+    """models/jaxon-walk drifts about -1.7 deg/s at 1 m/s open loop (seed 12345); with the
     heading closed at the command level its heading stays put."""
     from hmimic.eval.gait import base_yaw
     from hmimic.eval.rollout import ramp, record
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
+    ctx = Context(ROOT / "models/jaxon-walk", None, 12345)
     rates, cmds = [], []
     for hooks in ((), (heading_hold(1.0),)):
         env = ctx.env(1)
@@ -82,7 +82,7 @@ def test_evaluation_runs_the_policy_on_one_thread():
     before = torch.get_num_threads()
     try:
         torch.set_num_threads(2)
-        Context(ROOT / "models/ablation-arms", None, 0)
+        Context(ROOT / "models/jaxon-walk", None, 0)
         assert torch.get_num_threads() == 1
     finally:
         torch.set_num_threads(before)

@@ -37,7 +37,7 @@ def test_gait_protocol_reports_joint_gaps_and_contact_slip_consistent_with_its_t
     from hmimic.stages._sim import load_reference
     from hmimic.stages.evaluate import Context
 
-    run = ROOT / "models/ablation-arms"
+    run = ROOT / "models/jaxon-walk"
     ctx = Context(run, None, 12345)
     clips = [c for c in load_reference(retargeted).clips if c.name == "cmu_02_01_walk"]
     res = P.gait_vs_reference(ctx.env, ctx.act, clips, 1, ctx.names, window_s=3.0)

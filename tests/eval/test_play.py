@@ -22,7 +22,7 @@ from hmimic.stages.play import (
     play_loop,
 )
 
-RUN = Path(__file__).resolve().parents[2] / "models/wgan-sb-stand"
+RUN = Path(__file__).resolve().parents[2] / "models/jaxon-stand"
 
 
 class FakeViewer:

@@ -50,7 +50,7 @@ def test_counted_steps_lift_the_sole_in_the_physics(data_dir):
     from hmimic.eval.rollout import constant, record
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(Path(__file__).resolve().parents[2] / "models/ablation-arms", None, 12345)
+    ctx = Context(Path(__file__).resolve().parents[2] / "models/jaxon-walk", None, 12345)
     mag = np.array([0.0, 0.6, 1.0])
     env = ctx.env(len(mag))
     push = int(round(1.0 / env.dt))

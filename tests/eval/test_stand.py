@@ -15,7 +15,7 @@ from hmimic.eval.stats import wilson_interval
 from hmimic.stages._policy import evaluation_env
 from hmimic.stages.evaluate import Context
 
-STAND = Path(__file__).resolve().parents[2] / "models/wgan-sb-stand"
+STAND = Path(__file__).resolve().parents[2] / "models/jaxon-stand"
 
 
 def _run(ctx: Context, n: int, velocity: float, seconds: float) -> dict:

@@ -11,7 +11,7 @@ import numpy as np
 from hmimic.eval import protocols as P
 from hmimic.stages.evaluate import Context
 
-WALKER = Path(__file__).resolve().parents[2] / "models/ablation-arms"
+WALKER = Path(__file__).resolve().parents[2] / "models/jaxon-walk"
 
 
 def test_sweep_bins_each_fall_once_by_the_scheduled_command(data_dir):

@@ -40,7 +40,7 @@ def test_protocols_on_the_committed_walker(data_dir) -> None:
     from hmimic.eval.transitions import step_transitions, sweep_up_down
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
+    ctx = Context(ROOT / "models/jaxon-walk", None, 12345)
     res = sweep_up_down(ctx.env(2), ctx.act, 1.0, accel=0.5, hold_top_s=3.0,
                         joint_names=ctx.names)
     assert res["falls"] == 0 and set(res["table"]["phase"]) == {"up", "down"}
@@ -76,7 +76,7 @@ def test_sim2sim_sweep_in_the_standalone_runner(tmp_path, data_dir) -> None:
     from hmimic.stages._policy import write_policy_files
     from hmimic.stages.evaluate import Context
 
-    ctx = Context(ROOT / "models/ablation-arms", None, 12345)
+    ctx = Context(ROOT / "models/jaxon-walk", None, 12345)
     write_policy_files(ctx.tp, tmp_path / "policy")
     layout = D.load_layout(str(tmp_path / "policy.json"))
     pol = D.OnnxPolicy(str(tmp_path / "policy.onnx"))

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from hmimic.eval import protocols as P
 from hmimic.stages.evaluate import Context
 
-WALK = Path(__file__).resolve().parents[2] / "models/ablation-arms"
+WALK = Path(__file__).resolve().parents[2] / "models/jaxon-walk"
 
 
 def test_yaw_fit_by_hand():
