@@ -68,7 +68,9 @@ def result_row(run: Path) -> list[str]:
     meta = s.get("meta", {})
     seed = meta.get("config", {}).get("seed", "?")
     return [f"`{run.name}`", _robot(run),
-            _tracked_to(s["sweep"]) if "sweep" in s else "-",
+            _tracked_to(s["sweep"]) if "sweep" in s else
+            _tracked_to({"table": [r for r in s["transitions"]["table"] if r["phase"] == "up"]})
+            if "transitions" in s else "-",
             _walk_targets(s["gait"]) if "gait" in s else "-",
             _stand(s["stand"]) if "stand" in s else "-",
             _sim2sim(s["sim2sim"]) if "sim2sim" in s else "-",
