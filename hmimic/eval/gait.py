@@ -262,16 +262,11 @@ def _heading_drift_and_sway(yaw: Array, dt_s: float) -> tuple[float, float]:
     return float(np.degrees(slope)), float((np.percentile(res, 95) - np.percentile(res, 5)) / 2)
 
 
-def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Array,
-                 dt_s: float, rule: ContactRule = ContactRule(),
-                 ground_height_m: Array | float = 0.0,
-                 contact: Mask | None = None) -> dict[str, float]:
-    """Every gait number of one trajectory window (both feet averaged where it says `mean`)."""
-    c = kinematic_contact(sole_pos_world_m, dt_s, rule, ground_height_m) if contact is None \
-        else contact
+def stance_metrics(c: Mask, sole_pos_world_m: Array, dt_s: float,
+                   ground_height_m: Array | float = 0.0) -> dict[str, float]:
+    """What a contact mask says alone: the per-foot numbers of foot_metrics, their means over
+    both feet, double support and flight (the part of gait_metrics that depends on stance)."""
     m = foot_metrics(c, sole_pos_world_m, dt_s, ground_height_m)
-    along, world_x = heading_speed(base_pos_m, base_quat_wxyz, dt_s)
-    yaw = base_yaw(base_quat_wxyz)
     for k in ("step_freq_hz", "stride_m", "clearance_m", "slip_m_s", "duty",
               *(f"slip_{part}_m_s" for part in STANCE_PARTS)):
         pair = [v for v in (m[f"{k}_l"], m[f"{k}_r"]) if np.isfinite(v)]  # mean of both feet
@@ -282,6 +277,19 @@ def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Arr
             m["step_freq_hz"], m["stride_m"] = freq, stride
     m["double_support"] = float((c[:, 0] & c[:, 1]).mean())
     m["flight"] = float((~c[:, 0] & ~c[:, 1]).mean())
+    return m
+
+
+def gait_metrics(sole_pos_world_m: Array, base_pos_m: Array, base_quat_wxyz: Array,
+                 dt_s: float, rule: ContactRule = ContactRule(),
+                 ground_height_m: Array | float = 0.0,
+                 contact: Mask | None = None) -> dict[str, float]:
+    """Every gait number of one trajectory window (both feet averaged where it says `mean`)."""
+    c = kinematic_contact(sole_pos_world_m, dt_s, rule, ground_height_m) if contact is None \
+        else contact
+    m = stance_metrics(c, sole_pos_world_m, dt_s, ground_height_m)
+    along, world_x = heading_speed(base_pos_m, base_quat_wxyz, dt_s)
+    yaw = base_yaw(base_quat_wxyz)
     m["speed_heading_m_s"] = float(along.mean())
     m["speed_world_x_m_s"] = float(world_x.mean())
     m["yaw_rate_deg_s"], m["yaw_sway_deg"] = _heading_drift_and_sway(yaw, dt_s)

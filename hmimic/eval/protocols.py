@@ -27,6 +27,7 @@ from hmimic.eval.gait import (
     mask_runs,
     midstance_knee,
     per_cycle_speed,
+    stance_metrics,
     yaw_of,
 )
 from hmimic.eval.posture import joint_gaps, posture_metrics
@@ -57,8 +58,7 @@ def window_metrics(rec: Recording, i: int, start: int, stop: int, rule: ContactR
     m: dict[str, Any] = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"],
                                      w["base_quat_wxyz"], rec.dt_s, rule, ground, contact=c)
     c_kin = kinematic_contact(w["sole_pos_world_m"], rec.dt_s, rule, ground)
-    kin = gait_metrics(w["sole_pos_world_m"], w["base_pos_m"], w["base_quat_wxyz"], rec.dt_s,
-                       rule, ground, contact=c_kin)
+    kin = stance_metrics(c_kin, w["sole_pos_world_m"], rec.dt_s, ground)
     m |= {f"{k}_kin": kin[k] for k in KINEMATIC_KEYS}
     if "contact_slip_m_s" in w:
         m |= contact_slip_metrics(w["contact_slip_m_s"], c)
