@@ -79,3 +79,8 @@ def remove_stale(out: Path, previous: list[str], written: set[str]) -> None:
                                                             for w in written)):
             continue
         (out / f).unlink(missing_ok=True)
+
+
+def json_records(df: pd.DataFrame) -> list[dict[str, Any]]:
+    """A table as JSON-safe rows (NaN as null), as every summary.json stores its tables."""
+    return json.loads(df.to_json(orient="records"))

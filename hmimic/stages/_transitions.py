@@ -6,7 +6,6 @@ and the run clips' fit (hmimic.eval.run_fit), by the same kinematic rule as the 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +16,7 @@ from hmimic.eval import transitions as T
 from hmimic.eval.gait import DEFAULT_RULE
 from hmimic.eval.protocols import detect_transitions, reference_metrics
 from hmimic.eval.run_fit import run_reference_fit
-from hmimic.stages._files import EXPORT_FILES, save_fig, save_table
+from hmimic.stages._files import EXPORT_FILES, json_records, save_fig, save_table
 from hmimic.stages._sim import load_reference
 
 COLS = ["phase", "bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "speed_heading_m_s",
@@ -96,21 +95,17 @@ def hold_saturation(ctx: Any, res: dict[str, Any]) -> pd.DataFrame:
                          "speed_p95_ratio": np.percentile(np.abs(qv) / v_max, 95, axis=0)})
 
 
-def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
-    return json.loads(df.to_json(orient="records"))
-
-
 def summarize_transitions(r: dict[str, Any]) -> dict[str, Any]:
     from hmimic.eval.targets import all_gait_checks
 
     stood = r["stood_again"]
-    s = {"table": _records(r["table"]), "hold": r["hold"], "falls": r["falls"],
+    s = {"table": json_records(r["table"]), "hold": r["hold"], "falls": r["falls"],
             "v_max": r["v_max"], "transitions": r["transitions"],
-            "stood_again": _records(stood),
+            "stood_again": json_records(stood),
             "stood_within_3s": int((stood["settle_s"] <= 3.0).sum()),
-            "steps": _records(r["steps"]["table"]),
-            "segments": _records(r["steps"]["segments"]), "run_fit": r["run_fit"],
-            "saturation_at_top": _records(r["saturation"]),
+            "steps": json_records(r["steps"]["table"]),
+            "segments": json_records(r["steps"]["segments"]), "run_fit": r["run_fit"],
+            "saturation_at_top": json_records(r["saturation"]),
             "schedule_s": r["schedule_s"]}
     return s | {"targets": all_gait_checks(s)}
 

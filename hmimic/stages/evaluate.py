@@ -10,7 +10,6 @@ physics; the others draw theirs from the training randomisation ranges.
 from __future__ import annotations
 
 import functools
-import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,7 +29,13 @@ from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.env import VecEnv
 from hmimic.sim.terrain import stairs_layout
 from hmimic.stages._checkpoint import run_config
-from hmimic.stages._files import EXPORT_FILES, locked_output, previous_outputs, remove_stale
+from hmimic.stages._files import (
+    EXPORT_FILES,
+    json_records,
+    locked_output,
+    previous_outputs,
+    remove_stale,
+)
 from hmimic.stages._files import save_fig as _save_fig
 from hmimic.stages._files import save_table as _save_table
 from hmimic.stages._index import read_index
@@ -373,25 +378,21 @@ def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Pat
 
 
 
-def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
-    return json.loads(df.to_json(orient="records"))
-
-
 def summarize(results: dict[str, Any]) -> dict[str, Any]:
     """JSON-safe tables of every protocol that ran."""
     s: dict[str, Any] = {}
     if "sweep" in results:
-        s["sweep"] = {"table": _records(results["sweep"]["table"]),
+        s["sweep"] = {"table": json_records(results["sweep"]["table"]),
                       "transitions": results["sweep"]["transitions"],
                       "v_max": results["sweep"]["v_max"]}
     if "gait" in results:
-        s["gait"] = {"table": _records(results["gait"]["table"]),
-                     "w1": _records(results["gait"]["w1"]),
-                     "joint_gaps": _records(results["gait"]["joint_gaps"])}
+        s["gait"] = {"table": json_records(results["gait"]["table"]),
+                     "w1": json_records(results["gait"]["w1"]),
+                     "joint_gaps": json_records(results["gait"]["joint_gaps"])}
     if "turn" in results:
-        s["turn"] = {"table": _records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
+        s["turn"] = {"table": json_records(results["turn"]["table"]), "fit": results["turn"]["fit"]}
     if "push" in results:
-        s["push"] = {k: _records(v) for k, v in results["push"]["tables"].items()}
+        s["push"] = {k: json_records(v) for k, v in results["push"]["tables"].items()}
         s["push_no_step_bound"] = results["push"]["no_step"]
     if "stand" in results:
         r = results["stand"]
@@ -399,16 +400,17 @@ def summarize(results: dict[str, Any]) -> dict[str, Any]:
                       "episodes": r["episodes"],
                       "seconds": r["seconds"], "pushes": r["pushes"],
                       "no_step_bound": r["no_step"], "falls_by_bound": r["by_bound"],
-                      "table": _records(r["table"]), "push_table": _records(r["push_table"])}
+                      "table": json_records(r["table"]),
+                      "push_table": json_records(r["push_table"])}
     if "stairs" in results:
-        s["stairs"] = _records(results["stairs"]["table"])
+        s["stairs"] = json_records(results["stairs"]["table"])
     if "sim2sim" in results:
-        s["sim2sim"] = {"table": _records(results["sim2sim"]["table"]),
+        s["sim2sim"] = {"table": json_records(results["sim2sim"]["table"]),
                         "training_randomization": results["sim2sim"]["randomization"]}
     if "transitions" in results:
         s["transitions"] = summarize_transitions(results["transitions"])
     if "sim2sim_sweep" in results:
         r = results["sim2sim_sweep"]
-        s["sim2sim_sweep"] = {"table": _records(r["table"]), "v_max": r["v_max"],
+        s["sim2sim_sweep"] = {"table": json_records(r["table"]), "v_max": r["v_max"],
                               "survived_changed": r["survived_changed"], "changed": r["changed"]}
     return s
