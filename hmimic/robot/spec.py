@@ -134,9 +134,6 @@ def spec_from_dict(raw: Any, source: str) -> RobotSpec:
     """Validate a spec mapping; `source` names it in errors (file or artifact)."""
     if not isinstance(raw, dict):
         raise ConfigError(f"{source}: expected a mapping at the top level")
-    raw = dict(raw)
-    if "urdf" in raw and "model" not in raw:  # configs before the spec: `urdf:` named the file
-        raw["model"] = raw.pop("urdf")
     try:
         return RobotSpec.model_validate(raw)
     except ValidationError as e:

@@ -69,14 +69,17 @@ def _probabilities(path: Path, probs: Any) -> None:
 
 def read_index(index_path: Path) -> dict[str, Any]:
     """A dataset index, checked: schema, clip entries (file and label), label probabilities
-    (numbers >= 0 that sum to 1), the robot record (an object, where present)."""
+    (numbers >= 0 that sum to 1), the robot record (an object: the robot it was retargeted to)."""
     if not index_path.is_file():
         raise InputFileError(index_path, "dataset index not found; run 'hmimic retarget'")
     index = read_json_file(index_path, "dataset index")
     _schema(index_path, index)
     _clips(index_path, index.get("clips"))
     _probabilities(index_path, index.get("label_probabilities"))
-    if not isinstance(index.get("robot", {}), dict | None):
+    if "robot" not in index or index["robot"] is None:
+        raise InputFileError(index_path, "field 'robot': missing (an index from before the robot "
+                             "spec); run 'hmimic retarget' again")
+    if not isinstance(index["robot"], dict):
         raise InputFileError(index_path, "field 'robot': expected an object")
     return index
 

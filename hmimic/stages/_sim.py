@@ -77,11 +77,12 @@ def _compiled(model_robot: RobotModel, spec: mujoco.MjSpec, spec_cfg: RobotSpec,
     return model_robot, mujoco.MjModel.from_xml_string(xml), xml
 
 
-def sole_names(spec: RobotSpec | None) -> tuple[str, str]:
-    """The spec's sole frames (left, right): the clip columns of the feet; without a spec (a
-    clip from before the robot spec) JAXON's."""
-    feet = spec.feet if spec is not None else None
-    return (feet.left.sole, feet.right.sole) if feet is not None else ("L_SOLE", "R_SOLE")
+def sole_names(spec: RobotSpec) -> tuple[str, str]:
+    """The spec's sole frames (left, right): the clip columns of the feet."""
+    feet = spec.feet
+    if feet is None:
+        raise ConfigError(f"robot {spec.name!r}: the spec names no feet (`feet:` with the soles)")
+    return feet.left.sole, feet.right.sole
 
 
 def clip_arrays(path: Path, label: str = "unlabelled",
@@ -89,9 +90,11 @@ def clip_arrays(path: Path, label: str = "unlabelled",
     return read_reference_clip(path, label, soles)
 
 
-def index_robot(index_path: Path) -> ResolvedRobot | None:
-    """The robot a dataset index was retargeted to (None: an index from before the spec)."""
-    return robot_from_record(read_index(index_path).get("robot"), str(index_path))
+def index_robot(index_path: Path) -> ResolvedRobot:
+    """The robot a dataset index was retargeted to."""
+    robot = robot_from_record(read_index(index_path)["robot"], str(index_path))
+    assert robot is not None  # read_index refuses an index without its robot
+    return robot
 
 
 def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
@@ -101,8 +104,9 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
     each clip's mean turn taken out); every clip must be at `rate_hz` where given (an error
     names the clip's file)."""
     index = read_index(index_path)
-    spec = recorded_spec(index.get("robot"), str(index_path))
-    soles, joints = sole_names(spec), spec.actuated_joints if spec is not None else None
+    spec = recorded_spec(index["robot"], str(index_path))
+    assert spec is not None  # read_index refuses an index without its robot
+    soles, joints = sole_names(spec), spec.actuated_joints
     clips = [read_reference_clip(index_path.parent / c["clip"], c["label"], soles, joints,
                                  rate_hz) for c in index["clips"]]
     if not clips:

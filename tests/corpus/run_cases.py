@@ -61,6 +61,9 @@ def index_cases() -> list[Case]:
             _probs({"walk": "most", "stand": 0.2}), "label_probabilities.walk")),
         Case("index_clip_missing_on_disk", "index", s, _index(
             lambda i: i["clips"][0].update(clip="gone.parquet"), "clips[0].clip")),
+        Case("index_without_robot", "index", s, _index(lambda i: i.pop("robot"), "robot")),
+        Case("index_robot_not_mapping", "index", s, _index(
+            lambda i: i.update(robot="JAXON"), "robot")),
     ]
 
 
