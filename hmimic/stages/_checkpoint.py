@@ -128,8 +128,6 @@ def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = N
     buffer starts empty and the resume is not exact."""
     s = state if state is not None else read_checkpoint(path, runner.cfg.device)
     _adopt_narrower_critic(runner, s)
-    if "metrics" in s:  # checkpoints before 0.1.0+: the history was stored inside
-        runner.metrics = s["metrics"]
     runner.load_state_dict(s)
     bp = buffer_path(path)
     if not bp.is_file():

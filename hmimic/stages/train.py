@@ -167,7 +167,7 @@ def _resume_runner(runner: Runner, out: Path, state: dict[str, Any] | None) -> l
                      f"{steps} steps of the checkpoint's policy (no learning), so this "
                      "resume is not exact")
     # rows after the checkpoint's iteration (a run killed after writing them) are redone
-    history = read_metrics(out) or runner.metrics  # (old checkpoints held it inside)
+    history = read_metrics(out)
     runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]
     return notes
 
