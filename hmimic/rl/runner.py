@@ -21,6 +21,7 @@ from hmimic.rl.config import TrainConfig
 from hmimic.rl.symmetry import MirrorMaps
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ReferenceMotions
+from hmimic.sim.reward_terms import reward_weights
 from hmimic.sim.rewards import compose
 
 Metrics = dict[str, Any]
@@ -43,7 +44,7 @@ class Runner:
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
                           style_dim if cfg.privileged_critic else 0, style_dim, reference, groups,
                           mirror)
-        self.weights = cfg.env.rewards.weights(with_style=True)
+        self.weights = reward_weights(cfg.env.rewards, with_style=True)
         self.iteration, self.samples = 0, 0
         self.metrics: list[Metrics] = []
         self.obs = env.reset()

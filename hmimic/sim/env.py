@@ -3,9 +3,10 @@
 The env composes small parts: the physics backend (hmimic.sim.backend: one thread-pooled MuJoCo
 `rollout` per policy step on CPU), commands (sim.commands), domain randomisation drawn anew for
 each episode and pushes (sim.randomization), reference-state initialisation (sim.reference),
-reward terms and their one weights table (sim.rewards), terminations (sim.terminations), and
-the observation and style specs (sim.spaces). A simulation that goes unstable (NaN, huge
-velocities) is reset and counted in `info["unstable"]`; it never stops the batch.
+reward terms run by name in one loop (sim.reward_terms; weighted and summed by sim.rewards),
+terminations (sim.terminations), and the observation and style specs (sim.spaces). A
+simulation that goes unstable (NaN, huge velocities) is reset and counted in
+`info["unstable"]`; it never stops the batch.
 """
 
 from __future__ import annotations
@@ -27,8 +28,8 @@ from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS, sole_geoms, stand_qpos
 from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
 from hmimic.sim.reference import ReferenceMotions, initial_states
+from hmimic.sim.reward_terms import Signals, compute_terms, reward_weights
 from hmimic.sim.spaces import (
-    gait_phase,
     policy_observation,
     policy_spec,
     projected_gravity,
@@ -103,7 +104,7 @@ class VecEnv:
         self.terrain_boxes = terrain_boxes(model)
         self.commands = _command_sampler(cfg, self.dt, reference)
         self.pushes = Pushes(cfg.randomization, self.dt, self.n)
-        self.weights = cfg.rewards.weights(with_style=False)
+        self.weights = reward_weights(cfg.rewards, with_style=False)
         self._stand_state = self._make_stand_state(stand_q)
         self.sole_rect = self._sole_rectangles()  # (2, 4, 2) footprints in the sole frames
         self.state = np.tile(self._stand_state, (self.n, 1))
@@ -304,61 +305,35 @@ class VecEnv:
                            -self.model.actuator_biasprm[:, 2], self.model.actuator_forcerange[:, 1])
 
     def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
+        """The registered reward terms of this step (hmimic.sim.reward_terms), run in one loop
+        over the signals measured once here; and who fell."""
+        sig = self._signals(bad)
+        terms = compute_terms(self, sig)
+        self.air_time[sig.contact] = 0.0  # a touching sole's swing clock restarts
+        return terms, sig.fell
+
+    def _signals(self, bad: NDArray[np.bool_]) -> Signals:
+        """The step's shared measurements; advances the yaw-rate filter, the soles' swing
+        clocks and their last positions."""
         w, qp, qv, s = self.cfg.rewards, self.qpos, self.qvel, self.sensordata
-        quat = qp[:, 3:7]
-        lin_local = s[:, self.sens["base_lin_vel_local"]]
-        yaw_rate = self._tracked_yaw_rate(quat_rotate(quat, qv[:, 3:6])[:, 2],
+        yaw_rate = self._tracked_yaw_rate(quat_rotate(qp[:, 3:7], qv[:, 3:6])[:, 2],
                                           w.yaw_rate_filter_s)
-        lin, yaw = R.velocity_tracking(self.command[:, :2], lin_local[:, :2], self.command[:, 2],
-                                       yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
-                                       w.lambda_yaw, w.min_command)
         tau = self._torque(qp[:, 7:], qv[:, 6:])
         soles = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
                           s[:, self.sens["r_sole_contact"]][:, 0]], axis=1)  # contact counts
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
         fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
-        air = self._advance_air_time(soles > 0, w.min_command, w.feet_air_time_target_s)
+        contact = soles > 0
+        touchdown = contact & (self.air_time > 0.0)
+        self.air_time += self.dt
         soles_world = self.sole_pos_world()
         sole_xy = soles_world[:, :, :2]
-        # an unstable state's sensors may be non-finite: its slip is 0, not NaN * 0
-        slip = np.where(bad, 0.0, R.feet_slip((sole_xy - self.last_sole_xy) / self.dt,
-                                              soles > 0))
+        sole_vel = (sole_xy - self.last_sole_xy) / self.dt
         self.last_sole_xy = sole_xy
-        terms = {"vel_lin": lin, "vel_yaw": yaw,
-                 "action_rate": R.action_rate(self.action, self.last_action),
-                 "action_jerk": R.action_jerk(self.action, self.last_action,
-                                              self.last_last_action),
-                 "torque": R.torque(tau), "joint_acc": R.joint_acceleration(qv[:, 6:],
-                                                                            self.last_dq, self.dt),
-                 "termination": fell.astype(np.float64), "feet_air_time": air,
-                 "feet_slip": slip, "capture": self._capture_term(soles > 0, bad)}
-        return terms | self._gait_terms(soles > 0, bad, soles_world), fell
-
-    def _gait_terms(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_], soles: Array
-                    ) -> dict[str, Array]:
-        """rewards.gait_contact and swing_height against the gait clock at the time after
-        this step (the one the next observation shows), `soles` (N, 2, 3) the soles' world
-        positions; 0 without a clock."""
-        g = self.cfg.gait
-        if g.clock_period_s is None:
-            return {"gait_contact": np.zeros(self.n), "swing_height": np.zeros(self.n)}
-        phase = gait_phase(self.steps * self.dt, g.clock_period_s)
-        height = soles[:, :, 2] - terrain_height(self.terrain_boxes, soles[:, :, :2])
-        swing = R.swing_height(np.where(bad[:, None], g.swing_height_m, height), contact,
-                               g.swing_height_m)
-        return {"gait_contact": R.gait_contact(phase, contact, g.stance_fraction),
-                "swing_height": swing}
-
-    def _capture_term(self, contact: NDArray[np.bool_], bad: NDArray[np.bool_]) -> Array:
-        """rewards.capture under standing commands (linear and yaw below min_command);
-        computed only when weighted (1-2 ms a step for 128 environments), else 0."""
-        w = self.cfg.rewards
-        if not w.capture:
-            return np.zeros(self.n)
-        standing = (np.linalg.norm(self.command[:, :2], axis=1) < w.min_command) \
-            & (np.abs(self.command[:, 2]) < w.min_command)
-        return np.where(bad, 0.0, R.capture(self.capture_excursion(contact), standing,
-                                            w.capture_max_m))
+        return Signals(bad=bad, fell=fell, contact=contact, soles_world=soles_world,
+                       sole_vel_world_xy=sole_vel, lin_vel_local=s[:, self.sens[
+                           "base_lin_vel_local"]], yaw_rate=yaw_rate, tau=tau,
+                       air_time_s=self.air_time.copy(), touchdown=touchdown)
 
     def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:
         """(N,) the yaw rate r^V scores: low-passed with time constant tau_s, the filter
@@ -367,17 +342,6 @@ class VecEnv:
         self.yaw_rate_filtered[first] = yaw_rate[first]
         self.yaw_rate_filtered = R.low_pass(self.yaw_rate_filtered, yaw_rate, self.dt, tau_s)
         return self.yaw_rate_filtered
-
-    def _advance_air_time(self, contact: NDArray[np.bool_], min_command: float,
-                          target_s: float) -> Array:
-        """The feet-air-time term of this step; advances each sole's swing clock (reset to 0
-        while the sole touches)."""
-        touchdown = contact & (self.air_time > 0.0)
-        self.air_time += self.dt
-        moving = np.linalg.norm(self.command[:, :2], axis=1) > min_command
-        air = R.feet_air_time(self.air_time, touchdown, target_s, moving)
-        self.air_time[contact] = 0.0
-        return air
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
                    "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time",

@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from hmimic.sim.config import SimConfig
+from hmimic.sim.reward_terms import weight_names
 
 
 class CommandConfig(BaseModel):
@@ -50,10 +51,12 @@ class CommandConfig(BaseModel):
 
 
 class RewardConfig(BaseModel):
-    """The one weights table: r = velocity r^V + style r^S + the weighted regularisers
-    (hmimic.sim.rewards.compose). r^V's shape: beta, lambda, min_command (the paper's r^V)."""
+    """The weights of the reward's named terms (hmimic.sim.reward_terms, summed in the
+    registry's order by hmimic.sim.rewards.compose): r = velocity r^V + style r^S + the
+    weighted regularisers, and the terms' parameters. r^V's shape: beta, lambda, min_command
+    (the paper's r^V). A term added to the registry takes its weight as an extra key here."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="allow")
     beta_lin: float = 1.0
     beta_yaw: float = 0.5
     lambda_lin: float = 0.25
@@ -93,16 +96,18 @@ class RewardConfig(BaseModel):
         "weight of the swing-height term: sum over the soles off the floor of (height above "
         "the ground - gait.swing_height_m)^2 [m^2]; needs gait.clock_period_s; 0: off"))
 
-    def weights(self, with_style: bool) -> dict[str, float]:
-        """Term name -> weight, in summation order (style only where a critic gives it)."""
-        w = {"vel_lin": self.velocity, "vel_yaw": self.velocity}
-        if with_style:
-            w["style"] = self.style
-        return w | {"action_rate": self.action_rate, "action_jerk": self.action_jerk,
-                    "torque": self.torque, "joint_acc": self.joint_acceleration,
-                    "termination": self.termination, "feet_air_time": self.feet_air_time,
-                    "feet_slip": self.feet_slip, "capture": self.capture,
-                    "gait_contact": self.gait_contact, "swing_height": self.swing_height}
+    @model_validator(mode="after")
+    def _extra_weights_name_terms(self) -> RewardConfig:
+        """A weight beyond the fields above must name a registered term (one config line adds
+        a term written in hmimic.sim.reward_terms) and be a number."""
+        names = weight_names()
+        for k, v in (self.model_extra or {}).items():
+            if k not in names:
+                raise ValueError(f"{k!r} names no reward term; the terms' weights: "
+                                 f"{', '.join(sorted(names))}")
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ValueError(f"{k!r}: a term's weight must be a number, got {v!r}")
+        return self
 
 
 class GaitConfig(BaseModel):
