@@ -131,18 +131,12 @@ class AmpPpo:
                                        self.device)
         self.gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
-        self.ppo = PpoParams(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
-                             minibatches=cfg.minibatches, desired_kl=cfg.desired_kl,
-                             lr_min=cfg.lr_min, value_clip=cfg.value_clip, kl_per=cfg.kl_per,
-                             symmetry_coef=cfg.symmetry_loss)
+        self.ppo = PpoParams.of(cfg)
         self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
         self.compiled = cfg.compile and _can_compile()
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
             else ppo_loss
-        self.cp = CriticParams(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
-                               max_logit=cfg.style_max_logit, gp_space=cfg.gp_space,
-                               centered_reward=cfg.centered_style_reward,
-                               center=cfg.style_center)
+        self.cp = CriticParams.of(cfg)
         self._pending: tuple[torch.Tensor, ...] | None = None
 
     # ------------------------------------------------------------------ acting

@@ -14,7 +14,7 @@ style reward.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import torch
 import torch.nn.functional as F  # noqa: N812
@@ -35,14 +35,24 @@ class MotionCritic(nn.Module):
 
 @dataclass(frozen=True)
 class CriticParams:
-    loss: str = "wgan-sb"  # a name of LOSSES
-    eta: float = 0.3  # soft boundary (paper: 0.1-0.5)
-    gp_weight: float = 10.0  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
-    max_logit: float = 10.0
+    """The critic's settings: those of the training config without defaults of their own
+    (`of`; one set of defaults, TrainConfig's), and one fixed constant."""
+
+    loss: str  # a name of LOSSES
+    eta: float  # soft boundary (paper: 0.1-0.5)
+    gp_weight: float  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
+    max_logit: float
+    gp_space: Literal["raw", "normalized"]  # gradient w.r.t. raw or normalised inputs
+    centered_reward: bool  # r^S = exp(D - c), c a running mean of D
+    center: Literal["reference", "policy"]  # c on reference or policy samples
     bce_reward_clip: float = 10.0
-    gp_space: Literal["raw", "normalized"] = "raw"  # gradient w.r.t. raw or normalised inputs
-    centered_reward: bool = False  # r^S = exp(D - c), c a running mean of D (off by default)
-    center: Literal["reference", "policy"] = "reference"  # c on reference or policy samples
+
+    @classmethod
+    def of(cls, cfg: Any) -> CriticParams:
+        """From a TrainConfig."""
+        return cls(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
+                   max_logit=cfg.style_max_logit, gp_space=cfg.gp_space,
+                   centered_reward=cfg.centered_style_reward, center=cfg.style_center)
 
 
 def _penalised(critic: MotionCritic, x: torch.Tensor, space: str) -> tuple[

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 
@@ -13,18 +14,29 @@ from hmimic.rl.storage import Batch, RolloutStorage
 
 @dataclass(frozen=True)
 class PpoParams:
-    clip: float = 0.2
+    """The update's settings: those of the training config without defaults of their own
+    (`of`; one set of defaults, TrainConfig's), and three fixed constants."""
+
+    clip: float
+    entropy_coef: float
+    epochs: int
+    minibatches: int
+    desired_kl: float | None  # None: fixed learning rate
+    lr_min: float
+    value_clip: float | None  # None: unclipped value loss
+    kl_per: str  # where KL drives the adaptive rate: "minibatch" or "epoch"
+    symmetry_coef: float  # weight of the actor's symmetry loss (hmimic.rl.symmetry)
     value_coef: float = 1.0
-    entropy_coef: float = 0.0
-    epochs: int = 5
-    minibatches: int = 4
     max_grad_norm: float = 1.0
-    desired_kl: float | None = 0.01  # None: fixed learning rate
-    lr_min: float = 1e-5
     lr_max: float = 1e-2
-    value_clip: float | None = 0.2  # None: unclipped value loss
-    kl_per: str = "minibatch"  # where KL drives the adaptive rate: "minibatch" or "epoch"
-    symmetry_coef: float = 0.0  # weight of the actor's symmetry loss (hmimic.rl.symmetry)
+
+    @classmethod
+    def of(cls, cfg: Any) -> PpoParams:
+        """From a TrainConfig."""
+        return cls(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
+                   minibatches=cfg.minibatches, desired_kl=cfg.desired_kl, lr_min=cfg.lr_min,
+                   value_clip=cfg.value_clip, kl_per=cfg.kl_per,
+                   symmetry_coef=cfg.symmetry_loss)
 
 
 def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float,

@@ -7,9 +7,10 @@ import pytest
 import torch
 from torch import nn
 
-from hmimic.rl.critic import CriticParams, critic_loss, gradient_penalty, style_reward
+from hmimic.rl.critic import critic_loss, gradient_penalty, style_reward
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.rl.storage import gae
+from tests.rl.params import critic_params
 
 
 def test_gae_hand_computed():
@@ -51,16 +52,16 @@ def test_losses_on_known_inputs():
     crit = Linear([1.0, 0.0])  # D = x_0, |grad| = 1
     ref = torch.tensor([[2.0, 0.0], [4.0, 0.0]])  # D_r = 2, 4
     gen = torch.tensor([[-1.0, 0.0], [1.0, 0.0]])  # D_g = -1, 1
-    loss, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan", gp_weight=10.0))
+    loss, s = critic_loss(crit, ref, gen, critic_params(loss="wgan", gp_weight=10.0))
     assert float(loss) == pytest.approx(-3.0 + 0.0)  # -E D_r + E D_g, no penalty at |grad| 1
-    loss, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan-sb", eta=0.3))
+    loss, s = critic_loss(crit, ref, gen, critic_params(loss="wgan-sb", eta=0.3))
     expected = -(math.tanh(0.6) + math.tanh(1.2)) / 2 + (math.tanh(-0.3) + math.tanh(0.3)) / 2
     assert float(loss) == pytest.approx(expected, rel=1e-6)
     assert s["critic_gap"] == pytest.approx(3.0)
-    loss, _ = critic_loss(crit, ref, gen, CriticParams(loss="lsgan", gp_weight=2.0))
+    loss, _ = critic_loss(crit, ref, gen, critic_params(loss="lsgan", gp_weight=2.0))
     # E(D_r - 1)^2 = (1 + 9)/2 = 5;  E(D_g + 1)^2 = (0 + 4)/2 = 2;  w/2 E|grad|^2 = 1
     assert float(loss) == pytest.approx(5 + 2 + 1)
-    loss, _ = critic_loss(crit, ref, gen, CriticParams(loss="bce", gp_weight=0.0))
+    loss, _ = critic_loss(crit, ref, gen, critic_params(loss="bce", gp_weight=0.0))
     sp = lambda z: math.log1p(math.exp(z))  # noqa: E731  softplus
     expected = (sp(-2) + sp(-4)) / 2 + (sp(-1) + sp(1)) / 2
     assert float(loss) == pytest.approx(expected, rel=1e-6)
@@ -69,22 +70,22 @@ def test_losses_on_known_inputs():
 def test_soft_boundary_terms_are_bounded():
     crit = Linear([1000.0, 0.0])
     ref, gen = torch.randn(64, 2) * 100, torch.randn(64, 2) * 100
-    _, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan-sb", gp_weight=0.0))
+    _, s = critic_loss(crit, ref, gen, critic_params(loss="wgan-sb", gp_weight=0.0))
     assert abs(s["critic_main"]) <= 2.0
-    _, s = critic_loss(crit, ref, gen, CriticParams(loss="wgan", gp_weight=0.0))
+    _, s = critic_loss(crit, ref, gen, critic_params(loss="wgan", gp_weight=0.0))
     assert abs(s["critic_main"]) > 2.0  # the plain W-1 loss is not
 
 
 def test_style_rewards():
     d = torch.tensor([-2.0, 0.0, 1.0, 50.0])
-    torch.testing.assert_close(style_reward(d, CriticParams(loss="wgan-sb"))[:3],
+    torch.testing.assert_close(style_reward(d, critic_params(loss="wgan-sb"))[:3],
                                torch.exp(d[:3]))
-    assert torch.isfinite(style_reward(d, CriticParams(loss="wgan"))).all()
-    ls = style_reward(d, CriticParams(loss="lsgan"))
+    assert torch.isfinite(style_reward(d, critic_params(loss="wgan"))).all()
+    ls = style_reward(d, critic_params(loss="lsgan"))
     torch.testing.assert_close(ls, torch.tensor([0.0, 0.75, 1.0, 0.0]))
-    centred = style_reward(torch.tensor([-6.0, -4.0]), CriticParams(), offset=-5.0)
+    centred = style_reward(torch.tensor([-6.0, -4.0]), critic_params(), offset=-5.0)
     torch.testing.assert_close(centred, torch.exp(torch.tensor([-1.0, 1.0])))
-    b = style_reward(torch.tensor([0.0]), CriticParams(loss="bce"))
+    b = style_reward(torch.tensor([0.0]), critic_params(loss="bce"))
     assert float(b) == pytest.approx(math.log(2))
 
 
@@ -99,7 +100,7 @@ def test_a_centred_reward_is_refused_where_it_would_not_rise_with_d():
         TrainConfig(loss="lsgan", centered_style_reward=True)
     for loss in ("bce", "wgan", "wgan-sb"):  # monotone in D: a shift keeps the order
         d = torch.linspace(-3, 3, 7)
-        r = style_reward(d, CriticParams(loss=loss), offset=-1.0)
+        r = style_reward(d, critic_params(loss=loss), offset=-1.0)
         assert TrainConfig(loss=loss, centered_style_reward=True).centered_style_reward
         assert bool((r[1:] >= r[:-1]).all())
 

@@ -15,6 +15,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
+from tests.rl.params import critic_params
 
 GOLDEN = Path(__file__).resolve().parents[1] / "data/critic_losses_golden.json"
 KEYS = ("critic/critic_loss", "critic/critic_main", "critic/grad_penalty", "critic/d_ref_mean",
@@ -72,7 +73,7 @@ def test_a_new_loss_is_one_class_and_one_registry_line(monkeypatch):
     torch.manual_seed(0)
     critic = C.MotionCritic(6, (8,))
     ref, gen = torch.randn(32, 6) + 1.0, torch.randn(32, 6) - 1.0
-    p = C.CriticParams(loss="hinge", gp_weight=2.0)
+    p = critic_params(loss="hinge", gp_weight=2.0)
     loss, stats = C.critic_loss(critic, ref, gen, p)
     d_r, d_g = critic(ref), critic(gen)
     main = torch.relu(1 - d_r).mean() + torch.relu(1 + d_g).mean()

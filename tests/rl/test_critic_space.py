@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import torch
 
-from hmimic.rl.critic import CriticParams, MotionCritic, critic_loss, group_separation
+from hmimic.rl.critic import MotionCritic, critic_loss, group_separation
+from tests.rl.params import critic_params
 
 
 def _linear_critic(dim: int, w: torch.Tensor, std: torch.Tensor) -> MotionCritic:
@@ -25,10 +26,10 @@ def test_gradient_penalty_is_taken_in_the_space_asked_for():
     c = _linear_critic(3, w, std)
     ref, gen = torch.randn(256, 3) * 0.01, torch.randn(256, 3) * 0.01  # inside the clip
     for space, grad in (("raw", w[0] / std), ("normalized", w[0])):
-        _, st = critic_loss(c, ref, gen, CriticParams(loss="wgan", gp_space=space),
+        _, st = critic_loss(c, ref, gen, critic_params(loss="wgan", gp_space=space),
                             torch.Generator().manual_seed(0))
         assert abs(st["grad_norm_mean"] - float(grad.norm())) < 1e-4, space
-        _, st = critic_loss(c, ref, gen, CriticParams(loss="lsgan", gp_space=space))
+        _, st = critic_loss(c, ref, gen, critic_params(loss="lsgan", gp_space=space))
         assert abs(st["grad_norm_mean"] - float(grad.norm())) < 1e-4, space
 
 

@@ -11,7 +11,8 @@ import torch
 from hmimic.rl.algorithm import AmpPpo, param_groups
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.networks import ActorCritic
-from hmimic.rl.ppo import PpoParams, _adapt_lr
+from hmimic.rl.ppo import _adapt_lr
+from tests.rl.params import ppo_params
 
 
 def _ac() -> ActorCritic:
@@ -31,14 +32,14 @@ def test_groups_cover_every_parameter_once_in_named_order():
 @pytest.mark.parametrize("kl, factor", [(0.05, 1 / 1.5), (0.001, 1.5), (0.01, 1.0)])
 def test_kl_rule_steps_the_policy_rate_and_keeps_the_value_rate(kl, factor):
     opt = torch.optim.Adam(param_groups(_ac(), 1e-3, 5e-4))
-    _adapt_lr(opt, kl, PpoParams(desired_kl=0.01))
+    _adapt_lr(opt, kl, ppo_params(desired_kl=0.01))
     lrs = [g["lr"] for g in opt.param_groups]
     assert lrs == pytest.approx([1e-3 * factor, 1e-3 * factor, 5e-4])
 
 
 def test_shared_rate_follows_the_kl_rule():
     opt = torch.optim.Adam(param_groups(_ac(), 1e-3, None))
-    _adapt_lr(opt, 0.05, PpoParams(desired_kl=0.01))
+    _adapt_lr(opt, 0.05, ppo_params(desired_kl=0.01))
     assert opt.param_groups[0]["lr"] == pytest.approx(1e-3 / 1.5)
 
 

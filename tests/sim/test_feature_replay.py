@@ -7,10 +7,11 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from hmimic.rl.critic import CriticParams, MotionCritic, critic_loss
+from hmimic.rl.critic import MotionCritic, critic_loss
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.replay import feature_mismatch, replayed_style_features
 from hmimic.stages._sim import load_reference, make_env
+from tests.rl.params import critic_params
 
 
 def _replayed(sim_model, retargeted):
@@ -40,7 +41,7 @@ def test_a_critic_cannot_tell_reference_from_replayed_reference(sim_model, retar
     critic = MotionCritic(ref.shape[1], (64, 64))
     critic.norm.update(torch.cat([ref, sim]))
     opt = torch.optim.Adam(critic.net.parameters(), lr=1e-3)
-    p = CriticParams(loss="bce", gp_weight=0.0)
+    p = critic_params(loss="bce", gp_weight=0.0)
     for _ in range(300):
         i = torch.randint(0, len(ref), (256,), generator=g)
         loss, stats = critic_loss(critic, ref[i], sim[i], p)
