@@ -109,139 +109,44 @@ reproduce: $(STAMP) data $(BINDINGS) reports/repro-$(SCALE)-$(REPRO_LOSS)/report
 # about 1 h on 2 cores); resumable: running it again continues the run.
 train-demo: $(STAMP) data
 	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(DATA)/mocap/*.bvh --keep-flagged
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss wgan-sb --iterations 5000 -o runs/wgan-sb-demo \
-	  --set init_std=0.2 --set env.reference_init_prob=0.3 $(if $(wildcard runs/wgan-sb-demo/checkpoint.pt),--resume,)
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations 5000 -o runs/wgan-sb-demo \
+	  $(if $(wildcard runs/wgan-sb-demo/checkpoint.pt),--resume,--config pipelines/configs/train-demo.yaml)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate runs/wgan-sb-demo --summary runs/wgan-sb-demo/evaluation.json
 
-# Issue 12 ablations from one common warm start (`train --init-from`, the pilot's committed
-# checkpoint): make ablation ARM=<arm> [ABL_ITERS=N], the arms being control, action, eta,
-# velocity-only, centred, centred0, airtime, centred0-action, standardised, label-standardised
-# and, from models/ablation-centred0, centred0-cont and centred0-airtime, and from
-# models/wgan-sb-walk, mirror, ramp, yaw and push, and combined (all three, from
-# models/ablation-centred0), straight (combined with straightened clips) and arms (straight on
-# the clips retargeted with elbows that only flex) and yaw-filter (arms with a low-passed heading
-# term). Each arm is one
-# core (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations (a
-# resume counts iterations from where it stopped). 6,500 iterations = 10 M samples.
-# The issue-12 arms' own parents (pilot-walk, ablation-centred0, wgan-sb-walk, ...) left the
-# tree in issue 40 (their numbers: docs/models.md; their folders: git history before it): the
-# arms and the loss comparison now start from the walker unless ABL_FROM says otherwise.
+# Issue 12 ablations from one common warm start (`train --init-from`): make ablation ARM=<arm>
+# [ABL_ITERS=N], each arm one file, pipelines/configs/ablations/<arm>.yaml (what it changes
+# against the pilot's settings, pilot-walk.yaml, on one core: ablations/base.yaml), e.g.
+# control, action, eta, velocity-only, centred0, airtime, mirror, ramp, yaw, push, combined,
+# straight, arms, yaw-filter, arms-push-slip, arms-sym, arms-heading, label-standardised. One
+# core each (about 1.1k samples/s); running it again continues it for ABL_ITERS more iterations.
+# 6,500 iterations = 10 M samples. The arms' own parents left the tree in issue 40 (their
+# numbers: docs/experiments.md): every arm starts from the walker unless ABL_FROM says otherwise.
 ABL_FROM   ?= models/jaxon-walk
 ABL_ITERS  ?= 6500
 ARM        ?= control
-ABL_SET_control       =
-ABL_SET_action        = --set action_scale=0.5 --set action_offset=reference_mean
-ABL_SET_eta           = --set eta=0.5
-ABL_SET_velocity-only = --set env.rewards.style=0.0
-ABL_SET_centred       = --set centered_style_reward=true --set style_center=policy --set style_max_logit=2.0
-ABL_SET_centred0      = --set centered_style_reward=true --set style_center=policy --set style_max_logit=0.0
-ABL_SET_airtime       = --set env.rewards.feet_air_time=1.0
-ABL_SET_centred0-action = $(ABL_SET_centred0) $(ABL_SET_action)
-ABL_SET_standardised  = --set centered_style_reward=true --set style_center=policy \
-  --set style_standardize=true --set style_max_logit=1.0
-# Second stage, from the best arm so far (models/ablation-centred0, 12.3 M + 10.2 M samples):
-# the same settings continued (the control) and with a feet-air-time regulariser.
-ABL_FROM_centred0-cont    = $(ABL_FROM)
-ABL_FROM_centred0-airtime = $(ABL_FROM)
-ABL_SET_centred0-cont     = $(ABL_SET_centred0)
-ABL_SET_centred0-airtime  = $(ABL_SET_centred0) --set env.rewards.feet_air_time=2.0
-# Third stage, from the committed walking policy (models/wgan-sb-walk = centred0-airtime): the
-# reference clips with left-right mirrored copies (hypothesis 9: the SFU walk turns 27 deg/s).
-ABL_FROM_mirror           = $(ABL_FROM)
-ABL_SET_mirror            = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true
-# ... and with half the forward-speed draws ramped (0.1-1 m/s^2, from rest after a reset in the
-# stand pose): the sweep's slow ramp left it standing up to 1.0 m/s.
-ABL_FROM_ramp             = $(ABL_FROM)
-ABL_SET_ramp              = $(ABL_SET_centred0-airtime) --set env.commands.ramp_prob=0.5
-# ... and with the yaw-rate term's weight doubled (beta_yaw 1.0): it tracks yaw commands with
-# gain 0.32 and a +9.5 deg/s bias at 0.8 m/s (the turn protocol).
-ABL_FROM_yaw              = $(ABL_FROM)
-ABL_SET_yaw               = $(ABL_SET_centred0-airtime) --set env.rewards.beta_yaw=1.0
-# ... and with training pushes twice as strong (up to 1 m/s per axis): standing, it does not
-# step after a 0.4 m/s forward push (it topples over 1.5-2 s with both feet loaded).
-ABL_FROM_push             = $(ABL_FROM)
-ABL_SET_push              = $(ABL_SET_centred0-airtime) --set env.randomization.push_velocity_m_s=1.0
-# Fourth stage, the three kept together (mirror + ramp + yaw) from the parent of wgan-sb-walk
-# (models/ablation-centred0, 5.80 h of lineage), so that it matches wgan-sb-walk's 8 h budget.
-ABL_FROM_combined         = $(ABL_FROM)
-ABL_SET_combined          = $(ABL_SET_centred0-airtime) --set env.reference.mirror=true \
-  --set env.commands.ramp_prob=0.5 --set env.rewards.beta_yaw=1.0
-# Fifth stage, the combined arm with every clip's mean turn taken out (env.reference.straighten;
-# the SFU walk turns 25 deg/s, the CMU one 6): combined drifts +9 deg/s at 1.05 m/s. From
-# models/ablation-centred0 as combined, so that the two differ in this alone.
-ABL_FROM_straight         = $(ABL_FROM)
-ABL_SET_straight          = $(ABL_SET_combined) --set env.reference.straighten=true
-# Sixth stage, straight on the clips retargeted with elbows that only flex (the robot spec's
-# retarget_q_limits): the CMU walk's left arm had been retargeted into a backward-bent elbow
-# with a +2.19 rad upper-arm roll, the largest per-joint gap between policy and reference.
-ABL_FROM_arms             = $(ABL_FROM)
-ABL_SET_arms              = $(ABL_SET_straight)
-# ... and with r^V's heading term on the yaw rate low-passed over 1 s (rewards.yaw_rate_filter_s):
-# the instantaneous term scores the human walk's own pelvis yaw 0.14 (filtered: 0.60), and the
-# policies hold their hips' yaw 3-6x stiller than the reference.
-ABL_FROM_yaw-filter       = $(ABL_FROM)
-ABL_SET_yaw-filter        = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=1.0
-# Seventh stage, from models/jaxon-walk (7.37 h of lineage, so at most 0.63 h on top): arms
-# with training pushes up to 1 m/s per horizontal axis instead of 0.5 (the stand push matrix
-# fails at 0.4-0.5 m/s), and the same with a stance foot-slip penalty (the CMU walk slips 6.8 cm/s).
-ABL_FROM_arms-push        = models/jaxon-walk
-ABL_SET_arms-push         = $(ABL_SET_arms) --set env.randomization.push_velocity_m_s=1.0
-ABL_FROM_arms-push-slip   = models/jaxon-walk
-ABL_SET_arms-push-slip    = $(ABL_SET_arms-push) --set env.rewards.feet_slip=-1.0
-# Eighth stage, from models/ablation-centred0 at arms' sample count (ABL_ITERS=5107): arms with
-# the actor's left-right symmetry loss (hmimic.rl.symmetry; arms answers a mirrored state with
-# an action 0.4 units RMS off the mirrored one and drifts -0.7 to -2.6 deg/s), and the same
-# with arms-push-slip's training pushes and stance-slip penalty from the start.
-ABL_FROM_arms-sym            = $(ABL_FROM)
-ABL_SET_arms-sym             = $(ABL_SET_arms) --set symmetry_loss=1.0
-ABL_FROM_arms-sym-push-slip  = $(ABL_FROM)
-ABL_SET_arms-sym-push-slip   = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0 \
-  --set env.rewards.feet_slip=-1.0
-# ... and from models/jaxon-walk-sym (7.21 h of lineage, so at most 0.79 h on top): which of
-# the two removes its limp and turn (arms-sym-push-slip steps evenly): the pushes or the slip
-# penalty, one each.
-ABL_FROM_arms-sym-push       = $(ABL_FROM)
-ABL_SET_arms-sym-push        = $(ABL_SET_arms-sym) --set env.randomization.push_velocity_m_s=1.0
-ABL_FROM_arms-sym-slip       = $(ABL_FROM)
-ABL_SET_arms-sym-slip        = $(ABL_SET_arms-sym) --set env.rewards.feet_slip=-1.0
-# Ninth stage, from models/jaxon-walk (7.37 h of lineage, so at most 0.63 h on top): r^V's
-# heading term on the yaw rate low-passed over 3 s with a 10x tighter width (lambda_yaw 0.025:
-# at a zero yaw command it scores a 2.6 deg/s drift 0.45 instead of 0.92, a 0.5 deg/s one 0.97;
-# the human pelvis's stride-rate yaw sway passes the filter at 6 % of its amplitude). The
-# arms' open-loop drifts range from -10 to +13 deg/s, of either sign, against a 0.5 target.
-ABL_FROM_arms-heading     = models/jaxon-walk
-ABL_SET_arms-heading      = $(ABL_SET_arms) --set env.rewards.yaw_rate_filter_s=3.0 \
-  --set env.rewards.lambda_yaw=0.025
-# The standardised reward (upside up to e) with a critic conditioned on the motion label: its
-# critic starts afresh (it reads a one-hot label beside each transition).
-ABL_SET_label-standardised = $(ABL_SET_standardised) --set critic_condition=label
 # MAX_HOURS=H stops a run (ablation, g1) once its own collect + update time reaches H hours
 # (train --max-hours; a resume counts the run's earlier iterations): a lineage budget exactly.
 MAX_HOURS_FLAG = $(if $(MAX_HOURS),--max-hours $(MAX_HOURS))
-ABL_ONE_CORE = --set torch_threads=1 --set inference_threads=1 --set env.nthread=1 --set checkpoint_every=100
 ablation: $(STAMP) data/processed/retarget/index.json
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(ABL_ONE_CORE) $(MAX_HOURS_FLAG) \
-	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
-	  --init-from $(or $(ABL_FROM_$(ARM)),$(ABL_FROM)) $(ABL_SET_$(ARM)))
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ABL_ITERS) -o runs/ablation-$(ARM) $(MAX_HOURS_FLAG) \
+	  $(if $(wildcard runs/ablation-$(ARM)/checkpoint.pt),--resume,--config pipelines/configs/ablations/$(ARM).yaml \
+	  --init-from $(ABL_FROM))
 
 # The paper's loss comparison (Fig. 5) from the same warm start: make losses [LOSS_SEEDS="0 1"]
 # [LOSS_ITERS=N] runs every loss and seed, two at a time on two cores (make -j2 losses); make
 # loss LOSS=bce SEED=0 runs one (again: it resumes). Every loss starts its motion critic afresh
 # (warm_start_critic=false); the two Wasserstein losses, whose reward is exp(D), take the kept
-# centred reward (LOSS_SET_<loss>); bce and lsgan keep their own bounded rewards.
+# centred reward; bce and lsgan keep their own bounded rewards: pipelines/configs/losses/*.yaml.
 LOSSES     ?= bce lsgan wgan wgan-sb
 LOSS_SEEDS ?= 0
 LOSS_ITERS ?= $(ABL_ITERS)
-LOSS_SET_wgan    = $(ABL_SET_centred0)
-LOSS_SET_wgan-sb = $(ABL_SET_centred0)
-LOSS_SET   ?= --set warm_start_critic=false $(LOSS_SET_$(LOSS))
 LOSS       ?= wgan-sb
 SEED       ?= 0
 LOSS_RUN    = runs/loss-$(LOSS)-seed$(SEED)
 loss: $(STAMP) data/processed/retarget/index.json
-	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(LOSS_ITERS) -o $(LOSS_RUN) $(ABL_ONE_CORE) \
-	  $(if $(wildcard $(LOSS_RUN)/checkpoint.pt),--resume,--config pipelines/configs/pilot-walk.yaml \
-	  --init-from $(ABL_FROM) --loss $(LOSS) --seed $(SEED) $(LOSS_SET))
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(LOSS_ITERS) -o $(LOSS_RUN) \
+	  $(if $(wildcard $(LOSS_RUN)/checkpoint.pt),--resume,--config pipelines/configs/losses/$(LOSS).yaml \
+	  --init-from $(ABL_FROM) --seed $(SEED))
 LOSS_JOBS = $(foreach l,$(LOSSES),$(foreach s,$(LOSS_SEEDS),loss-job-$(l)@$(s)))
 losses: $(LOSS_JOBS)
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic evaluate --compare $(sort $(wildcard runs/loss-*-seed*)) -o reports/losses
@@ -262,7 +167,8 @@ G1_ITERS  ?= 20000
 G1_HOURS  ?= 2.0
 G1_TWO_CORES ?= 1
 # G1_TWO_CORES=1: the config's own threads (both cores) instead of one core
-G1_THREADS = $(if $(G1_TWO_CORES),--set checkpoint_every=100,$(ABL_ONE_CORE))
+G1_THREADS = --set checkpoint_every=100 $(if $(G1_TWO_CORES),,--set torch_threads=1 \
+  --set inference_threads=1 --set env.nthread=1)
 $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)

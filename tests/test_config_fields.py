@@ -17,6 +17,8 @@ from hmimic.stages.bind import BindConfig
 
 ROOT = Path(__file__).resolve().parents[1] / "hmimic"
 #: fields read by key from a dumped mapping, and where (checked to contain the key)
+from hmimic.sim.reward_terms import weight_names  # noqa: E402
+
 READ_BY_KEY = {("RobotSpec", "actuated_joints"): "robot/model.py"}
 
 
@@ -47,6 +49,8 @@ def test_every_config_field_is_read():
     for name, cls in models.items():
         for field in cls.model_fields:
             where = READ_BY_KEY.get((name, field))
+            if name == "RewardConfig" and field in weight_names():
+                continue  # a term's weight, read by name (hmimic.sim.reward_terms)
             if where:
                 assert field in (ROOT / where).read_text()
             elif field not in reads:
@@ -61,8 +65,19 @@ def test_every_shipped_training_config_resolves():
     must resolve to a TrainConfig (a renamed or mistyped field fails here, not hours later)."""
     from hmimic.stages.train import resolve_config
 
-    configs = sorted((ROOT.parent / "pipelines" / "configs").glob("*.yaml"))
-    assert configs
+    configs = sorted((ROOT.parent / "pipelines" / "configs").rglob("*.yaml"))
+    assert len([p for p in configs if p.parent.name == "ablations"]) >= 20
     for path in configs:
         cfg = resolve_config("demo", path, {}, None)
         assert cfg.model_dump(mode="json")  # resolved, fully typed
+
+
+def test_the_makefile_names_config_files_not_set_strings():
+    """Experiment variants are YAML files (`extends:` a base); the Makefile passes only the
+    G1 thread counts with --set (a property of the machine, not of the experiment)."""
+    text = (ROOT.parent / "Makefile").read_text()
+    sets = [line for line in text.splitlines() if "--set" in line and not line.startswith("#")]
+    assert all("checkpoint_every" in s or "threads" in s or "device=" in s or
+               "stand_episodes" in s or "push_speeds" in s for s in sets), sets
+    for arm in ("arms", "control", "label-standardised"):
+        assert (ROOT.parent / f"pipelines/configs/ablations/{arm}.yaml").is_file()

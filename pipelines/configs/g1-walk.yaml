@@ -6,20 +6,6 @@
 # Stand + walk references by frame, commands drawn per label from their measured speeds, RSI
 # frames of the commanded label, gradient penalty on normalised features, per-episode
 # randomised physics (pool of 16) and pushes, 64 environments, init_std 0.2; the robot's own
-# spec gains (mjlab's), which cannot hold the stand pose by PD alone.
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-env:
-  num_envs: 64
-  commands:
-    mode: reference
-    yaw_rate: [-0.3, 0.3]
-  reference:
-    sampling: frame
-    label_probabilities: {stand: 0.25, walk: 0.75}
-  randomization:
-    enabled: true
-    per_episode: true
-    pool_size: 16
-    pushes: true
+# spec gains (mjlab's), which cannot hold the stand pose by PD alone. Those settings are
+# pilot-walk.yaml's, word for word: the file extends it.
+extends: pilot-walk.yaml

@@ -1,0 +1,6 @@
+# The paper's loss comparison (Fig. 5): loss bce from the ablations' warm start (models/jaxon-
+# walk) with a fresh motion critic (a fair comparison); bce and lsgan keep their own bounded
+# rewards. make loss LOSS=bce SEED=0.
+extends: ../ablations/base.yaml
+loss: bce
+warm_start_critic: false
