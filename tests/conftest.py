@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from hmimic.io.datadir import resolve_data_dir
+from hmimic.stages._robot import resolve_robot
 
 REQUIRE = os.environ.get("HMIMIC_REQUIRE_DATA") == "1"
 # The demo preset compiles the PPO loss (about 30 s once per process): torch's own switch turns
@@ -57,7 +58,7 @@ def urdf(data_dir: Path) -> Path:
 def robot(urdf: Path):
     from hmimic.stages._robot import load_model
 
-    return load_model(urdf)
+    return load_model(resolve_robot(urdf))
 
 
 @pytest.fixture(scope="session")
@@ -73,7 +74,7 @@ def retargeted(data_dir: Path, urdf: Path, tmp_path_factory) -> Path:
 
     out = tmp_path_factory.mktemp("retargeted")
     clips = [data_dir / "mocap/cmu_02_01_walk.bvh", data_dir / "mocap/cmu_136_10_crouch_walk.bvh"]
-    _, index = run_retarget(clips, urdf, out, RetargetConfig(filmstrip=False),
+    _, index = run_retarget(clips, resolve_robot(urdf), out, RetargetConfig(filmstrip=False),
                             keep_flagged=True, stand_seconds=2.0)
     return index
 
@@ -83,5 +84,5 @@ def sim_model(urdf: Path):
     from hmimic.sim.config import SimConfig
     from hmimic.stages._sim import load_sim
 
-    robot, model, _ = load_sim(urdf, SimConfig())
+    robot, model, _ = load_sim(resolve_robot(urdf), SimConfig())
     return robot, model

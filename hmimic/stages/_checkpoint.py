@@ -161,7 +161,7 @@ def read_run_json(path: Path) -> dict[str, Any]:
     return saved
 
 
-def run_robot(run: Path, explicit: ResolvedRobot | str | Path | None,
+def run_robot(run: Path, explicit: ResolvedRobot | None,
               state: dict[str, Any] | None = None) -> ResolvedRobot:
     """The robot a run was trained on (recorded in its checkpoint and config.json; runs from
     before the robot spec: JAXON); an explicit --robot must be the same robot."""

@@ -83,7 +83,7 @@ def evaluation_env(tp: TrainedPolicy, n: int, seed: int, model: mujoco.MjModel |
     return env
 
 
-def load_policy(run: Path, robot: ResolvedRobot | str | Path | None = None) -> TrainedPolicy:
+def load_policy(run: Path, robot: ResolvedRobot | None = None) -> TrainedPolicy:
     """The deterministic policy of a run (checkpoint read once) and its robot and physics."""
     ckpt = checkpoint_of(run)
     s = read_checkpoint(ckpt)

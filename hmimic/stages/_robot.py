@@ -98,18 +98,12 @@ def resolve_robot(ref: str | Path | None, data_dir: Path | None = None) -> Resol
     return ResolvedRobot(spec=spec, model_path=str(_model_file(spec, data_dir)))
 
 
-def as_robot(robot: ResolvedRobot | str | Path | None, data_dir: Path | None = None
-             ) -> ResolvedRobot:
-    return robot if isinstance(robot, ResolvedRobot) else resolve_robot(robot, data_dir)
-
-
-def load_model(robot: ResolvedRobot | str | Path | None) -> RobotModel:
+def load_model(robot: ResolvedRobot) -> RobotModel:
     """The robot's pinocchio description (model file read here, reduced in hmimic.robot), read
     once per command: the same spec and unchanged model file give the same object (callers
     only read it)."""
-    r = as_robot(robot)
-    path = Path(r.model_path)
-    return _load_model(r.spec.model_dump_json(), str(path), path.stat().st_mtime_ns
+    path = Path(robot.model_path)
+    return _load_model(robot.spec.model_dump_json(), str(path), path.stat().st_mtime_ns
                        if path.is_file() else 0)
 
 
@@ -144,13 +138,13 @@ def robot_from_record(record: dict[str, Any] | None, source: str,
     return ResolvedRobot(spec=spec, model_path=str(_model_file(spec, data_dir)))
 
 
-def robot_for_input(explicit: ResolvedRobot | str | Path | None, recorded: ResolvedRobot | None,
+def robot_for_input(explicit: ResolvedRobot | None, recorded: ResolvedRobot | None,
                     source: str,
                     data_dir: Path | None = None) -> ResolvedRobot:
     """The robot of an input artifact; an explicit `--robot` must be that same robot."""
     if explicit is None:
         return recorded or resolve_robot(None, data_dir)
-    chosen = as_robot(explicit, data_dir)
+    chosen = explicit
     if recorded is not None and not recorded.same_robot(chosen.spec):
         raise ConfigError(f"{source}: made for robot {recorded.spec.name!r} "
                           f"({len(recorded.spec.actuated_joints or ())} joints), but --robot is "

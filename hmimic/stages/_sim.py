@@ -22,13 +22,13 @@ from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
 from hmimic.sim.mirror import mirror_clip, mirror_map, observation_mirror
-from hmimic.sim.model import build_model, build_spec, to_mjcf
+from hmimic.sim.model import build_spec, to_mjcf
 from hmimic.sim.model_mjcf import build_mjcf_spec
 from hmimic.sim.reference import ClipArrays, ReferenceMotions
 from hmimic.sim.straighten import straighten_clip
 from hmimic.sim.terrain import add_rough, add_stairs
 from hmimic.stages._index import read_index, read_reference_clip
-from hmimic.stages._robot import as_robot, load_model, recorded_spec, robot_from_record
+from hmimic.stages._robot import load_model, recorded_spec, robot_from_record
 
 
 def robot_sibling(model_file: str | Path, relative_in_data: str | None) -> Path | None:
@@ -39,36 +39,22 @@ def robot_sibling(model_file: str | Path, relative_in_data: str | None) -> Path 
     return candidate if candidate.exists() else None
 
 
-def load_sim(robot: ResolvedRobot | str | Path | None, sim: SimConfig, terrain: str = "flat",
+def load_sim(robot: ResolvedRobot, sim: SimConfig, terrain: str = "flat",
              stair_height_m: float = 0.05, seed: int = 0
              ) -> tuple[RobotModel, mujoco.MjModel, str]:
-    """Robot description, compiled MuJoCo model and its MJCF text."""
-    r = as_robot(robot)
-    model_robot = load_model(r)
-    spec_cfg, path = r.spec, r.model_path
+    """Robot description, compiled MuJoCo model and its MJCF text: the robot's model spec
+    (from its MJCF, or from its URDF with the VRML's rotor figures and the convex hulls), the
+    terrain added, the MJCF text compiled."""
+    model_robot = load_model(robot)
+    spec_cfg, path = robot.spec, robot.model_path
     if spec_cfg.model_format == "mjcf":
         spec = build_mjcf_spec(path, spec_cfg, model_robot.actuated_joints, sim)
-        return _compiled(model_robot, spec, spec_cfg, terrain, stair_height_m, seed)
-    vrml_path = robot_sibling(path, spec_cfg.vrml)
-    vrml = read_vrml_model(vrml_path) if vrml_path else None
-    hulls = read_hulls(robot_sibling(path, spec_cfg.hull_dir),
-                       [f.name for f in model_robot.full.frames])
-    urdf_xml = urdf_without_geometry(path)
-    if terrain == "flat":
-        model, xml = build_model(urdf_xml, spec_cfg, sim, vrml, hulls)
-        return model_robot, model, xml
-    spec = build_spec(urdf_xml, spec_cfg, sim, vrml, hulls)
-    if terrain == "stairs":
-        add_stairs(spec, step_height_m=stair_height_m)
     else:
-        add_rough(spec, np.random.default_rng(seed))
-    xml = to_mjcf(spec, spec_cfg)
-    return model_robot, mujoco.MjModel.from_xml_string(xml), xml
-
-
-def _compiled(model_robot: RobotModel, spec: mujoco.MjSpec, spec_cfg: RobotSpec, terrain: str,
-              stair_height_m: float, seed: int) -> tuple[RobotModel, mujoco.MjModel, str]:
-    """load_sim's result for a built spec: the terrain added, the MJCF text compiled."""
+        vrml_path = robot_sibling(path, spec_cfg.vrml)
+        hulls = read_hulls(robot_sibling(path, spec_cfg.hull_dir),
+                           [f.name for f in model_robot.full.frames])
+        spec = build_spec(urdf_without_geometry(path), spec_cfg, sim,
+                          read_vrml_model(vrml_path) if vrml_path else None, hulls)
     if terrain == "stairs":
         add_stairs(spec, step_height_m=stair_height_m)
     elif terrain != "flat":
@@ -153,11 +139,12 @@ def make_env(cfg: EnvConfig, robot: RobotModel, model: mujoco.MjModel,
                   termination_height_m=robot.config.termination_height_m)
 
 
-def build_runner(cfg: TrainConfig, robot: ResolvedRobot | str | Path | None,
+def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
                  index: Path) -> Runner:
-    """The simulated robot, the reference motions of `index`, the envs and the trainer."""
+    """The simulated robot (None: the index's), the reference motions of `index`, the envs
+    and the trainer."""
     reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
-    rm, model, _ = load_sim(robot, cfg.env.sim, terrain=cfg.env.terrain,
+    rm, model, _ = load_sim(robot or index_robot(index), cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
     if cfg.env.reference.mirror:
         reference = with_mirrored(reference, model)

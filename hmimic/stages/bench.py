@@ -21,7 +21,7 @@ from hmimic.stages._config import resolve
 from hmimic.stages._robot import robot_for_input
 from hmimic.stages._sim import build_runner, index_robot, load_sim, make_env
 
-Robot = ResolvedRobot | str | Path | None
+Robot = ResolvedRobot | None  # an explicit --robot, or None: the input's
 
 
 def best_of(fn: Callable[[], Any], repeat: int = 5) -> float:
@@ -62,7 +62,7 @@ def bench_bvh(clips: list[Path], repeat: int = 5) -> list[dict[str, Any]]:
     return rows
 
 
-def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[str, Any]:
+def bench_retarget(clip_path: Path, robot_ref: ResolvedRobot, cfg: Any = None) -> dict[str, Any]:
     """IK frames/s of hmimic's solver and of a mink baseline on the same targets and model."""
     from hmimic.eval.ik_baseline import (
         mujoco_fixed_base,
@@ -75,11 +75,9 @@ def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[s
     from hmimic.retarget.config import RetargetConfig
     from hmimic.robot.kinematics import fk_frames
     from hmimic.stages._clips import ClipJob, prepare_clip
-    from hmimic.stages._robot import as_robot
 
     cfg = cfg or RetargetConfig(filmstrip=False)
-    resolved = as_robot(robot_ref)
-    pc = prepare_clip(ClipJob(clip_path, resolved, Path("/dev/null"), None, cfg, True))
+    pc = prepare_clip(ClipJob(clip_path, robot_ref, Path("/dev/null"), None, cfg, True))
     robot, prob, binding = pc.robot, pc.problem, pc.binding
     frames = tuple([k.robot for k in binding.key_joints[1:]] +
                    [e.robot_frame for e in binding.end_effectors])
@@ -88,10 +86,10 @@ def bench_retarget(clip_path: Path, robot_ref: Robot, cfg: Any = None) -> dict[s
                                      pc.skip)
     x, fails, ours_fps = pl.solve_sequence(prob, tg, pc.limits, cfg, dt, ew)
     key, eep, eer = tg.local()
-    if str(resolved.model_path).endswith(".xml"):
-        model = mujoco_fixed_base_mjcf(str(resolved.model_path), robot.config)
+    if str(robot_ref.model_path).endswith(".xml"):
+        model = mujoco_fixed_base_mjcf(str(robot_ref.model_path), robot.config)
     else:
-        model = mujoco_fixed_base(urdf_without_geometry(resolved.model_path), robot.config)
+        model = mujoco_fixed_base(urdf_without_geometry(robot_ref.model_path), robot.config)
     q_mink, mink_fps = run_mink(model, robot.actuated_joints, robot.nominal_q, robot.v_max,
                                 list(frames[:prob.n_key]), list(frames[prob.n_key:]), key[:, 1:],
                                 eep, eer, dt, cfg.rot_weight_m_per_rad)
@@ -142,7 +140,7 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
             "update_us_per_sample": 1e6 * float(np.mean([m["update_s"] for m in ms])) / n}
 
 
-def bench_sim(robot_ref: Robot, num_envs: int, seconds: float, nthread: int = 2,
+def bench_sim(robot_ref: ResolvedRobot, num_envs: int, seconds: float, nthread: int = 2,
               randomize: bool = False, pool_size: int = 0, rounds: int = 5) -> dict[str, Any]:
     """Env policy steps/s against two limits, measured in interleaved rounds (median; this
     machine's speed drifts): raw `rollout` stepping of the nominal model (one shared model,

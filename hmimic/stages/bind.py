@@ -24,7 +24,7 @@ from hmimic.skeleton.families import Family, families_from_mapping
 from hmimic.skeleton.sides import bind_skeleton
 from hmimic.skeleton.tree import Skeleton, UnitInfo, skeleton_from_bvh
 from hmimic.stages._files import save_fig
-from hmimic.stages._robot import as_robot, load_model, robot_record
+from hmimic.stages._robot import load_model, resolve_robot, robot_record
 from hmimic.viz.skeletons import binding_figure
 
 
@@ -63,12 +63,12 @@ def read_user_map(path: str | Path | None) -> dict[str, Any] | None:
     return parse_user_map(read_yaml_file(p, "binding map"), str(p))
 
 
-def run_bind(bvh: Path, robot_ref: ResolvedRobot | str | Path | None, out: Path,
+def run_bind(bvh: Path, robot_ref: ResolvedRobot | None, out: Path,
              config: BindConfig, summary_path: Path | None = None) -> BindResult:
     clip = read_bvh(bvh)
     skel, _, unit = skeleton_from_bvh(clip, config.unit, config.up)
     user_map = read_user_map(config.binding_map)  # the input files first, then the robot
-    resolved_robot = as_robot(robot_ref)
+    resolved_robot = robot_ref or resolve_robot(None)  # None: the default robot
     robot = load_model(resolved_robot)
     rcfg = robot.config
     rcfg.require("roles", "binding")

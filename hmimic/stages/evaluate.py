@@ -56,7 +56,7 @@ STAIR_HEIGHTS_M = (0.025, 0.05, 0.075, 0.1)
 class Context:
     """The policy, its config and an env factory shared by the protocols."""
 
-    def __init__(self, run: Path, robot: ResolvedRobot | str | Path | None, seed: int):
+    def __init__(self, run: Path, robot: ResolvedRobot | None, seed: int):
         # One intra-op thread: the policy's batches of a few envs gain nothing from more, and
         # more contend with the simulation (an evaluation beside two training runs on 2 cores
         # took over 30 min instead of 2.6; its gait table came out identical with 1 and 2).
@@ -322,7 +322,7 @@ def gait_index(run: Path, index: Path | None) -> Path:
 
 
 @locked_output("out", "evaluate")
-def run_evaluate(run: Path, robot: ResolvedRobot | str | Path | None, index: Path | None,
+def run_evaluate(run: Path, robot: ResolvedRobot | None, index: Path | None,
                  out: Path, cfg: EvaluateConfig,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     protocols, seed, envs, v_max = list(cfg.protocols), cfg.seed, cfg.envs, cfg.v_max

@@ -10,6 +10,6 @@ from hmimic.robot.spec import ResolvedRobot
 from hmimic.stages._policy import load_policy, write_policy_files
 
 
-def export_run(run: Path, robot: ResolvedRobot | str | Path | None, out: Path,
+def export_run(run: Path, robot: ResolvedRobot | None, out: Path,
                onnx: bool = True) -> dict[str, Any]:
     return write_policy_files(load_policy(run, robot), out, onnx)

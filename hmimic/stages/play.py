@@ -77,7 +77,7 @@ def play_loop(step: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], steer
     return n
 
 
-def run_play(run: Path, robot: ResolvedRobot | str | Path | None, seed: int = 0) -> int:
+def run_play(run: Path, robot: ResolvedRobot | None, seed: int = 0) -> int:
     """Open the viewer on the run's policy (one nominal environment, pushes off)."""
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise HmimicError("play needs a display (no DISPLAY or WAYLAND_DISPLAY); without one, "

@@ -25,7 +25,6 @@ from hmimic.skeleton.rotations import matrix_to_quat_wxyz
 from hmimic.stages._clips import ClipJob, check_clip, prepare_clip, sole_corners
 from hmimic.stages._files import locked_output, save_fig
 from hmimic.stages._robot import (
-    as_robot,
     load_model,
     robot_for_input,
     robot_from_record,
@@ -124,7 +123,7 @@ def _filmstrip(out, src_parents, src_mask, robot: RobotModel, png: Path, title: 
     save_fig(fig, png, dpi=90)
 
 
-def retarget_stand(robot_ref: ResolvedRobot | str | Path | None, out: Path, cfg: RetargetConfig,
+def retarget_stand(robot_ref: ResolvedRobot, out: Path, cfg: RetargetConfig,
                    duration_s: float) -> dict[str, Any]:
     """Write the synthesised stand clip (the robot spec's stand_q held still)."""
     robot = load_model(robot_ref)
@@ -225,7 +224,7 @@ def write_index(out_dir: Path, reports: list[dict[str, Any]], keep_flagged: bool
 
 
 def _robot_of_bindings(bindings: list[Path] | None,
-                       robot_ref: ResolvedRobot | str | Path | None) -> ResolvedRobot:
+                       robot_ref: ResolvedRobot | None) -> ResolvedRobot:
     """The robot: the bindings' recorded one (a differing --robot is an error), else --robot."""
     recorded = None
     for b in bindings or []:
@@ -240,7 +239,7 @@ def _robot_of_bindings(bindings: list[Path] | None,
 
 
 @locked_output("out_dir", "retarget")
-def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None, out_dir: Path,
+def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | None, out_dir: Path,
                  cfg: RetargetConfig, bindings: list[Path] | None = None, jobs: int = 1,
                  force: bool = False, keep_flagged: bool = False,
                  progress: Callable[[dict[str, Any]], None] | None = None,
@@ -250,7 +249,7 @@ def run_retarget(clips: list[Path], robot_ref: ResolvedRobot | str | Path | None
         raise ConfigError(f"--binding: give one file or one per clip ({len(clips)}), "
                           f"got {len(bindings)}")
     load_manifest(manifest)  # a bad manifest fails now, not after the clips
-    robot = _robot_of_bindings(bindings, as_robot(robot_ref) if robot_ref is not None else None)
+    robot = _robot_of_bindings(bindings, robot_ref)
     if not clips and stand_seconds <= 0:
         raise HmimicError("retarget: no clips given")
     todo = [ClipJob(c, robot, out_dir / f"{c.stem}.parquet",

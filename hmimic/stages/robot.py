@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -11,7 +10,7 @@ from hmimic.io.robot_files import read_vrml_model
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot, observation_dim, style_dim
 from hmimic.stages._clips import foot_points, sole_corners
-from hmimic.stages._robot import as_robot, load_model
+from hmimic.stages._robot import load_model
 from hmimic.stages._sim import robot_sibling
 
 
@@ -26,9 +25,7 @@ class RobotInfo:
     feet: list[str]  # one line per foot: sole frame, link, outline, geometry
 
 
-def robot_info(robot_ref: ResolvedRobot | str | Path | None,
-               data_dir: Path | None = None) -> RobotInfo:
-    r = as_robot(robot_ref, data_dir)
+def robot_info(r: ResolvedRobot) -> RobotInfo:
     robot = load_model(r)
     vrml_path = robot_sibling(r.model_path, r.spec.vrml)
     vrml = read_vrml_model(vrml_path) if vrml_path else None

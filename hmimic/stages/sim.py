@@ -18,10 +18,10 @@ from hmimic.sim.replay import play_kinematic, track
 from hmimic.stages._robot import robot_for_input, robot_from_record
 from hmimic.stages._sim import clip_arrays, load_sim, sole_names, write_video
 
-Robot = ResolvedRobot | str | Path | None
+Robot = ResolvedRobot | None  # an explicit --robot, or None: the input's
 
 
-def export_mjcf(robot: Robot, out: Path, sim: SimConfig) -> Path:
+def export_mjcf(robot: ResolvedRobot, out: Path, sim: SimConfig) -> Path:
     _, _, xml = load_sim(robot, sim)
     with atomic_path(out) as tmp:
         tmp.write_text(xml)

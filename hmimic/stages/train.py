@@ -111,7 +111,7 @@ def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> Train
     return cfg
 
 
-def train_robot(index: Path, explicit: ResolvedRobot | str | Path | None) -> ResolvedRobot:
+def train_robot(index: Path, explicit: ResolvedRobot | None) -> ResolvedRobot:
     """The index's robot; an explicit --robot must be the same one."""
     return robot_for_input(explicit, index_robot(index), str(index))
 
@@ -128,7 +128,7 @@ def check_output(out: Path, resume: bool) -> None:
 
 
 @locked_output("out", "train")
-def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
+def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
                      index: Path, resume: bool, init_from: Path | None
                      ) -> tuple[ResolvedRobot, dict[str, Any] | None]:
     """The run's robot and the checkpoint state it starts from (its own on a resume, the
@@ -226,7 +226,7 @@ def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
     return stop.requested(), over_budget()
 
 
-def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | str | Path | None,
+def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
               index: Path, iterations: int, resume: bool,
               on_iteration: Callable[[dict[str, Any]], None] | None = None,
               resume_overrides: dict[str, Any] | None = None,

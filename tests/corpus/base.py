@@ -54,15 +54,17 @@ def make_base(out: Path, data_dir: Path, urdf: Path, walk: Path) -> Base:
     import torch
 
     from hmimic.io.package_data import package_text
-    from hmimic.stages._robot import load_model, robot_record
+    from hmimic.stages._robot import load_model, resolve_robot, robot_record
     from hmimic.stages.bind import BindConfig, run_bind
 
-    b = run_bind(walk, urdf, out / "walk.binding.json", BindConfig(plot=False)).output
-    b_g1 = run_bind(walk, "g1", out / "walk_g1.binding.json", BindConfig(plot=False)).output
+    b = run_bind(walk, resolve_robot(urdf), out / "walk.binding.json",
+                 BindConfig(plot=False)).output
+    b_g1 = run_bind(walk, resolve_robot("g1"), out / "walk_g1.binding.json",
+                    BindConfig(plot=False)).output
     (out / "dataset").mkdir()
     index, clip = _dataset(out / "dataset", urdf)
     state = torch.load(COMMITTED_RUN / "checkpoint.pt", map_location="cpu", weights_only=False)
     return Base(walk=walk, urdf=urdf, g1_xml=data_dir / "robots/unitree_g1/g1.xml",
                 g1_spec=package_text("robots/g1.yaml"), binding=b, binding_g1=b_g1,
                 index=index, clip=clip, run=COMMITTED_RUN, state=state,
-                g1_record=robot_record(load_model("g1")))
+                g1_record=robot_record(load_model(resolve_robot("g1"))))

@@ -12,6 +12,7 @@ from hmimic.sim.config import SimConfig
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, RandomizationConfig
 from hmimic.stages._policy import load_policy
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages._sim import load_sim
 from hmimic.stages.export import export_run
 
@@ -24,7 +25,7 @@ def exported(urdf, tmp_path_factory):
 
     run = Path(__file__).resolve().parents[2] / COMMITTED
     out = tmp_path_factory.mktemp("export") / "policy"
-    export_run(run, urdf, out)
+    export_run(run, resolve_robot(urdf), out)
     return run, out
 
 
@@ -36,7 +37,7 @@ def test_deploy_agrees_with_the_env_for_50_steps(exported, urdf):
     paths = [m.group(1) for m in
              re.finditer(r'"path": "([^"]*)"', out.with_suffix(".json").read_text())]
     assert paths and not [p for p in paths if p.startswith("/")]  # no absolute machine paths
-    tp = load_policy(run, urdf)
+    tp = load_policy(run, resolve_robot(urdf))
     cfg, robot, model, xml = tp.cfg, tp.robot, tp.model, tp.xml
     onnx = D.OnnxPolicy(str(out.with_suffix(".onnx")))
     cmd = np.array([0.5, 0.0, 0.0])
@@ -59,7 +60,7 @@ def test_deploy_agrees_with_the_env_for_50_steps(exported, urdf):
 def test_latency_and_setups_run(exported, urdf):
     _, out = exported
     layout = json.loads(out.with_suffix(".json").read_text())
-    _, _, xml = load_sim(urdf, SimConfig())
+    _, _, xml = load_sim(resolve_robot(urdf), SimConfig())
     onnx = D.OnnxPolicy(str(out.with_suffix(".onnx")))
     r = D.run_episodes(onnx, xml, layout, D.Setup("1 ms", timestep_s=0.001),
                        np.zeros((1, 3)), 1.0)
@@ -70,7 +71,8 @@ def test_a_non_foot_contact_on_a_step_ends_the_episode(urdf):
     """A robot lying on the stairs' landing, 0.3 m above the floor, touches no floor geom but
     the landing: the terrain-aware sensor sees it and the episode ends."""
     def lying_env(terrain):
-        robot, model, _ = load_sim(urdf, SimConfig(), terrain=terrain, stair_height_m=0.05)
+        robot, model, _ = load_sim(resolve_robot(urdf), SimConfig(), terrain=terrain,
+                                   stair_height_m=0.05)
         cfg = EnvConfig(num_envs=1, nthread=0, min_base_height_m=0.0)
         env = VecEnv(model, cfg, robot.stand_q(), None, 0)
         env.reset()
@@ -91,7 +93,7 @@ def test_a_non_foot_contact_on_a_step_ends_the_episode(urdf):
 def test_terrain_height_under_the_stairs(urdf):
     from hmimic.sim.terrain import stairs_layout, terrain_boxes, terrain_height
 
-    _, model, _ = load_sim(urdf, SimConfig(), terrain="stairs", stair_height_m=0.05)
+    _, model, _ = load_sim(resolve_robot(urdf), SimConfig(), terrain="stairs", stair_height_m=0.05)
     boxes = terrain_boxes(model)
     lay = stairs_layout(step_height_m=0.05)
     xs = np.array([[0.5, 0], [1.15, 0], [1.45, 0], [3.0, 0], [4.0, 0], [lay["end_x_m"] + 1, 0]])

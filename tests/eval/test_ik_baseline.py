@@ -2,12 +2,13 @@
 
 import pytest
 
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages.bench import bench_retarget
 
 
 def test_bench_retarget_compares_with_mink(data_dir, urdf):
     pytest.importorskip("mink")
-    res = bench_retarget(data_dir / "mocap/cmu_136_10_crouch_walk.bvh", urdf)
+    res = bench_retarget(data_dir / "mocap/cmu_136_10_crouch_walk.bvh", resolve_robot(urdf))
     for name in ("hmimic", "mink"):
         r = res[name]
         assert r["frames_per_s"] > 0

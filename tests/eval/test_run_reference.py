@@ -10,6 +10,7 @@ import pytest
 from hmimic.eval.gait import DEFAULT_RULE, alternating_steps
 from hmimic.eval.protocols import reference_metrics
 from hmimic.eval.run_fit import fit_line, run_reference_fit
+from hmimic.stages._robot import resolve_robot
 
 RUNS = ("cmu_09_03_run", "cmu_16_35_run", "cmu_35_18_run", "cmu_35_24_run")
 
@@ -22,7 +23,8 @@ def run_clips(data_dir, urdf, tmp_path_factory):
 
     out = tmp_path_factory.mktemp("runs")
     paths = [data_dir / f"mocap/{n}.bvh" for n in RUNS]
-    run_retarget(paths, urdf, out, RetargetConfig(filmstrip=False), keep_flagged=True,
+    run_retarget(paths, resolve_robot(urdf), out, RetargetConfig(filmstrip=False),
+                 keep_flagged=True,
                  stand_seconds=0.0)
     return [clip_arrays(out / f"{n}.parquet", "run") for n in RUNS]
 

@@ -10,13 +10,15 @@ import pytest
 from hmimic.io.clip_artifact import as_array, joint_columns, read_clip
 from hmimic.retarget.config import RetargetConfig
 from hmimic.robot.kinematics import fk_frames, tree_from_robot
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages.retarget import retarget_stand, run_retarget
 
 
 def test_mixed_families_in_parallel_processes(data_dir, urdf, robot, tmp_path):
     clips = [data_dir / "mocap/mass_run.bvh", data_dir / "mocap/cmu_136_10_crouch_walk.bvh"]
     cfg = RetargetConfig(filmstrip=False)
-    reports, index = run_retarget(clips, urdf, tmp_path, cfg, jobs=2, keep_flagged=True)
+    reports, index = run_retarget(clips, resolve_robot(urdf), tmp_path, cfg, jobs=2,
+                                  keep_flagged=True)
     assert [r["clip"] for r in reports] == ["mass_run.bvh", "cmu_136_10_crouch_walk.bvh"]
     for r in reports:
         assert r["joint_limit_violations"] == 0 and r["joint_vel_limit_violations"] == 0
@@ -30,8 +32,8 @@ def test_mixed_families_in_parallel_processes(data_dir, urdf, robot, tmp_path):
 def test_same_inputs_same_output(data_dir, urdf, tmp_path):
     clip = [data_dir / "mocap/cmu_136_10_crouch_walk.bvh"]
     cfg = RetargetConfig(filmstrip=False)
-    a, _ = run_retarget(clip, urdf, tmp_path / "a", cfg)
-    b, _ = run_retarget(clip, urdf, tmp_path / "b", cfg)
+    a, _ = run_retarget(clip, resolve_robot(urdf), tmp_path / "a", cfg)
+    b, _ = run_retarget(clip, resolve_robot(urdf), tmp_path / "b", cfg)
     da, _ = read_clip(a[0]["output"])
     db, _ = read_clip(b[0]["output"])
     assert da.equals(db)
@@ -42,15 +44,16 @@ def test_same_inputs_same_output(data_dir, urdf, tmp_path):
 def test_paper_weights_preset_is_available_and_worse(data_dir, urdf, tmp_path):
     """The paper's kappa = (1, 1, 0.2) on raw costs lets the displacement term dominate."""
     clip = [data_dir / "mocap/sfu_0005_Walking001.bvh"]
-    metric, _ = run_retarget(clip, urdf, tmp_path / "m", RetargetConfig(filmstrip=False))
-    paper, _ = run_retarget(clip, urdf, tmp_path / "p",
+    metric, _ = run_retarget(clip, resolve_robot(urdf), tmp_path / "m",
+                             RetargetConfig(filmstrip=False))
+    paper, _ = run_retarget(clip, resolve_robot(urdf), tmp_path / "p",
                             RetargetConfig(filmstrip=False, weights="paper"))
     assert paper[0]["key_joint_err_mean_m"] > metric[0]["key_joint_err_mean_m"]
     assert paper[0]["joint_vel_limit_violations"] == 0
 
 
 def test_stand_clip_is_still_and_on_the_floor(urdf, robot, tmp_path):
-    rep = retarget_stand(urdf, tmp_path / "stand.parquet", RetargetConfig(), 1.0)
+    rep = retarget_stand(resolve_robot(urdf), tmp_path / "stand.parquet", RetargetConfig(), 1.0)
     df, _ = read_clip(rep["output"])
     assert len(df) == 51 and rep["joint_limit_violations"] == 0
     q = as_array(df, "q_", "_rad", joint_columns(df))

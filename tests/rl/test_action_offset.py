@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import torch
 
+from hmimic.stages._robot import resolve_robot
+
 
 def test_action_offset_at_the_reference_mean_travels_to_the_export(sim_model, retargeted,
                                                                    tmp_path):
@@ -27,7 +29,7 @@ def test_action_offset_at_the_reference_mean_travels_to_the_export(sim_model, re
     run.train_iteration()
     (tmp_path / "r").mkdir()
     save_checkpoint(run, tmp_path / "r" / "checkpoint.pt", None)
-    tp = load_policy(tmp_path / "r", "jaxon")
+    tp = load_policy(tmp_path / "r", resolve_robot("jaxon"))
     with torch.no_grad():
         for p in tp.policy.actor.parameters():
             p.zero_()
@@ -67,7 +69,7 @@ def test_effort_scale_is_per_joint_and_travels_to_the_export(sim_model, retarget
     run.train_iteration()
     (tmp_path / "r").mkdir()
     save_checkpoint(run, tmp_path / "r" / "checkpoint.pt", None)
-    tp = load_policy(tmp_path / "r", "jaxon")
+    tp = load_policy(tmp_path / "r", resolve_robot("jaxon"))
     last = [mod for mod in tp.policy.actor.modules() if isinstance(mod, torch.nn.Linear)][-1]
     with torch.no_grad():
         last.weight.zero_()

@@ -13,7 +13,7 @@ from hmimic.io.robot_files import read_hull, read_pinocchio_model, read_vrml_mod
 from hmimic.robot.kinematics import fk_frames, tree_from_robot
 from hmimic.robot.model import load_robot
 from hmimic.skeleton.rotations import matrix_to_quat_wxyz
-from hmimic.stages._robot import bundled_spec, load_model
+from hmimic.stages._robot import bundled_spec, load_model, resolve_robot
 
 
 def test_jaxon_has_31_actuated_joints_and_urdf_mass(robot):
@@ -81,11 +81,11 @@ def test_vrml_rotor_data_and_masses(data_dir):
 def test_bad_robot_inputs(tmp_path, urdf):
     cfg = bundled_spec("jaxon")
     with pytest.raises(InputFileError, match="file not found"):
-        load_model(tmp_path / "none.urdf")
+        load_model(resolve_robot(tmp_path / "none.urdf"))
     broken = tmp_path / "broken.urdf"
     broken.write_text(urdf.read_text()[:5000])
     with pytest.raises(InputFileError, match="not valid XML"):
-        load_model(broken)
+        load_model(resolve_robot(broken))
     full = read_pinocchio_model("urdf", urdf)
     bad_cfg = cfg.model_copy(update={"roles": {**cfg.roles, "l_knee": "NO_SUCH_FRAME"}})
     with pytest.raises(UnknownNameError, match="NO_SUCH_FRAME.*valid names: .*LLEG_JOINT3"):

@@ -100,11 +100,11 @@ def test_an_artifact_for_one_robot_is_refused_for_another(data_dir, tmp_path):
     from hmimic.stages.retarget import run_retarget
 
     clip = data_dir / "mocap/cmu_02_01_walk.bvh"
-    b = run_bind(clip, "g1", tmp_path / "g1.binding.json", BindConfig(plot=False))
+    b = run_bind(clip, resolve_robot("g1"), tmp_path / "g1.binding.json", BindConfig(plot=False))
     msg = "made for robot 'unitree_g1' .29 joints., but --robot is 'JAXON_JVRC'"
     with pytest.raises(ConfigError, match=msg):
-        run_retarget([clip], "jaxon", tmp_path / "out", RetargetConfig(filmstrip=False),
-                     bindings=[b.output])
+        run_retarget([clip], resolve_robot("jaxon"), tmp_path / "out",
+                     RetargetConfig(filmstrip=False), bindings=[b.output])
     res = CliRunner().invoke(app, ["robot", "info", "--robot", str(tmp_path / "none.yaml")])
     assert res.exit_code == 2 and "robot spec not found" in res.output
 

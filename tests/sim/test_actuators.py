@@ -18,6 +18,7 @@ from hmimic.sim.actuators import (
     torque_envelope,
 )
 from hmimic.sim.config import SimConfig
+from hmimic.stages._robot import resolve_robot
 
 PENDULUM = """<mujoco><option timestep="0.005" integrator="implicitfast"/><worldbody><body>
 <joint name="j" type="hinge" axis="0 1 0" armature="1" range="-3 3" actuatorfrcrange="-492 492"
@@ -100,8 +101,8 @@ def test_jaxon_on_dc_motors_stands_and_matches_position_servo(urdf) -> None:
     from hmimic.sim.model import stand_qpos
     from hmimic.stages._sim import load_sim
 
-    robot, m_dc, xml = load_sim(urdf, SimConfig(actuator="dcmotor"))
-    _, m_pos, _ = load_sim(urdf, SimConfig())
+    robot, m_dc, xml = load_sim(resolve_robot(urdf), SimConfig(actuator="dcmotor"))
+    _, m_pos, _ = load_sim(resolve_robot(urdf), SimConfig())
     w0 = no_load_speed(m_dc)
     names = [m_dc.actuator(i).name for i in range(m_dc.nu)]
     assert w0[names.index("LLEG_JOINT3")] == pytest.approx(17.0)

@@ -12,6 +12,7 @@ from hmimic.sim.env_config import EnvConfig, RandomizationConfig
 from hmimic.sim.model import TERRAIN_BODY
 from hmimic.sim.reference import clip_style_features
 from hmimic.sim.replay import track
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages._sim import load_reference, load_sim
 from tests.sim.poses import random_pose
 
@@ -44,7 +45,7 @@ def test_kinematics_agree_with_pinocchio(sim_model):
 def test_pd_holds_the_stand_pose(sim_model, urdf, timestep):
     """At 5 ms (the default, 4 substeps per 50 Hz step) and 2 ms the stance holds 10 s."""
     robot, _ = sim_model
-    _, m, _ = load_sim(urdf, SimConfig(timestep_s=timestep))
+    _, m, _ = load_sim(resolve_robot(urdf), SimConfig(timestep_s=timestep))
     cfg = EnvConfig(num_envs=2, nthread=0, sim=SimConfig(timestep_s=timestep,
                                                          substeps=int(0.02 / timestep)))
     env = VecEnv(m, cfg, robot.stand_q(), None, seed=0)
@@ -140,7 +141,7 @@ def test_randomization_ranges_and_pushes(sim_model):
 
 
 def test_stairs_are_in_the_model(urdf):
-    _, m, _ = load_sim(urdf, SimConfig(), terrain="stairs", stair_height_m=0.05)
+    _, m, _ = load_sim(resolve_robot(urdf), SimConfig(), terrain="stairs", stair_height_m=0.05)
     names = [m.geom(i).name for i in range(m.ngeom)]
     steps = [n for n in names if n.startswith("stair_up")]
     assert len(steps) == 6

@@ -14,6 +14,7 @@ from hmimic.io.bvh import read_bvh
 from hmimic.robot.kinematics import fk_frames, tree_from_robot
 from hmimic.skeleton.binding import scaled_primitive
 from hmimic.skeleton.tree import skeleton_from_bvh
+from hmimic.stages._robot import resolve_robot
 from hmimic.stages.bind import BindConfig, run_bind
 
 FAMILIES = {"cmu_02_01_walk.bvh": "cmu_motionbuilder", "cmu_136_10_crouch_walk.bvh":
@@ -25,8 +26,8 @@ FAMILIES = {"cmu_02_01_walk.bvh": "cmu_motionbuilder", "cmu_136_10_crouch_walk.b
 @pytest.fixture(scope="module")
 def bound(clips, urdf, tmp_path_factory):
     out = tmp_path_factory.mktemp("bind")
-    return {c.name: run_bind(c, urdf, out / f"{c.stem}.binding.json", BindConfig(plot=False))
-            for c in clips}
+    return {c.name: run_bind(c, resolve_robot(urdf), out / f"{c.stem}.binding.json",
+                             BindConfig(plot=False)) for c in clips}
 
 
 def test_every_clip_binds_with_its_family_default(bound):
@@ -139,32 +140,32 @@ def test_user_map_replace_extend_and_errors(walk_bvh, urdf, tmp_path):
     small = {"key_joints": [["Hips", "BODY"], ["LeftUpLeg", "LLEG_JOINT2"],
                             ["LeftLeg", "LLEG_JOINT3"], ["LeftFoot", "LLEG_JOINT4"]],
              "end_effectors": [{"name": "foot", "source": "LeftFoot", "robot": "L_SOLE"}]}
-    res = run_bind(walk_bvh, urdf, out, BindConfig(plot=False,
+    res = run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False,
                                                    binding_map=str(_write(tmp_path, small))))
     assert [k.source for k in res.binding.key_joints] == ["Hips", "LeftUpLeg", "LeftLeg",
                                                           "LeftFoot"]
     ext = {"mode": "extend", "key_joints": [{"source": "LeftToeBase_End", "robot": "L_TOE",
                                              "role": "l_toe"}]}
-    res = run_bind(walk_bvh, urdf, out, BindConfig(plot=False,
+    res = run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False,
                                                    binding_map=str(_write(tmp_path, ext))))
     pairs = [(k.source, k.robot) for k in res.binding.key_joints]
     assert ("LeftToeBase_End", "L_TOE") in pairs and len(pairs) == 18
     assert "LeftToeBase" not in [k.source for k in res.binding.key_joints]
     coincide = {"mode": "extend", "key_joints": [["Neck", "HEAD_JOINT0", "neck"]]}
     with pytest.raises(ConfigError, match="Spine1 -> Neck has zero length"):
-        run_bind(walk_bvh, urdf, out, BindConfig(plot=False,
+        run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False,
                                                  binding_map=str(_write(tmp_path, coincide))))
     bad = {"key_joints": [["Hips", "BODY"], ["LeftKnee", "LLEG_JOINT3"]]}
     with pytest.raises(UnknownNameError, match="'LeftKnee'.*valid names: .*LeftLeg"):
-        run_bind(walk_bvh, urdf, out, BindConfig(plot=False,
+        run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False,
                                                  binding_map=str(_write(tmp_path, bad))))
     swapped = {"key_joints": [["Hips", "BODY"], ["LeftUpLeg", "LLEG_JOINT3"],
                               ["LeftLeg", "LLEG_JOINT2"], ["LeftFoot", "LARM_JOINT4"]]}
     with pytest.raises(ConfigError, match="disagree on its parent"):
-        run_bind(walk_bvh, urdf, out, BindConfig(plot=False,
+        run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False,
                                                  binding_map=str(_write(tmp_path, swapped))))
     with pytest.raises(ConfigError, match="unknown field 'keyjoints'"):
-        run_bind(walk_bvh, urdf, out, BindConfig(plot=False, binding_map=str(
+        run_bind(walk_bvh, resolve_robot(urdf), out, BindConfig(plot=False, binding_map=str(
             _write(tmp_path, {"keyjoints": []}))))
 
 
@@ -176,7 +177,7 @@ def test_unknown_skeleton_needs_a_map(tmp_path, urdf):
     p = tmp_path / "odd.bvh"
     p.write_text(text)
     with pytest.raises(ConfigError, match="matches no known family"):
-        run_bind(p, urdf, tmp_path / "o.json", BindConfig(plot=False))
+        run_bind(p, resolve_robot(urdf), tmp_path / "o.json", BindConfig(plot=False))
     assert not (tmp_path / "o.json").exists()
 
 
@@ -206,7 +207,7 @@ def test_unseen_skeletons_of_each_family_bind(clips, bound, urdf, tmp_path):
     for i, path in enumerate(clips):
         p = tmp_path / f"variant_{path.name}"
         p.write_text(_variant(path, seed=i))
-        res = run_bind(p, urdf, tmp_path / f"{p.stem}.json", BindConfig(plot=False))
+        res = run_bind(p, resolve_robot(urdf), tmp_path / f"{p.stem}.json", BindConfig(plot=False))
         assert res.family == FAMILIES.get(path.name, bound[path.name].family)
         assert res.family == bound[path.name].family
         assert len(res.binding.bones) == 17 and all(b.ratio > 0 for b in res.binding.bones)
