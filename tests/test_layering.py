@@ -4,8 +4,9 @@ source with `ast`:
 - the core (io, skeleton, robot, retarget, sim, rl, eval, viz, deploy) never imports the CLI or
   the stages;
 - sim never imports rl (the env knows nothing of the learner);
-- no stage imports another stage; stages share code through `hmimic/stages/_*.py` modules,
-  which import no stage;
+- no stage imports another stage; stages share code through `hmimic/stages/_*.py` modules
+  and the `hmimic/stages/protocols` package (one module per evaluation protocol), which import
+  no stage;
 - io does not import the packages above it that read through it (skeleton may be imported by io,
   never the reverse), so there is no io <-> skeleton cycle;
 - only the stages and io (the file-format readers and writers the stages call) open files; the
@@ -62,7 +63,10 @@ def test_no_stage_imports_another():
         for n in _imports(p):
             if not n.startswith("hmimic.stages.") or n == f"hmimic.stages.{p.stem}":
                 continue
-            shared = n.rsplit(".", 1)[1].startswith("_")
+            # shared: the _*.py modules and the protocols package (one module per evaluation
+            # protocol, run by the evaluate stage)
+            shared = n.rsplit(".", 1)[1].startswith("_") or \
+                n.startswith("hmimic.stages.protocols")
             if not shared or p.stem.startswith("_") and not shared:
                 offenders.append(f"{p.relative_to(ROOT)}: {n}")
     assert not offenders, offenders

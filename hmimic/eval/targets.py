@@ -87,8 +87,9 @@ def _num(v: Any) -> float:
 
 
 def all_gait_checks(s: dict[str, Any], t: AllGaitTargets = AllGaitTargets()) -> dict[str, Any]:
-    """Pass/fail per target from a transitions summary (hmimic.stages._transitions), with the
-    numbers each rests on. A target whose bins are missing (the robot fell before them) fails."""
+    """Pass/fail per target from a transitions summary (hmimic.stages.protocols.transitions),
+    with the numbers each rests on. A target whose bins are missing (the robot fell before
+    them) fails."""
     up = [r for r in s["table"] if r["phase"] == "up"]
     down = [r for r in s["table"] if r["phase"] == "down"]
     track = [r for r in up if t.track_from_m_s - 1e-9 <= _bin_lo(r["bin_m_s"]) < t.track_to_m_s]

@@ -11,7 +11,7 @@ import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import read_run_json
-from hmimic.stages._report import bound_split
+from hmimic.stages.protocols.common import bound_split
 
 
 def _robot_line(saved: dict[str, Any]) -> str:

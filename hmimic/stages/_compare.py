@@ -12,8 +12,8 @@ import pandas as pd
 from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import config_from, read_run_json
 from hmimic.stages._files import save_fig
-from hmimic.stages._report import gait_rows as walk_target_rows
-from hmimic.stages._report import md_table
+from hmimic.stages.protocols.common import md_table
+from hmimic.stages.protocols.gait import gait_rows as walk_target_rows
 
 LAST_10 = {"critic/d_ref_mean": "D_ref", "critic/d_gen_mean": "D_gen",
            "critic/heldout_accuracy": "heldout_acc",

@@ -92,7 +92,7 @@ def test_stand_support_of_the_committed_jaxon(data_dir):
 
 def test_report_and_card_print_the_split_as_counted():
     from hmimic.stages._card import _stand_lines
-    from hmimic.stages._report import _bound_bins, bound_split
+    from hmimic.stages.protocols.common import _bound_bins, bound_split
 
     fb = falls_by_bound(np.array([0.2, 0.9, 1.1]), np.array([False, True, True]))
     assert bound_split(fb) == ("1 of 2 kicks (50%) within the no-step bound, "

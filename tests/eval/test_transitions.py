@@ -53,7 +53,7 @@ def test_protocols_on_the_committed_walker(data_dir) -> None:
     assert len(res["stood_again"]) == 2
     row = res["table"].iloc[-1]
     assert 0.5 < row["peak_force_bw"] < 4.0  # a walker's stance peaks at 1-2 body weights
-    from hmimic.stages._transitions import hold_saturation
+    from hmimic.stages.protocols.transitions import hold_saturation
 
     sat = hold_saturation(ctx, res)
     assert list(sat["joint"]) == ctx.names

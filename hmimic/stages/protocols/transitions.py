@@ -1,4 +1,4 @@
-"""The `transitions` evaluation protocol (issue 39): its run, files, summary and report section.
+"""`transitions` (issue 39): its run, files, summary and report section.
 
 The sweep up to the top speed and back down (hmimic.eval.transitions.sweep_up_down), the step
 sequences (`step_transitions`), and the gaits against speed beside the reference: the walk clips
@@ -16,8 +16,10 @@ from hmimic.eval import transitions as T
 from hmimic.eval.gait import DEFAULT_RULE
 from hmimic.eval.protocols import detect_transitions, reference_metrics
 from hmimic.eval.run_fit import run_reference_fit
-from hmimic.stages._files import EXPORT_FILES, json_records, save_fig, save_table
+from hmimic.stages._files import json_records, save_fig, save_table
 from hmimic.stages._sim import load_reference
+from hmimic.stages.protocols.base import Protocol
+from hmimic.stages.protocols.common import md_table, record_video
 
 COLS = ["phase", "bin_m_s", "envs_alive", "falls", "gait", "command_m_s", "speed_heading_m_s",
         "step_freq_hz_l", "step_freq_hz_r", "stride_m", "duty", "flight", "peak_force_bw",
@@ -145,48 +147,7 @@ def transitions_section(r: dict[str, Any], md_table: Any) -> list[str]:
             "![gait against speed](gait_vs_speed.png)", ""]
 
 
-SWEEP_SETUPS = ("training", "friction 0.3", "friction 2.0", "mass -20%", "mass +20%",
-                "motor -20%", "motor +20%", "latency 1 step", "soft contact (solref 0.05)")
-
-
-def run_sim2sim_sweep(ctx: Any, out: Path, v_max: float | None, bin_m_s: float = 0.5
-                      ) -> dict[str, Any]:
-    """The exported policy in the standalone runner (hmimic.deploy) over the sweep 0 -> v_max
-    (default 3.0 m/s) at 0.1 m/s^2 and 3 s held, under the training physics and each of eight
-    changes (issue 39's sim-to-sim target): survival, the command reached at a fall, and the
-    mean speed along the heading per command bin."""
-    from hmimic.deploy import runner as D
-    from hmimic.stages._policy import write_policy_files
-
-    top = v_max if v_max is not None else 3.0
-    exp = out / "export"
-    write_policy_files(ctx.tp, exp / "policy")
-    layout = D.load_layout(str(exp / "policy.json"))
-    pol = D.OnnxPolicy(str(exp / "policy.onnx"))
-    setups = [s for s in D.standard_setups() if s.name in SWEEP_SETUPS]
-    rows = []
-    for s in setups:
-        r = D.run_sweep(pol, ctx.xml, layout, s, top, seed=ctx.seed)
-        row: dict[str, Any] = {"setup": s.name, "survived": r["survived"],
-                               "command_at_fall_m_s": r["command_at_fall_m_s"]}
-        cmd, v = r["command_m_s"], r["speed_heading_m_s"]
-        valid = np.arange(len(cmd)) < (r["fell_at_step"] if r["fell_at_step"] >= 0 else len(cmd))
-        for lo in np.arange(0.0, top - 1e-9, bin_m_s):
-            sel = valid & (cmd >= lo) & (cmd < lo + bin_m_s)
-            row[f"speed_{lo:.1f}-{lo + bin_m_s:.1f}"] = float(v[sel].mean()) if sel.any() \
-                else float("nan")
-        rows.append(row)
-    table = pd.DataFrame(rows)
-    changed = table[table["setup"] != "training"]
-    return {"table": table, "v_max": top, "survived_changed": int(changed["survived"].sum()),
-            "changed": len(changed),
-            "files": [save_table(table, out / "sim2sim_sweep.parquet"), *EXPORT_FILES]}
-
-
-def sim2sim_sweep_section(r: dict[str, Any], md_table: Any) -> list[str]:
-    return ["## Sim-to-sim over the sweep (`sim2sim_sweep`, issue 39)", "",
-            f"The exported ONNX policy in the standalone runner (`hmimic deploy`), forward "
-            f"command 0 -> {r['v_max']:g} m/s at 0.1 m/s^2 after 2 s standing, then 3 s held; "
-            f"one episode per setup. Survived in {r['survived_changed']} of the "
-            f"{r['changed']} changed setups. Speed along the heading per command bin [m/s]:", "",
-            md_table(r["table"]), ""]
+PROTOCOL = Protocol("transitions", lambda ctx, out, cfg, index: run_transitions(
+    ctx, out, cfg.envs, cfg.transition_episodes, cfg.v_max, index, cfg.video, record_video),
+    lambda r: transitions_section(r, md_table),
+    lambda r: {"transitions": summarize_transitions(r)})

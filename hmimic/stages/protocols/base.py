@@ -1,0 +1,20 @@
+"""One evaluation protocol: its run (the physics into tables, figures and videos written in the
+report folder), its report.md section and its part of summary.json."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+Result = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Protocol:
+    name: str
+    #: (context, report folder, EvaluateConfig, dataset index or None) -> the protocol's result
+    run: Callable[[Any, Path, Any, Path | None], Result]
+    section: Callable[[Result], list[str]]  # report.md lines
+    summary: Callable[[Result], Result]  # summary.json keys (usually just the protocol's name)
