@@ -38,7 +38,9 @@ KEYS = ("episode_length", "vel_x_abs_err", "ppo/kl", "ppo/value_loss", "ppo/surr
 
 
 def _hmimic(*args: str) -> None:
-    env = os.environ | {"PYTHONPATH": os.environ.get("PYTHONPATH", "")}
+    """The CLI as a user runs it: the lineage's compiled PPO loss included (the test session
+    disables TorchDynamo for speed; eager and compiled losses differ in the last bits)."""
+    env = {k: v for k, v in os.environ.items() if k != "TORCHDYNAMO_DISABLE"}
     subprocess.run([sys.executable, "-m", "hmimic.cli.main", *args], check=True, env=env,
                    stdout=subprocess.DEVNULL)
 

@@ -71,6 +71,9 @@ class Runner:
             alg.discard_step()
         for k, v in res.terms.items():
             acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
+        for k, v in res.info.items():  # fell/<name>: the environments each condition ended
+            if k.startswith("fell/"):
+                acc[f"_term_{k[5:]}"] = acc.get(f"_term_{k[5:]}", 0.0) + v / env.n
         self.ep_len += 1
         lens += list(self.ep_len[res.done])
         self.ep_len[res.done] = 0
@@ -109,6 +112,8 @@ class Runner:
         for k in [k for k in acc if k.startswith("_err_")]:  # |v*_x - v_x| per command label
             name = k[len("_err_"):]
             out[f"vel_x_abs_err/{name}"] = acc[k] / acc[f"_n_{name}"]
+        for k in [k for k in acc if k.startswith("_term_")]:  # share of envs a step
+            out[f"termination/{k[len('_term_'):]}"] = acc[k] / self.cfg.steps_per_env
         out["episode_length"] = float(np.mean(lens)) if lens else float(self.ep_len.mean())
         out["vel_x_abs_err"] = float(np.mean([e for _, e in steps]))
         return out

@@ -37,7 +37,7 @@ from hmimic.sim.spaces import (
     style_features,
     style_spec,
 )
-from hmimic.sim.terminations import fallen, unstable
+from hmimic.sim.terminations import any_of, terminations, unstable
 from hmimic.sim.terrain import terrain_boxes, terrain_height
 
 __all__ = ["STATE_SPEC", "StepResult", "VecEnv"]
@@ -261,7 +261,8 @@ class VecEnv:
         done = fell | timeout | bad
         self.last_dq = self.qvel[:, 6:].copy()
         self._next_commands()
-        info = {"unstable": int(bad.sum()), "fell": int(fell.sum())}
+        info = {"unstable": int(bad.sum()), "fell": int(fell.sum())} | {
+            f"fell/{k}": int(v.sum()) for k, v in self.fell_by.items()}
         self.unstable_resets += int(bad.sum())
         final_obs = self.observe()
         obs = final_obs
@@ -322,7 +323,9 @@ class VecEnv:
         soles = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
                           s[:, self.sens["r_sole_contact"]][:, 0]], axis=1)  # contact counts
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
-        fell = fallen(self.base_height(), self.min_height_m, others) & ~bad
+        self.fell_by = {k: v & ~bad for k, v in terminations(
+            self.cfg.terminations, self.base_height(), self.min_height_m, others).items()}
+        fell = any_of(self.fell_by, self.n)
         contact = soles > 0
         touchdown = contact & (self.air_time > 0.0)
         self.air_time += self.dt

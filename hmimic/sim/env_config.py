@@ -8,6 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from hmimic.sim.config import SimConfig
 from hmimic.sim.reward_terms import weight_names
+from hmimic.sim.terminations import DEFAULT_TERMINATIONS, TERMINATIONS
 
 
 class CommandConfig(BaseModel):
@@ -191,6 +192,10 @@ class EnvConfig(BaseModel):
     min_base_height_m: float | None = Field(None, description=(
         "fall below this base height; None: the robot spec's termination_height_m"))
     max_joint_vel_rad_s: float = 100.0  # beyond this a state counts as unstable
+    terminations: tuple[str, ...] = Field(DEFAULT_TERMINATIONS, description=(
+        "the fall conditions that end an episode (hmimic.sim.terminations.TERMINATIONS): "
+        "base_height (the base below min_base_height_m above the ground), body_contact (a "
+        "body but the soles touching the terrain)"))
     reference_init_prob: float = 0.5  # reset into reference frames (RSI), else the stand pose
     terrain: Literal["flat", "stairs", "rough"] = "flat"
     stair_height_m: float = 0.05
@@ -200,6 +205,14 @@ class EnvConfig(BaseModel):
     randomization: RandomizationConfig = RandomizationConfig()
     reference: ReferenceConfig = ReferenceConfig()
     gait: GaitConfig = GaitConfig()
+
+    @field_validator("terminations")
+    @classmethod
+    def _known_terminations(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        bad = [n for n in v if n not in TERMINATIONS]
+        if bad:
+            raise ValueError(f"unknown termination {bad[0]!r}; valid: {', '.join(TERMINATIONS)}")
+        return v
 
     @model_validator(mode="after")
     def _gait_terms_need_a_clock(self) -> EnvConfig:

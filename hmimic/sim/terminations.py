@@ -1,6 +1,12 @@
-"""Episode terminations as pure functions of the simulated state: falls and unstable physics."""
+"""Episode terminations: pure functions of the simulated state (falls, unstable physics), and
+the fall conditions by name (`TERMINATIONS`), listed in `env.terminations` and run in one loop;
+an episode ends when any listed one holds (or at its time-out). Each is counted by name in the
+step's info and logged per iteration as `termination/<name>` (the share of environments a
+step)."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,3 +28,26 @@ def unstable(state: Array, qvel: Array, time_before_s: Array, dt_s: float,
     return (~np.isfinite(state).all(axis=1)
             | (np.abs(qvel).max(axis=1) > max_joint_vel_rad_s)
             | (state[:, 0] < time_before_s + 0.5 * dt_s))
+
+
+#: (base height above the ground [m], the fall height [m], contacts of bodies but the soles
+#: with the terrain) -> (N,) whether the condition holds
+Condition = Callable[[Array, float, Array], Mask]
+TERMINATIONS: dict[str, Condition] = {
+    "base_height": lambda height_m, min_height_m, others: height_m < min_height_m,
+    "body_contact": lambda height_m, min_height_m, others: others > 0,
+}
+DEFAULT_TERMINATIONS = ("base_height", "body_contact")  # `fallen`
+
+
+def terminations(names: tuple[str, ...], height_m: Array, min_height_m: float,
+                 others: Array) -> dict[str, Mask]:
+    """Each listed condition of this step, by name."""
+    return {n: TERMINATIONS[n](height_m, min_height_m, others) for n in names}
+
+
+def any_of(conditions: dict[str, Mask], n: int) -> Mask:
+    out = np.zeros(n, dtype=bool)
+    for m in conditions.values():
+        out = out | m
+    return out
