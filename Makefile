@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
+.PHONY: setup venv-build test test-warp lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -36,8 +36,15 @@ venv-build:
 test: $(STAMP)
 	$(BIN)/pytest -q
 
+# The MuJoCo Warp backend's parity tests (tests_warp/, on Warp's CPU device: the GPU's kernels,
+# slowly; the first run compiles them, about a minute): installs the optional extra .[gpu]
+# into the venv first (mujoco-warp, warp-lang: about 150 MB), which `make test` never needs.
+test-warp: $(STAMP)
+	$(BIN)/pip install -q -e '.[gpu]' -c constraints.txt
+	HMIMIC_DATA=$(DATA) $(BIN)/pytest -q tests_warp
+
 lint: $(STAMP)
-	$(BIN)/ruff check hmimic tests pipelines
+	$(BIN)/ruff check hmimic tests tests_warp pipelines
 	$(BIN)/mypy hmimic
 
 bench: $(STAMP) data

@@ -1,6 +1,7 @@
 """The physics behind the batch API: advance N environments by `substeps` physics steps under
-zero-order-hold controls. `MujocoRollout` is CPU MuJoCo's thread-pooled `rollout`; a GPU backend
-(MuJoCo Warp) implements the same two methods on device arrays."""
+zero-order-hold controls. `MujocoRollout` is CPU MuJoCo's thread-pooled `rollout`;
+`hmimic.sim.backend_warp.WarpRollout` (MuJoCo Warp, CPU or CUDA) implements the same two
+methods."""
 
 from __future__ import annotations
 
@@ -53,7 +54,13 @@ class MujocoRollout:
 
 
 def make_backend(name: str, model: mujoco.MjModel, n: int, substeps: int,
-                 nthread: int) -> Backend:
+                 nthread: int, device: str = "cpu") -> Backend:
+    """`mujoco`: CPU MuJoCo (`nthread` threads); `warp`: MuJoCo Warp on `device`
+    (hmimic.sim.backend_warp, the optional extra)."""
     if name == "mujoco":
         return MujocoRollout(model, n, substeps, nthread)
-    raise ValueError(f"env.backend: unknown backend {name!r} (available: mujoco)")
+    if name == "warp":
+        from hmimic.sim.backend_warp import WarpRollout
+
+        return WarpRollout(model, n, substeps, device)
+    raise ValueError(f"env.backend: unknown backend {name!r} (available: mujoco, warp)")

@@ -98,7 +98,8 @@ class VecEnv:
             if cfg.randomization.enabled and cfg.randomization.pool_size else None
         self.models = ([copy.copy(model) for _ in range(self.n)]
                        if cfg.randomization.enabled and self.pool is None else [model] * self.n)
-        self.backend = make_backend(cfg.backend, model, self.n, cfg.sim.substeps, cfg.nthread)
+        self.backend = make_backend(cfg.backend, model, self.n, cfg.sim.substeps, cfg.nthread,
+                                    cfg.device)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
         self.terrain_boxes = terrain_boxes(model)

@@ -186,8 +186,10 @@ class EnvConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
     num_envs: int = Field(64, ge=1)
     nthread: int = Field(2, ge=0, description="MuJoCo rollout threads (0: calling thread)")
-    backend: Literal["mujoco"] = Field("mujoco", description=(
-        "simulator behind the batch API (hmimic.sim.backend); room for 'mjwarp' (GPU)"))
+    backend: Literal["mujoco", "warp"] = Field("mujoco", description=(
+        "simulator behind the batch API (hmimic.sim.backend): mujoco (CPU MuJoCo, nthread "
+        "threads) or warp (MuJoCo Warp on `device`; the optional extra .[gpu])"))
+    device: str = Field("cpu", description="the warp backend's Warp device: cpu, cuda, cuda:N")
     episode_length_s: float = 20.0
     min_base_height_m: float | None = Field(None, description=(
         "fall below this base height; None: the robot spec's termination_height_m"))

@@ -1,0 +1,88 @@
+"""MuJoCo Warp behind the env's batch API (`env.backend: warp`): one world per environment on a
+Warp device (`env.device`: cpu, cuda, cuda:N), the same two methods as the CPU backend.
+
+Needs the optional extra (`pip install -e .[gpu]`: mujoco-warp and warp-lang, pinned to the
+MuJoCo release hmimic runs). Warp computes in float32; the env keeps its float64 state arrays,
+copied to the device and back each policy step (sharing them with torch without copies is the
+next step of this backend). Per-environment randomised models are not supported yet: the
+backend refuses them. The first step of a process compiles Warp's kernels (about a minute on a
+CPU; cached in ~/.cache/warp afterwards)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from hmimic.errors import ConfigError
+
+Array = NDArray[np.float64]
+#: the full-physics state components this backend carries (MuJoCo's order): the others
+#: (actuator activations, history, plugins, plasticity) must be empty in the model
+CARRIED = (mujoco.mjtState.mjSTATE_TIME, mujoco.mjtState.mjSTATE_QPOS,
+           mujoco.mjtState.mjSTATE_QVEL)
+
+
+def _check_state_layout(model: mujoco.MjModel, spec: int) -> None:
+    extra = spec & ~sum(int(c) for c in CARRIED)
+    if extra and mujoco.mj_stateSize(model, extra):
+        raise ConfigError("env.backend warp: the model has state beyond time, qpos and qvel "
+                         "(actuator activations, history or plugins), which this backend "
+                         "does not carry yet")
+
+
+#: contacts allocated per world: G1 standing has 28 (its capsule feet), JAXON 8; Warp's
+#: default constraint rows (64) overflow at G1's, and an overflow drops constraints silently
+#: (a 0.1 rad divergence from C MuJoCo within 0.1 s)
+NCONMAX = 64
+
+
+class WarpRollout:
+    """`substeps` mujoco_warp steps per policy step for all environments at once."""
+
+    def __init__(self, model: mujoco.MjModel, n: int, substeps: int, device: str = "cpu",
+                 state_spec: int = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)):
+        try:
+            import mujoco_warp as mjw
+            import warp as wp
+        except ImportError:
+            raise ConfigError("env.backend warp needs the optional extra: pip install -e "
+                             "'.[gpu]' (mujoco-warp, warp-lang)") from None
+        _check_state_layout(model, state_spec)
+        self.wp, self.mjw, self.device, self.substeps = wp, mjw, device, substeps
+        self.model, self.nq, self.nv = model, model.nq, model.nv
+        self.cpu = mujoco.MjData(model)  # forward() of one state (resets)
+        with wp.ScopedDevice(device):
+            self.m = mjw.put_model(model)
+            self.d = mjw.put_data(model, mujoco.MjData(model), nworld=n,
+                                  nconmax=NCONMAX, njmax=4 * NCONMAX + 2 * model.nv)
+
+    def _put(self, dst: Any, src: Array) -> None:
+        dst.assign(self.wp.array(np.ascontiguousarray(src, dtype=np.float32),
+                                 dtype=dst.dtype, device=self.device))
+
+    def step(self, models: list[mujoco.MjModel], state: Array, ctrl: Array) -> tuple[Array,
+                                                                                     Array]:
+        if any(m is not self.model for m in models):
+            raise ConfigError("env.backend warp: per-environment (randomised) models are not "
+                             "supported yet; set env.randomization.enabled false")
+        nq, nv = self.nq, self.nv
+        with self.wp.ScopedDevice(self.device):
+            self._put(self.d.time, state[:, 0])
+            self._put(self.d.qpos, state[:, 1:1 + nq])
+            self._put(self.d.qvel, state[:, 1 + nq:1 + nq + nv])
+            self._put(self.d.ctrl, ctrl)
+            for _ in range(self.substeps):
+                self.mjw.step(self.m, self.d)
+            out = np.concatenate([self.d.time.numpy()[:, None], self.d.qpos.numpy(),
+                                  self.d.qvel.numpy()], axis=1).astype(np.float64)
+            sens = self.d.sensordata.numpy().astype(np.float64)
+        return out, sens
+
+    def forward(self, model: mujoco.MjModel, state: Array) -> Array:
+        """Sensors of one state (after a reset), by C MuJoCo on the host."""
+        mujoco.mj_setState(model, self.cpu, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_forward(model, self.cpu)
+        return self.cpu.sensordata.copy()
