@@ -61,6 +61,11 @@ def _sim2sim(s2s: dict[str, Any]) -> str:
     return f"{sum(r['survival'] == 1.0 for r in t)}/{len(t)}"
 
 
+def _sim2sim_sweep(r: dict[str, Any]) -> str:
+    """The standalone runner's sweep (issue 39's policy): changed setups survived."""
+    return f"{r['survived_changed']}/{r['changed']} (sweep to {r['v_max']:g} m/s)"
+
+
 def result_row(run: Path) -> list[str]:
     s = _summary(run)
     if s is None:
@@ -73,7 +78,8 @@ def result_row(run: Path) -> list[str]:
             if "transitions" in s else "-",
             _walk_targets(s["gait"]) if "gait" in s else "-",
             _stand(s["stand"]) if "stand" in s else "-",
-            _sim2sim(s["sim2sim"]) if "sim2sim" in s else "-",
+            _sim2sim(s["sim2sim"]) if "sim2sim" in s else
+            _sim2sim_sweep(s["sim2sim_sweep"]) if "sim2sim_sweep" in s else "-",
             f"{str(meta.get('git_commit', '?'))[:7]}, seed {seed}"]
 
 
