@@ -1,9 +1,15 @@
 """The MuJoCo Warp backend against C MuJoCo (`make test-warp`, on Warp's CPU device here: the
-same kernels as on a GPU, slowly; needs the optional extra .[gpu]). JAXON and G1 stand under PD
-from the stand pose on both backends: joint positions within 1e-3 rad after 0.1 s and 2e-2 rad
-after 0.5 s (Warp runs in float32), both soles in contact on both."""
+same kernels as on a GPU, slowly; needs the optional extra .[gpu]):
+- JAXON and G1 stand under PD from the stand pose on both backends: joint positions within
+  1e-3 rad after 0.1 s and 2e-2 rad after 0.5 s (Warp runs in float32), both soles in contact;
+- the sensors of one mid-stride state of the walker (what observations, style features and
+  reward terms read): kinematics within 1e-5, contact forces within 1e-4 of their size;
+- the walker (models/jaxon-walk) for 10 s over 8 environments: the same survival, mean speed
+  within 5 %."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +24,7 @@ from hmimic.stages._robot import resolve_robot  # noqa: E402
 from hmimic.stages._sim import load_sim  # noqa: E402
 
 N = 2
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _stand(robot_name: str, backend: str, steps: int) -> tuple[list[np.ndarray], np.ndarray]:
@@ -51,3 +58,52 @@ def test_randomised_models_are_refused_with_the_setting_to_change(data_dir):
     env.reset()
     with pytest.raises(ConfigError, match="randomization.enabled false"):
         env.step(np.tile(robot.stand_q(), (N, 1)))
+
+
+def test_sensors_agree_with_c_mujoco_given_the_same_state(data_dir):
+    """What the observation, the style features and the reward terms read (the sensors), from
+    one mid-stride state of the walker on both backends' forward kinematics."""
+    import mujoco
+    import mujoco_warp as mjw
+    import warp as wp
+
+    from hmimic.eval.rollout import constant, record
+    from hmimic.stages._policy import evaluation_env, load_policy
+
+    tp = load_policy(ROOT / "models/jaxon-walk")
+    env = evaluation_env(tp, 1, 0, randomization={"enabled": False})
+    record(env, tp.act, constant((0.8, 0.0, 0.0), 1), 60)  # 1.2 s into a walk
+    m, d = env.model, mujoco.MjData(env.model)
+    mujoco.mj_setState(m, d, env.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_forward(m, d)
+    with wp.ScopedDevice("cpu"):
+        dw = mjw.put_data(m, d, nworld=1, nconmax=64, njmax=4 * 64 + 2 * m.nv)
+        mjw.forward(mjw.put_model(m), dw)
+        sens = dw.sensordata.numpy()[0]
+    contact = np.zeros(m.nsensordata, dtype=bool)  # the contact sensors' counts and forces
+    for i in np.flatnonzero(m.sensor_type == mujoco.mjtSensor.mjSENS_CONTACT):
+        contact[m.sensor_adr[i]:m.sensor_adr[i] + m.sensor_dim[i]] = True
+    # kinematics (what the observation and style features read) to float32's 1e-5; contact
+    # forces from Warp's float32 solver to 1e-4 of their size (10 N: 0.4 mN)
+    np.testing.assert_allclose(sens[~contact], d.sensordata[~contact], atol=1e-5, rtol=0)
+    np.testing.assert_allclose(sens[contact], d.sensordata[contact], rtol=1e-4, atol=1e-6)
+
+
+def test_the_walker_walks_alike_on_both_backends(data_dir):
+    """models/jaxon-walk for 10 s at 0.8 m/s over 8 environments (nominal physics): the same
+    survival and the mean forward speed within 5 %."""
+    from hmimic.eval.rollout import constant, record
+    from hmimic.sim.backend import make_backend
+    from hmimic.stages._policy import evaluation_env, load_policy
+
+    tp = load_policy(ROOT / "models/jaxon-walk")
+    out = {}
+    for backend in ("mujoco", "warp"):
+        env = evaluation_env(tp, 8, 0, randomization={"enabled": False})
+        env.backend = make_backend(backend, env.model, env.n, env.cfg.sim.substeps, 0)
+        rec = record(env, tp.act, constant((0.8, 0.0, 0.0), 8), 500)
+        alive = rec.base_pos_m[-1, :, 2] > 0.6
+        speed = (rec.base_pos_m[-1, :, 0] - rec.base_pos_m[250, :, 0]) / 5.0
+        out[backend] = alive, float(speed[alive].mean()) if alive.any() else 0.0
+    assert (out["warp"][0] == out["mujoco"][0]).all()
+    assert abs(out["warp"][1] - out["mujoco"][1]) <= 0.05 * abs(out["mujoco"][1])
