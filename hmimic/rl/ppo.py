@@ -8,6 +8,7 @@ from typing import Any
 
 import torch
 
+from hmimic.rl.distributed import Comm
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.storage import Batch, RolloutStorage
 
@@ -40,12 +41,14 @@ class PpoParams:
 
 
 def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float,
-             value_clip: float | None = None
+             value_clip: float | None = None, normalize_advantages: bool = True
              ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
     """Loss of one minibatch, and its surrogate, value loss, entropy and KL(old || new).
     `value_clip`: the value prediction may move at most this far from the rollout's (in return
-    units), None: an unclipped squared error."""
-    adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8)
+    units), None: an unclipped squared error. `normalize_advantages=False`: the batch's
+    advantages are normalised already (over every rank's minibatch, hmimic.rl.distributed)."""
+    adv = (b.advantages - b.advantages.mean()) / (b.advantages.std() + 1e-8) \
+        if normalize_advantages else b.advantages
     log_prob = ac.log_prob(ac.actor(b.obs), b.actions)
     ratio = torch.exp(log_prob - b.log_probs)
     surrogate = -torch.min(ratio * adv, torch.clamp(ratio, 1 - clip, 1 + clip) * adv).mean()
@@ -67,12 +70,27 @@ LossFn = Callable[..., tuple[torch.Tensor, ...]]
 SymmetryFn = Callable[[torch.Tensor], torch.Tensor]  # normalised observations -> L_sym
 
 
+def _loss(ac: ActorCritic, b: Batch, p: PpoParams, loss_fn: LossFn, comm: Comm
+          ) -> tuple[torch.Tensor, ...]:
+    """One minibatch's loss terms; over several ranks the advantages are normalised over all
+    their minibatches and the KL is the ranks' mean."""
+    if not comm.distributed:
+        return loss_fn(ac, b, p.clip, p.value_coef, p.entropy_coef, p.value_clip)
+    b = b._replace(advantages=comm.normalize(b.advantages))
+    loss, surrogate, value_loss, entropy, kl = loss_fn(ac, b, p.clip, p.value_coef,
+                                                       p.entropy_coef, p.value_clip, False)
+    return loss, comm.mean(surrogate), comm.mean(value_loss), entropy, comm.mean(kl)
+
+
 def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStorage,
                p: PpoParams, generator: torch.Generator, loss_fn: LossFn = ppo_loss,
-               symmetry: SymmetryFn | None = None) -> dict[str, float]:
+               symmetry: SymmetryFn | None = None, comm: Comm | None = None
+               ) -> dict[str, float]:
     """Epochs x minibatches of clipped-surrogate steps; loss_fn may be a compiled ppo_loss.
     With `symmetry` and p.symmetry_coef > 0 each step also descends p.symmetry_coef * L_sym
-    of the minibatch's observations (logged unweighted as "symmetry")."""
+    of the minibatch's observations (logged unweighted as "symmetry"). With `comm` over several
+    ranks (each its own environments) the gradients are averaged over them before clipping."""
+    comm = comm or Comm()
     stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
     use_sym = symmetry is not None and p.symmetry_coef > 0
     if use_sym:
@@ -81,8 +99,7 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
     for _ in range(p.epochs):
         kls = []
         for b in storage.minibatches(p.minibatches, generator):
-            loss, surrogate, value_loss, entropy, kl = loss_fn(ac, b, p.clip, p.value_coef,
-                                                               p.entropy_coef, p.value_clip)
+            loss, surrogate, value_loss, entropy, kl = _loss(ac, b, p, loss_fn, comm)
             if p.desired_kl is not None and p.kl_per == "minibatch":
                 _adapt_lr(opt, float(kl), p)
             kls.append(float(kl))
@@ -93,6 +110,7 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
                 stats["symmetry"] += float(sym.detach())
             opt.zero_grad()
             loss.backward()
+            comm.mean_grads(ac.parameters())
             torch.nn.utils.clip_grad_norm_(ac.parameters(), p.max_grad_norm)
             opt.step()
             for k, v in (("surrogate", surrogate), ("value_loss", value_loss),
