@@ -1,6 +1,6 @@
 """Issue 39's lineage survives the refactors: `models/jaxon-all-gaits` (its committed checkpoint,
 config and metrics) resumed for two iterations under today's code continues exactly as it did
-under the code of commit 1d376a3, which committed that checkpoint
+under the code of commit 520fbef, which trained that checkpoint (iteration 16,824)
 (tests/data/all_gaits_resume_golden.json; identical to the last bit when recorded).
 
 The resume is the lineage's own config (64 environments, its reference mix, DC motors, the
