@@ -19,6 +19,7 @@ the critic. `snapshot` / `restore` keep a copy of the whole learning state in me
 from __future__ import annotations
 
 import copy
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -237,6 +238,9 @@ class AmpPpo:
                          self._symmetry if self.mirror is not None else None)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
+        if self.cfg.min_action_std is not None:  # the exploration floor
+            with torch.no_grad():
+                self.ac.log_std.clamp_(min=math.log(self.cfg.min_action_std))
         out = {f"ppo/{k}": v for k, v in ppo.items()}
         return out | (self._update_critic() if self.amp else {})
 

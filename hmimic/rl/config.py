@@ -95,6 +95,10 @@ class TrainConfig(BaseModel):
     buffer_size: int = Field(100_000, ge=1000)
     style_history: int = Field(1, ge=1, description="N: the critic sees N + 1 features")
     checkpoint_every: int = Field(25, ge=1)
+    min_action_std: float | None = Field(None, gt=0, description=(
+        "a floor on the actor's action std (action units) on every joint, held after every "
+        "update, so that exploration does not die out (without an entropy bonus the learned "
+        "std keeps shrinking); None: learned freely; may be set on a resume (--set)"))
     warm_start_std: float | None = Field(None, gt=0, description=(
         "train --init-from: raise the actor's action std to at least this on every joint "
         "(action units), so a policy whose noise has shrunk explores again; None: keep the "
