@@ -1,5 +1,6 @@
 """Are the retargeted run clips' flight phases ballistic? In the frames where neither sole
-touches (the gait metrics' kinematic contact rule), the whole-body CoM of a real flight falls
+touches (the gait metrics' kinematic contact rule, its speed threshold grown with the clip's
+speed), the whole-body CoM of a real flight falls
 at g; its vertical acceleration is computed here with pinocchio from the retargeted joint and
 root trajectories (issue 39, stop 44):
 
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from hmimic.eval.gait import ContactRule, kinematic_contact
+from hmimic.eval.gait import DEFAULT_RULE, kinematic_contact
 from hmimic.sim.reference import ClipArrays
 from hmimic.stages._index import read_index
 from hmimic.stages._robot import load_model
@@ -33,7 +34,8 @@ def com_height_m(model: pin.Model, a: ClipArrays) -> np.ndarray:
 def flight_check(model: pin.Model, a: ClipArrays) -> dict[str, float]:
     dt = 1.0 / a.fps
     acc = np.gradient(np.gradient(com_height_m(model, a), dt), dt)
-    contact = kinematic_contact(a.feet_pos_world_m, dt, ContactRule(speed_fraction=0.35))
+    speed = float(np.linalg.norm(a.root_pos_m[-1, :2] - a.root_pos_m[0, :2])) / (len(a.q) * dt)
+    contact = kinematic_contact(a.feet_pos_world_m, dt, DEFAULT_RULE, speed_m_s=speed)
     flight = ~contact.any(axis=1)
     flight[:2] = flight[-2:] = False  # the differences' ends
     if flight.sum() < 3:
