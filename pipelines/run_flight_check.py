@@ -1,7 +1,8 @@
 """Are the run clips' flight phases ballistic, before and after retargeting? In the frames where
 both feet are more than 5 cm above the floor (strict flight: no touchdown or take-off edges),
 a body in flight falls at g: the pelvis's vertical acceleration there, in the source BVH (at its
-own rate) and in the retargeted clip (issue 39, stop 44):
+own rate), in the retargeted clip's own flight, and in the retargeted clip over the source's
+flight frames (issue 39, stop 44):
 
     HMIMIC_DATA=../shared/data .venv/bin/python pipelines/run_flight_check.py [INDEX]
 """
@@ -36,8 +37,9 @@ def pelvis_in_flight(pelvis_z: np.ndarray, flight: np.ndarray, fps: float) -> di
             "frames": int(flight.sum())}
 
 
-def source(bvh: Path) -> dict[str, float] | None:
-    """The BVH's hips and lowest foot joints (Left*/Right* foot, toe or ankle joints)."""
+def source_flight(bvh: Path) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The BVH's strict-flight frames, hips height and rate (the lowest Left*/Right* foot, toe
+    or ankle joints); None where the feet are named otherwise."""
     skel, motion, _ = skeleton_from_bvh(read_bvh(bvh))
     _, pos = forward_kinematics(skel.parents, motion.local_rot, motion.local_pos_m)
     feet = [[i for i, n in enumerate(skel.names) if re.match(side, n)
@@ -45,13 +47,23 @@ def source(bvh: Path) -> dict[str, float] | None:
     if not all(feet):
         return None
     fl = strict_flight(pos[:, feet[0], 2].min(axis=1), pos[:, feet[1], 2].min(axis=1))
-    return pelvis_in_flight(pos[:, 0, 2], fl, motion.fps) if fl.sum() >= 3 else None
+    return (fl, pos[:, 0, 2], motion.fps) if fl.sum() >= 3 else None
 
 
-def retargeted(index_path: Path, clip: str) -> dict[str, float] | None:
+def retargeted(index_path: Path, clip: str, src: tuple | None
+               ) -> tuple[dict[str, float] | None, dict[str, float] | None]:
+    """The retargeted clip in its own strict flight, and on the source's flight frames (by
+    time, nearest frame)."""
     a = clip_arrays(index_path.parent / clip, "run")
     fl = strict_flight(a.feet_pos_world_m[:, 0, 2], a.feet_pos_world_m[:, 1, 2])
-    return pelvis_in_flight(a.root_pos_m[:, 2], fl, a.fps) if fl.sum() >= 3 else None
+    own = pelvis_in_flight(a.root_pos_m[:, 2], fl, a.fps) if fl.sum() >= 3 else None
+    if src is None:
+        return own, None
+    src_fl, _, src_fps = src
+    k = np.clip(np.round(np.arange(len(a.q)) / a.fps * src_fps).astype(int), 0, len(src_fl) - 1)
+    on_src = src_fl[k]
+    on_src[:3] = on_src[-3:] = False
+    return own, pelvis_in_flight(a.root_pos_m[:, 2], on_src, a.fps)
 
 
 def _text(r: dict[str, float] | None) -> str:
@@ -60,13 +72,16 @@ def _text(r: dict[str, float] | None) -> str:
 
 def main(index_path: Path) -> None:
     mocap = resolve_data_dir() / "mocap"
-    print("clip: source BVH | retargeted (median vertical acceleration in strict flight; g 9.8)")
+    print("clip: source BVH | retargeted, own flight | retargeted, the source's flight frames "
+          "(median vertical acceleration; g 9.8)")
     for c in read_index(index_path)["clips"]:
         if c["label"] != "run":
             continue
         bvh = mocap / (Path(c["clip"]).stem + ".bvh")
-        src = source(bvh) if bvh.is_file() else None
-        print(f"{Path(c['clip']).stem}: {_text(src)} | {_text(retargeted(index_path, c['clip']))}")
+        src = source_flight(bvh) if bvh.is_file() else None
+        s = None if src is None else pelvis_in_flight(src[1], src[0], src[2])
+        own, on_src = retargeted(index_path, c["clip"], src)
+        print(f"{Path(c['clip']).stem}: {_text(s)} | {_text(own)} | {_text(on_src)}")
 
 
 if __name__ == "__main__":
