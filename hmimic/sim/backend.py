@@ -47,10 +47,14 @@ class MujocoRollout:
         return self._out_state[:, -1].copy(), self._out_sens[:, -1].copy()
 
     def forward(self, model: mujoco.MjModel, state: Array) -> Array:
-        d = self.datas[0]
-        mujoco.mj_setState(model, d, state, STATE_SPEC)
-        mujoco.mj_forward(model, d)
-        return d.sensordata.copy()
+        return host_forward(model, self.datas[0], state)
+
+
+def host_forward(model: mujoco.MjModel, d: mujoco.MjData, state: Array) -> Array:
+    """Sensors of one full-physics state by C MuJoCo on the host (`d` is scratch)."""
+    mujoco.mj_setState(model, d, state, STATE_SPEC)
+    mujoco.mj_forward(model, d)
+    return d.sensordata.copy()
 
 
 def make_backend(name: str, model: mujoco.MjModel, n: int, substeps: int,

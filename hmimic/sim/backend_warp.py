@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.errors import ConfigError
+from hmimic.sim.backend import STATE_SPEC, host_forward
 
 Array = NDArray[np.float64]
 #: the full-physics state components this backend carries (MuJoCo's order): the others
@@ -43,7 +44,7 @@ class WarpRollout:
     """`substeps` mujoco_warp steps per policy step for all environments at once."""
 
     def __init__(self, model: mujoco.MjModel, n: int, substeps: int, device: str = "cpu",
-                 state_spec: int = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)):
+                 state_spec: int = int(STATE_SPEC)):
         try:
             import mujoco_warp as mjw
             import warp as wp
@@ -83,6 +84,4 @@ class WarpRollout:
 
     def forward(self, model: mujoco.MjModel, state: Array) -> Array:
         """Sensors of one state (after a reset), by C MuJoCo on the host."""
-        mujoco.mj_setState(model, self.cpu, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        mujoco.mj_forward(model, self.cpu)
-        return self.cpu.sensordata.copy()
+        return host_forward(model, self.cpu, state)

@@ -255,7 +255,8 @@ class VecEnv:
         self.steps += 1
         bad = unstable(self.state, self.qvel, t_before, self.dt, self.cfg.max_joint_vel_rad_s)
         self.state[bad] = self._stand_state  # sanitise before any maths
-        terms, fell = self._terms(bad)
+        terms, sig = self._terms(bad)
+        fell = sig.fell
         reward = R.compose(terms, self.weights)
         style = self.style()
         timeout = self.steps >= self.max_steps
@@ -263,7 +264,7 @@ class VecEnv:
         self.last_dq = self.qvel[:, 6:].copy()
         self._next_commands()
         info = {"unstable": int(bad.sum()), "fell": int(fell.sum())} | {
-            f"fell/{k}": int(v.sum()) for k, v in self.fell_by.items()}
+            f"fell/{k}": int(v.sum()) for k, v in sig.fell_by.items()}
         self.unstable_resets += int(bad.sum())
         final_obs = self.observe()
         obs = final_obs
@@ -306,13 +307,13 @@ class VecEnv:
         return R.pd_torque(self.action, q, qv, self.model.actuator_gainprm[:, 0],
                            -self.model.actuator_biasprm[:, 2], self.model.actuator_forcerange[:, 1])
 
-    def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], NDArray[np.bool_]]:
+    def _terms(self, bad: NDArray[np.bool_]) -> tuple[dict[str, Array], Signals]:
         """The registered reward terms of this step (hmimic.sim.reward_terms), run in one loop
-        over the signals measured once here; and who fell."""
+        over the signals measured once here (who fell among them)."""
         sig = self._signals(bad)
         terms = compute_terms(self, sig)
         self.air_time[sig.contact] = 0.0  # a touching sole's swing clock restarts
-        return terms, sig.fell
+        return terms, sig
 
     def _signals(self, bad: NDArray[np.bool_]) -> Signals:
         """The step's shared measurements; advances the yaw-rate filter, the soles' swing
@@ -324,9 +325,9 @@ class VecEnv:
         soles = np.stack([s[:, self.sens["l_sole_contact"]][:, 0],
                           s[:, self.sens["r_sole_contact"]][:, 0]], axis=1)  # contact counts
         others = s[:, self.sens["floor_contacts_all"]][:, 0] - soles.sum(axis=1)
-        self.fell_by = {k: v & ~bad for k, v in terminations(
+        fell_by = {k: v & ~bad for k, v in terminations(
             self.cfg.terminations, self.base_height(), self.min_height_m, others).items()}
-        fell = any_of(self.fell_by, self.n)
+        fell = any_of(fell_by, self.n)
         contact = soles > 0
         touchdown = contact & (self.air_time > 0.0)
         self.air_time += self.dt
@@ -334,9 +335,10 @@ class VecEnv:
         sole_xy = soles_world[:, :, :2]
         sole_vel = (sole_xy - self.last_sole_xy) / self.dt
         self.last_sole_xy = sole_xy
-        return Signals(bad=bad, fell=fell, contact=contact, soles_world=soles_world,
-                       sole_vel_world_xy=sole_vel, lin_vel_local=s[:, self.sens[
-                           "base_lin_vel_local"]], yaw_rate=yaw_rate, tau=tau,
+        return Signals(bad=bad, fell=fell, fell_by=fell_by, contact=contact,
+                       soles_world=soles_world, sole_vel_world_xy=sole_vel,
+                       lin_vel_local=s[:, self.sens["base_lin_vel_local"]], yaw_rate=yaw_rate,
+                       tau=tau,
                        air_time_s=self.air_time.copy(), touchdown=touchdown)
 
     def _tracked_yaw_rate(self, yaw_rate: Array, tau_s: float) -> Array:

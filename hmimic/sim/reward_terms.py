@@ -43,7 +43,8 @@ class Signals:
     """One step's measurements that several terms share (computed once, before the loop)."""
 
     bad: NDArray[np.bool_]  # (N,) unstable states (reset; their sensors may be non-finite)
-    fell: NDArray[np.bool_]  # (N,) fallen this step
+    fell: NDArray[np.bool_]  # (N,) fallen this step: any of fell_by
+    fell_by: dict[str, NDArray[np.bool_]]  # (N,) per listed termination (env.terminations)
     contact: NDArray[np.bool_]  # (N, 2) left, right sole touching the floor
     soles_world: Array  # (N, 2, 3) sole positions [m]
     sole_vel_world_xy: Array  # (N, 2, 2) sole speeds over the step [m/s]
@@ -78,23 +79,20 @@ def reward_term(name: str, weight: str | None = None) -> Callable[[Term], Term]:
     return register
 
 
-def _velocity(env: VecEnv, sig: Signals) -> tuple[Array, Array]:
-    w = env.cfg.rewards
-    return R.velocity_tracking(env.command[:, :2], sig.lin_vel_local[:, :2], env.command[:, 2],
-                               sig.yaw_rate, w.beta_lin, w.beta_yaw, w.lambda_lin,
-                               w.lambda_yaw, w.min_command)
-
-
 @reward_term("vel_lin", weight="velocity")
 def vel_lin(env: VecEnv, sig: Signals) -> Array:
     """r^V's linear term (the paper's normalised exponential)."""
-    return _velocity(env, sig)[0]
+    w = env.cfg.rewards
+    return R.linear_tracking(env.command[:, :2], sig.lin_vel_local[:, :2], w.beta_lin,
+                             w.lambda_lin, w.min_command)
 
 
 @reward_term("vel_yaw", weight="velocity")
 def vel_yaw(env: VecEnv, sig: Signals) -> Array:
     """r^V's heading term, on the filtered yaw rate (rewards.yaw_rate_filter_s)."""
-    return _velocity(env, sig)[1]
+    w = env.cfg.rewards
+    return R.yaw_tracking(env.command[:, 2], sig.yaw_rate, w.beta_yaw, w.lambda_yaw,
+                          w.min_command)
 
 
 REWARD_TERMS["style"] = RewardTerm("style", "style", None)

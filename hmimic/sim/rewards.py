@@ -16,16 +16,27 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 
+def linear_tracking(cmd_xy: Array, vel_xy: Array, beta: float, lam: float,
+                    min_command: float = 0.1) -> Array:
+    """r^V's linear term: beta exp(-|v*_xy - v_xy|^2 / (lambda max(|v*_xy|, min_command)))."""
+    lin_norm = np.maximum(np.linalg.norm(cmd_xy, axis=-1), min_command)
+    err_lin = np.sum((cmd_xy - vel_xy) ** 2, axis=-1)
+    return beta * np.exp(-err_lin / (lam * lin_norm))
+
+
+def yaw_tracking(cmd_yaw: Array, yaw_rate: Array, beta: float, lam: float,
+                 min_command: float = 0.1) -> Array:
+    """r^V's heading term: beta exp(-(w*_z - w_z)^2 / (lambda max(|w*_z|, min_command)))."""
+    yaw_norm = np.maximum(np.abs(cmd_yaw), min_command)
+    return beta * np.exp(-(cmd_yaw - yaw_rate) ** 2 / (lam * yaw_norm))
+
+
 def velocity_tracking(cmd_xy: Array, vel_xy: Array, cmd_yaw: Array, yaw_rate: Array,
                       beta_lin: float, beta_yaw: float, lambda_lin: float, lambda_yaw: float,
                       min_command: float = 0.1) -> tuple[Array, Array]:
     """The paper's two normalised exponential terms (linear, heading), each (N,)."""
-    lin_norm = np.maximum(np.linalg.norm(cmd_xy, axis=-1), min_command)
-    yaw_norm = np.maximum(np.abs(cmd_yaw), min_command)
-    err_lin = np.sum((cmd_xy - vel_xy) ** 2, axis=-1)
-    err_yaw = (cmd_yaw - yaw_rate) ** 2
-    return (beta_lin * np.exp(-err_lin / (lambda_lin * lin_norm)),
-            beta_yaw * np.exp(-err_yaw / (lambda_yaw * yaw_norm)))
+    return (linear_tracking(cmd_xy, vel_xy, beta_lin, lambda_lin, min_command),
+            yaw_tracking(cmd_yaw, yaw_rate, beta_yaw, lambda_yaw, min_command))
 
 
 def low_pass(filtered: Array, x: Array, dt_s: float, tau_s: float) -> Array:

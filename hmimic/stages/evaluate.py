@@ -56,12 +56,13 @@ def run_evaluate(run: Path, robot: ResolvedRobot | None, index: Path | None,
                  out: Path, cfg: EvaluateConfig,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     protocols, seed = list(cfg.protocols), cfg.seed
-    if "gait" in protocols:
+    if {"gait", "transitions"} & set(protocols):  # their clips (transitions: where present)
         index = gait_index(run, index)
+    if "gait" in protocols:
+        assert index is not None
         if not index.is_file():
             raise ConfigError(f"--index: {index} not found (run 'hmimic retarget' first)")
         read_index(index)  # a malformed index fails now, before the policy is loaded
-    transitions_index = gait_index(run, index) if "transitions" in protocols else None
     ctx = Context(run, robot, seed)
     if "gait" in protocols and index is not None:
         _check_index_robot(index, ctx.tp.resolved)
@@ -73,8 +74,7 @@ def run_evaluate(run: Path, robot: ResolvedRobot | None, index: Path | None,
         if progress:
             progress(p)
         t0 = time.perf_counter()
-        results[p] = PROTOCOLS[p].run(ctx, out, cfg, transitions_index if p == "transitions"
-                                      else index)
+        results[p] = PROTOCOLS[p].run(ctx, out, cfg, index)
         timing[p] = time.perf_counter() - t0
     inputs: dict[str, str | Path] = {"checkpoint": ctx.tp.checkpoint,
                                      "robot_model": Path(ctx.tp.resolved.model_path)}

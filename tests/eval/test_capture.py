@@ -92,12 +92,12 @@ def test_stand_support_of_the_committed_jaxon(data_dir):
 
 def test_report_and_card_print_the_split_as_counted():
     from hmimic.stages._card import _stand_lines
-    from hmimic.stages.protocols.common import _bound_bins, bound_split
+    from hmimic.stages.protocols.common import bound_bins, bound_split
 
     fb = falls_by_bound(np.array([0.2, 0.9, 1.1]), np.array([False, True, True]))
     assert bound_split(fb) == ("1 of 2 kicks (50%) within the no-step bound, "
                                "1 of 1 kicks (100%) beyond it")
-    bins = _bound_bins(fb["bins"])
+    bins = bound_bins(fb["bins"])
     assert list(bins["kick / no-step bound"]) == ["0-0.5", "0.5-0.75", "0.75-1", "1-1.25",
                                                   "> 1.25"]
     assert list(bins["fall rate"]) == ["0%", "-", "100%", "100%", "-"]
@@ -110,6 +110,6 @@ def test_report_and_card_print_the_split_as_counted():
     fb = falls_by_bound(np.array([0.2, 1.1, 1.3]), np.array([False, False, True]),
                         stepped_after=np.array([False, True, True]))
     assert bound_split(fb).endswith("; 2 of the kicks beyond it answered by a step")
-    bins = _bound_bins(fb["bins"])
+    bins = bound_bins(fb["bins"])
     assert list(bins["stepped"]) == [0, 0, 0, 1, 1]
     assert list(bins["falls after a step"]) == [0, 0, 0, 0, 1]

@@ -43,7 +43,7 @@ def bound_split(fb: dict[str, Any]) -> str:
     return out
 
 
-def _bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
+def bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
     """falls_by_bound's bins as a table: kick / bound range, kicks, falls, fall rate, and
     (where counted) the kicks answered by a step and the falls among them."""
     rows = []
@@ -59,7 +59,7 @@ def _bound_bins(bins: list[dict[str, Any]]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _no_step_line(ns: dict[str, Any]) -> list[str]:
+def no_step_line(ns: dict[str, Any]) -> list[str]:
     """The LIP bound (hmimic.eval.capture) beside a standing push table."""
     cells = ", ".join(f"{d} {v:.2f}" for d, v in ns["bound_m_s"].items())
     return [f"Without a step (the linear inverted pendulum's capture point inside the stand "

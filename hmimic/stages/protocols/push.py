@@ -13,7 +13,7 @@ from hmimic.eval import protocols as P
 from hmimic.sim.env import VecEnv
 from hmimic.stages._files import json_records, save_fig, save_table
 from hmimic.stages.protocols.base import Protocol
-from hmimic.stages.protocols.common import PUSH_MAGNITUDES, _no_step_line, md_table, record_video
+from hmimic.stages.protocols.common import PUSH_MAGNITUDES, md_table, no_step_line, record_video
 from hmimic.stages.protocols.context import Context
 
 
@@ -64,7 +64,7 @@ def _push_section(res: dict[str, Any]) -> list[str]:
         if name == "stand" and "first_step_s_median" in t:
             out += _step_response(t)
         if name == "stand" and "no_step" in res:
-            out += _no_step_line(res["no_step"])
+            out += no_step_line(res["no_step"])
     return out
 
 

@@ -13,10 +13,10 @@ from hmimic.stages._files import json_records, save_table
 from hmimic.stages._policy import evaluation_env
 from hmimic.stages.protocols.base import Protocol
 from hmimic.stages.protocols.common import (
-    _bound_bins,
-    _no_step_line,
+    bound_bins,
     bound_split,
     md_table,
+    no_step_line,
     push_falls_by_bound,
     record_video,
 )
@@ -58,12 +58,12 @@ def _stand_section(r: dict[str, Any]) -> list[str]:
         share = r["no_step"]["standard_push_share"]
         out += ["", f"{share:.0%} of these pushes stay within the no-step bound (below): a "
                 f"robot that never steps survives about {share ** 2:.0%} of episodes with two "
-                f"pushes and {share ** 3:.0%} with three.", "", *_no_step_line(r["no_step"])]
+                f"pushes and {share ** 3:.0%} with three.", "", *no_step_line(r["no_step"])]
     if "by_bound" in r:
         out += ["", "Falls before the next kick: " + bound_split(r["by_bound"]) + " (the "
                 "kick's direction taken in the base's heading at the kick). By the kick's "
                 "size as a share of the bound along its direction:", "",
-                md_table(_bound_bins(r["by_bound"]["bins"]))]
+                md_table(bound_bins(r["by_bound"]["bins"]))]
     if len(fell):
         out += ["", "Falls: " + ", ".join(
             f"{a:.1f} s ({b:.1f} s after a push)" if np.isfinite(b) else f"{a:.1f} s (no push)"

@@ -1,17 +1,7 @@
-# Issue 12 ablation arm `arms-heading`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=arms-heading.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+# Issue 12 ablation arm `arms-heading`: arm `arms` (arms.yaml) with what it adds below; make
+# ablation ARM=arms-heading.
+extends: arms.yaml
 env:
   rewards:
-    feet_air_time: 2.0
-    beta_yaw: 1.0
     yaw_rate_filter_s: 3.0
     lambda_yaw: 0.025
-  reference:
-    mirror: true
-    straighten: true
-  commands:
-    ramp_prob: 0.5

@@ -1,8 +1,5 @@
-# Issue 12 ablation arm `centred0-action`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=centred0-action.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+# Issue 12 ablation arm `centred0-action`: arm `centred0` (centred0.yaml) with what it adds
+# below; make ablation ARM=centred0-action.
+extends: centred0.yaml
 action_scale: 0.5
 action_offset: reference_mean

@@ -1,9 +1,6 @@
-# Issue 12 ablation arm `centred0-airtime`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=centred0-airtime.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+# Issue 12 ablation arm `centred0-airtime`: arm `centred0` (centred0.yaml) with what it adds
+# below; make ablation ARM=centred0-airtime.
+extends: centred0.yaml
 env:
   rewards:
     feet_air_time: 2.0

@@ -1,8 +1,4 @@
-# Issue 12 ablation arm `label-standardised`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=label-standardised.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_standardize: true
-style_max_logit: 1.0
+# Issue 12 ablation arm `label-standardised`: arm `standardised` (standardised.yaml) with what
+# it adds below; make ablation ARM=label-standardised.
+extends: standardised.yaml
 critic_condition: label

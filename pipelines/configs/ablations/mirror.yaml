@@ -1,11 +1,6 @@
-# Issue 12 ablation arm `mirror`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=mirror.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+# Issue 12 ablation arm `mirror`: arm `centred0-airtime` (centred0-airtime.yaml) with what it
+# adds below; make ablation ARM=mirror.
+extends: centred0-airtime.yaml
 env:
-  rewards:
-    feet_air_time: 2.0
   reference:
     mirror: true

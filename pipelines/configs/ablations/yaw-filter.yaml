@@ -1,16 +1,6 @@
-# Issue 12 ablation arm `yaw-filter`: the base (pilot-walk.yaml on one core) with what it changes
-# (below); make ablation ARM=yaw-filter.
-extends: base.yaml
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+# Issue 12 ablation arm `yaw-filter`: arm `arms` (arms.yaml) with what it adds below; make
+# ablation ARM=yaw-filter.
+extends: arms.yaml
 env:
   rewards:
-    feet_air_time: 2.0
-    beta_yaw: 1.0
     yaw_rate_filter_s: 1.0
-  reference:
-    mirror: true
-    straighten: true
-  commands:
-    ramp_prob: 0.5

@@ -2,9 +2,6 @@
 # (models/jaxon-walk) with a fresh motion critic (a fair comparison); the Wasserstein losses,
 # whose reward is exp(D), take the ablations' kept centred reward (arm centred0). make loss
 # LOSS=wgan SEED=0.
-extends: ../ablations/base.yaml
+extends: ../ablations/centred0.yaml
 loss: wgan
 warm_start_critic: false
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
