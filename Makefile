@@ -207,6 +207,9 @@ ALL_GAITS_RUN   ?= runs/jaxon-all-gaits
 ALL_GAITS_FROM  ?= models/jaxon-walk
 ALL_GAITS_HOURS ?= 22.39
 ALL_GAITS_ITERS ?= 200000
+# overrides for a resumed segment (docs/experiments.md lists each segment's), e.g.
+# ALL_GAITS_SET="min_action_std=0.1"
+ALL_GAITS_SET   ?=
 # A fresh checkout has no runs/: the lineage resumes from its committed checkpoint
 # (models/jaxon-all-gaits, copied to ALL_GAITS_RUN first), else it starts from the walker.
 ALL_GAITS_KEPT  ?= models/jaxon-all-gaits
@@ -215,7 +218,7 @@ all-gaits: $(STAMP) data/processed/retarget/index.json
 	  mkdir -p $(dir $(ALL_GAITS_RUN)) && cp -r $(ALL_GAITS_KEPT) $(ALL_GAITS_RUN) && \
 	  echo "resuming the committed $(ALL_GAITS_KEPT) in $(ALL_GAITS_RUN)"; fi
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) -o $(ALL_GAITS_RUN) \
-	  --max-hours $(ALL_GAITS_HOURS) $(if $(or $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),$(wildcard $(ALL_GAITS_KEPT)/checkpoint.pt)),--resume,\
+	  --max-hours $(ALL_GAITS_HOURS) $(foreach s,$(ALL_GAITS_SET),--set $(s)) $(if $(or $(wildcard $(ALL_GAITS_RUN)/checkpoint.pt),$(wildcard $(ALL_GAITS_KEPT)/checkpoint.pt)),--resume,\
 	  --config pipelines/configs/jaxon-all-gaits.yaml --init-from $(ALL_GAITS_FROM))
 
 # The lineage's report, as issue 39 asks for it (seed 12345; EVAL_SEED=777 for selection): the sweep

@@ -55,6 +55,16 @@ class RetargetConfig(BaseModel):
     contact_sole_weight: float = Field(3.0, ge=0, description="sole goal weight in contact")
     contact_height_m: float = Field(0.04, gt=0, description="sole above floor still in contact")
     contact_speed_m_s: float = Field(0.35, gt=0, description="sole slower than this: contact")
+    # whose feet the contact labels come from: "source", the human's own ankle and toe joints
+    # (their flight phases are ballistic: the hips fall at g, pipelines/run_flight_check.py);
+    # "targets", the scaled robot sole goals (until stop 45: the scaling lifted the runs'
+    # soles off the floor in a third of each stance, shortening every stance)
+    contact_from: Literal["source", "targets"] = "source"
+    contact_speed_fraction: float = Field(0.35, ge=0, description="source rule: speed "
+                                          "threshold grows to this x the clip's root speed")
+    ground_reach_tol_m: float | None = Field(0.02, gt=0, description="ground offset: leave "
+                                             "out contact frames the IK could not reach")
+    lock_ramp_frames: int = Field(3, ge=0, description="foot-lock correction fades in/out")
     feet: tuple[str, str] = ("l_ankle", "r_ankle")  # end-effector names of the soles
     thresholds: QualityThresholds = QualityThresholds()
     filmstrip: bool = True  # PNG of source beside robot for a few frames, next to the clip

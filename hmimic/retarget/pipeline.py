@@ -68,9 +68,35 @@ def _foot_indices(binding: Binding, cfg: RetargetConfig) -> list[tuple[int, list
     return out
 
 
-def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig, dt: float,
+def _travel(xy: Array) -> Array:
+    """(T,) distance travelled [m] along a horizontal path (T, 2)."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+
+
+def _source_contact(tg: Targets, motion: Motion, binding: Binding,
+                    feet: list[tuple[int, list[int]]], cfg: RetargetConfig,
+                    dt: float) -> NDArray[np.bool_]:
+    """(T, 2) contact of the human's own feet: each foot's source ankle and toe joints (the
+    heel rests at a strike, the ball at toe-off), at the source's scale, above the source's
+    floor (post.floor_line). The speed threshold grows with the clip: max(contact_speed_m_s,
+    contact_speed_fraction x the mean root speed), since a running foot lands at 1-1.5 m/s and
+    comes to rest over a few frames."""
+    src = tg.src_pos_world_m
+    idx = [[motion.skeleton.index(binding.key_joints[k].source) for k in ks] for _, ks in feet]
+    lowest = np.stack([src[:, i, 2].min(axis=1) for i in idx], axis=1)
+    root = src[:, motion.skeleton.index(binding.key_joints[0].source), :2]
+    floor = post.floor_line(lowest.min(axis=1), _travel(root), int(cfg.fps),
+                            0.5 * cfg.contact_height_m)
+    speed = float(np.mean(np.linalg.norm(post.differentiate(root, dt), axis=1)))
+    v_max = max(cfg.contact_speed_m_s, cfg.contact_speed_fraction * speed)
+    return np.stack([post.contact_labels(src[:, i], dt, floor, cfg.contact_height_m, v_max)
+                     for i in idx], axis=1)
+
+
+def _lock(tg: Targets, motion: Motion, binding: Binding, cfg: RetargetConfig, dt: float,
           corners: Array) -> tuple[Targets, NDArray[np.bool_]]:
-    """Contact labels of the sole goals and, with foot_lock, goals held still during contact.
+    """Contact labels of the feet (the human's, or the scaled sole goals', cfg.contact_from)
+    and, with foot_lock, sole goals held still on the floor during contact.
 
     Heights are those of each sole's lowest outline point (a toe or heel strike counts)."""
     feet = _foot_indices(binding, cfg)
@@ -79,16 +105,22 @@ def _lock(tg: Targets, binding: Binding, cfg: RetargetConfig, dt: float,
     ids = [e for e, _ in feet]
     soles = tg.ee_pos_world_m[:, ids]
     lowest = _lowest_sole_points(tg.ee_rot_world[:, ids], soles, corners[:len(ids)])
-    floor = post.floor_height(lowest.min(axis=1), 0.5 * cfg.contact_height_m)
     track = np.concatenate([soles[..., :2], lowest[..., None]], axis=-1)
-    contact = np.stack([post.contact_labels(track[:, i], dt, floor, cfg.contact_height_m,
-                                            cfg.contact_speed_m_s) for i in range(len(feet))],
-                       axis=1)
+    band = 0.5 * cfg.contact_height_m
+    if cfg.contact_from == "source" and all(ks for _, ks in feet):
+        contact = _source_contact(tg, motion, binding, feet, cfg, dt)
+        floor = post.floor_line(lowest.min(axis=1), _travel(tg.root_pos_m[:, :2]),
+                                int(cfg.fps), band)
+    else:
+        floor = post.floor_height(lowest.min(axis=1), band)
+        contact = np.stack([post.contact_labels(track[:, i], dt, floor, cfg.contact_height_m,
+                                                cfg.contact_speed_m_s)
+                            for i in range(len(feet))], axis=1)
     if not cfg.foot_lock:
         return tg, contact
     key, ee = tg.key_pos_world_m.copy(), tg.ee_pos_world_m.copy()
     for i, (e, ks) in enumerate(feet):
-        corr = post.lock_feet(track[:, i], contact[:, i], floor)
+        corr = post.lock_feet(track[:, i], contact[:, i], floor, cfg.lock_ramp_frames)
         ee[:, e] += corr
         for k in ks:
             key[:, k] += corr
@@ -168,7 +200,7 @@ def solver_targets(motion: Motion, binding: Binding, n_ee: int, sole_corners_m: 
     raw = build_targets(motion, binding, cfg.fps, skip_first, cfg.bone_mode == "aligned")
     tg = smooth_targets(raw, cfg)
     jerk = (post.mean_jerk(raw.key_pos_world_m, dt), post.mean_jerk(tg.key_pos_world_m, dt))
-    tg, contact = _lock(tg, binding, cfg, dt, sole_corners_m)
+    tg, contact = _lock(tg, motion, binding, cfg, dt, sole_corners_m)
     ew = np.ones((len(tg.t_s), n_ee))
     for i, (e, _) in enumerate(_foot_indices(binding, cfg)):
         ew[contact[:, i], e] = cfg.contact_sole_weight
@@ -196,7 +228,8 @@ def retarget_motion(motion: Motion, binding: Binding, prob: IkProblem, lim: Robo
     # Contacts are those of the (locked) goals; the ground offset puts the lowest sole point of
     # the feet in contact on z = 0 and keeps every sole above the floor.
     contact = contact_in
-    off = post.ground_offset(lowest.min(axis=1), np.asarray(contact.any(axis=1), dtype=bool))
+    off = post.ground_offset(lowest.min(axis=1), np.asarray(contact.any(axis=1), dtype=bool),
+                             cfg.ground_reach_tol_m)
     root_pos = root_pos + np.column_stack([np.zeros((len(off), 2)), off])
     fp = fp + np.column_stack([np.zeros((len(off), 2)), off])[:, None]
     lowest = lowest + off[:, None]

@@ -112,13 +112,37 @@ def floor_height(lowest_z: Array, window_m: float) -> float:
     return float(z[int(np.argmax(counts))])
 
 
-def contact_labels(sole_pos: Array, dt: float, floor_z: float, height_m: float,
+def floor_line(lowest_z: Array, travel_m: Array, window: int, band_m: float) -> Array:
+    """(F,) floor height under a clip whose floor may tilt: a line in the distance travelled,
+    fitted through the lowest sole point of each `window`-frame chunk (a foot is down at
+    least once in every chunk of a walk or a run), plus the stance band of floor_height over
+    what is left. Clips shorter than two windows, or travelling less than a metre, get a
+    level floor (floor_height). CMU 07_12's floor rises about 1 degree, 7 cm over its walk: a
+    level floor reads its last steps as flight."""
+    z = np.asarray(lowest_z, dtype=float)
+    s = np.asarray(travel_m, dtype=float)
+    window = max(int(window), 1)
+    starts = [a for a in range(0, len(z), window) if len(z) - a >= window // 2]
+    idx = np.array([a + int(np.argmin(z[a:a + window])) for a in starts], dtype=int)
+    slope, icpt = 0.0, 0.0
+    if len(z) >= 2 * window and np.ptp(s[idx]) >= 1.0:
+        slope, icpt = np.polyfit(s[idx], z[idx], 1)
+    line = icpt + slope * s
+    return line + floor_height(z - line, band_m)
+
+
+def contact_labels(points: Array, dt: float, floor_z: float | Array, height_m: float,
                    speed_m_s: float) -> NDArray[np.bool_]:
-    """(F,) bool: sole within height_m of the floor and slower than speed_m_s horizontally,
-    in runs of at least 3 frames."""
-    vel = differentiate(sole_pos[:, :2], dt)
-    speed = np.linalg.norm(vel, axis=1)
-    return debounce((sole_pos[:, 2] - floor_z < height_m) & (speed < speed_m_s), 3)
+    """(F,) bool: a foot in contact. points: (F, 3) one sole point or (F, k, 3) several points
+    of one foot (e.g. the source's ankle and toe joints: the heel rests at a strike, the ball
+    at toe-off). In contact: the lowest point within height_m of the floor and the slowest
+    point slower than speed_m_s horizontally; contact runs and swings shorter than 3 frames
+    are dropped (filled)."""
+    pts = np.asarray(points, dtype=np.float64)
+    pts = pts[:, None] if pts.ndim == 2 else pts
+    speed = np.linalg.norm(differentiate(pts[..., :2], dt), axis=-1).min(axis=1)
+    raw = (pts[..., 2].min(axis=1) - floor_z < height_m) & (speed < speed_m_s)
+    return ~debounce(~debounce(raw, 3), 3)
 
 
 def contact_slip_speed(xy: Array, contact: NDArray[np.bool_], dt: float) -> Array:
@@ -142,23 +166,49 @@ def contact_segments(contact: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
 
 
-def lock_feet(track: Array, contact: NDArray[np.bool_], floor_z: float) -> Array:
+def lock_feet(track: Array, contact: NDArray[np.bool_], floor_z: float | Array,
+              ramp_frames: int = 0) -> Array:
     """Per-frame correction (F, 3) during each contact run: the sole's horizontal position is
-    held at its mean over the run (no skating) and its lowest point is put on the floor.
+    held at its mean over the run (no skating) and its lowest point is put on the floor. With
+    ramp_frames > 0 the correction fades in over that many frames before each run and out
+    after it (linearly), so the goal does not jump at touchdown and take-off.
 
-    track: (F, 3) horizontal sole position and the height of its lowest point."""
+    track: (F, 3) horizontal sole position and the height of its lowest point; floor_z a
+    height or one per frame."""
     corr = np.zeros_like(track)
-    for a, b in contact_segments(contact):
+    floor = np.broadcast_to(np.asarray(floor_z, dtype=float), (len(track),))
+    runs = contact_segments(contact)
+    for a, b in runs:
         corr[a:b, :2] = track[a:b, :2].mean(axis=0) - track[a:b, :2]
-        corr[a:b, 2] = floor_z - track[a:b, 2]
+        corr[a:b, 2] = floor[a:b] - track[a:b, 2]
+    if ramp_frames > 0 and runs:
+        idx = np.flatnonzero(contact)
+        for t in np.flatnonzero(~contact):  # fade toward the nearest contact frame's value
+            near = idx[np.argmin(np.abs(idx - t))]
+            d = abs(int(near) - int(t))
+            if d <= ramp_frames:
+                corr[t] = (1.0 - d / (ramp_frames + 1)) * corr[near]
     return corr
 
 
-def ground_offset(lowest_z: Array, contact_any: NDArray[np.bool_]) -> Array:
+def ground_offset(lowest_z: Array, contact_any: NDArray[np.bool_],
+                  reach_tol_m: float | None = None, window: int = 25) -> Array:
     """Vertical root offset (F,) that puts the lowest sole point on z = 0 while a foot is in
-    contact, interpolates between contacts, and never lets a sole go below the floor."""
+    contact, interpolates between contacts, and never lets a sole go below the floor.
+
+    With reach_tol_m, contact frames whose offset differs from the running median of the
+    contact frames' offsets (over `window` of them) by more than that are left out: there the
+    IK could not bring the sole to its held goal (a run's toe-off, where the human's heel
+    rises on a toe the robot has not got), and following it would drop the pelvis by the
+    shortfall for a frame or two."""
     f = len(lowest_z)
     idx = np.flatnonzero(contact_any)
+    if reach_tol_m is not None and len(idx) > 2:
+        v = -lowest_z[idx]
+        h = window // 2
+        med = np.array([np.median(v[max(0, j - h):j + h + 1]) for j in range(len(idx))])
+        keep = np.abs(v - med) <= reach_tol_m
+        idx = idx[keep] if keep.any() else idx
     if len(idx) == 0:
         off = np.full(f, -float(np.min(lowest_z)))
     else:
