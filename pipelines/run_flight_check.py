@@ -2,7 +2,8 @@
 both feet are more than 5 cm above the floor (strict flight: no touchdown or take-off edges),
 a body in flight falls at g: the pelvis's vertical acceleration there, in the source BVH (at its
 own rate), in the retargeted clip's own flight, and in the retargeted clip over the source's
-flight frames (issue 39, stop 44):
+flight frames (issue 39, stop 44); and the retargeted clip's own contact labels (stop 45: from
+the human's feet, hmimic.retarget.pipeline):
 
     HMIMIC_DATA=../shared/data .venv/bin/python pipelines/run_flight_check.py [INDEX]
 """
@@ -66,6 +67,20 @@ def retargeted(index_path: Path, clip: str, src: tuple | None
     return own, pelvis_in_flight(a.root_pos_m[:, 2], on_src, a.fps)
 
 
+def labelled(clip_path: Path) -> str:
+    """The retargeted clip's own contact labels: stance share per foot (mean of both),
+    flight share (neither foot), and the pelvis's |vertical acceleration| 95th percentile (a
+    foot lock the IK could not reach drops the pelvis for a frame or two)."""
+    import pandas as pd
+
+    df = pd.read_parquet(clip_path)
+    c = df[["contact_left", "contact_right"]].to_numpy().astype(bool)
+    t = df["time_s"].to_numpy()
+    acc = np.gradient(np.gradient(df["root_pos_z_m"].to_numpy(), t), t)
+    return (f"labels: stance {c.mean():.0%}, flight {(~c.any(axis=1)).mean():.0%}, "
+            f"|a_z| p95 {np.percentile(np.abs(acc), 95):.0f} m/s^2")
+
+
 def _text(r: dict[str, float] | None) -> str:
     return "-" if r is None else f"{r['flight']:.0%} flight, pelvis {r['acc_median']:+.1f} m/s^2"
 
@@ -73,7 +88,7 @@ def _text(r: dict[str, float] | None) -> str:
 def main(index_path: Path) -> None:
     mocap = resolve_data_dir() / "mocap"
     print("clip: source BVH | retargeted, own flight | retargeted, the source's flight frames "
-          "(median vertical acceleration; g 9.8)")
+          "(median vertical acceleration; g 9.8) | retargeted contact labels")
     for c in read_index(index_path)["clips"]:
         if c["label"] != "run":
             continue
@@ -81,7 +96,8 @@ def main(index_path: Path) -> None:
         src = source_flight(bvh) if bvh.is_file() else None
         s = None if src is None else pelvis_in_flight(src[1], src[0], src[2])
         own, on_src = retargeted(index_path, c["clip"], src)
-        print(f"{Path(c['clip']).stem}: {_text(s)} | {_text(own)} | {_text(on_src)}")
+        print(f"{Path(c['clip']).stem}: {_text(s)} | {_text(own)} | {_text(on_src)} | "
+              f"{labelled(index_path.parent / c['clip'])}")
 
 
 if __name__ == "__main__":

@@ -62,3 +62,67 @@ def test_floor_is_the_stance_band_not_a_crouch_dip():
     assert post.floor_height(z, 0.02) == pytest.approx(0.097, abs=0.003)
     assert np.percentile(z, 2) < 0.05  # what a low percentile would have taken
     assert post.floor_height(np.full(5, 0.3), 0.02) == 0.3
+
+
+def test_contact_of_several_points_is_the_lowest_and_slowest():
+    """A foot of two points at 50 Hz: the heel rests while the toe comes down (strike), then the
+    toe rests while the heel rises (toe-off), then both swing: contact over both halves."""
+    dt, n = 0.02, 40
+    heel = np.zeros((n, 3))
+    toe = np.zeros((n, 3))
+    toe[:, 0] = 0.2
+    toe[:10, 2] = np.linspace(0.05, 0.0, 10)  # strike: toe lowering, heel at rest
+    heel[10:20, 2] = np.linspace(0.0, 0.05, 10)  # toe-off: heel rising, toe at rest
+    heel[20:, 0] = toe[20:, 0] = 0.2 + 2.0 * dt * np.arange(1, n - 19)  # swing at 2 m/s
+    heel[20:, 2], toe[20:, 2] = 0.15, 0.10
+    both = post.contact_labels(np.stack([heel, toe], axis=1), dt, 0.0, 0.04, 0.5)
+    assert both[:19].all() and not both[21:].any()
+    assert not post.contact_labels(heel, dt, 0.0, 0.04, 0.5)[18:].any()  # heel alone: off
+
+
+def test_contact_labels_fill_one_frame_swings_and_drop_one_frame_touches():
+    z = np.zeros((30, 3))
+    z[10, 2] = 0.2  # a one-frame lift inside a stance: chatter
+    z[20:, 2] = 0.2
+    z[25, 2] = 0.0  # a one-frame touch inside a swing
+    c = post.contact_labels(z, 0.02, 0.0, 0.04, 50.0)
+    assert c[:20].all() and not c[20:].any()
+
+
+def test_floor_line_follows_a_tilted_floor_and_keeps_short_clips_level():
+    """Stances every 0.5 m of travel on a floor rising 2 cm per metre (about 1 degree), with
+    swings between: the fitted floor is the stance height along the clip."""
+    s = np.linspace(0.0, 4.0, 200)
+    stance = (s % 0.5) < 0.3
+    z = 0.02 * s + np.where(stance, 0.0, 0.1 * np.sin(np.pi * ((s % 0.5) - 0.3) / 0.2))
+    floor = post.floor_line(z, s, 50, 0.02)
+    assert np.max(np.abs(floor - 0.02 * s)) < 0.005
+    level = post.floor_line(z[:60], s[:60], 50, 0.02)  # shorter than two windows
+    assert np.ptp(level) == 0 and level[0] == post.floor_height(z[:60], 0.02)
+    assert np.ptp(post.floor_line(z, s * 0.2, 50, 0.02)) == 0  # under a metre travelled
+
+
+def test_foot_lock_fades_its_correction_in_and_out():
+    sole = np.column_stack([np.linspace(0, 0.3, 20), np.zeros(20), np.full(20, 0.05)])
+    contact = np.zeros(20, dtype=bool)
+    contact[8:12] = True
+    corr = post.lock_feet(sole, contact, 0.0, ramp_frames=3)
+    np.testing.assert_allclose((sole + corr)[contact, 2], 0.0)
+    for d, w in ((1, 0.75), (2, 0.5), (3, 0.25)):
+        np.testing.assert_allclose(corr[8 - d], w * corr[8])
+        np.testing.assert_allclose(corr[11 + d], w * corr[11])
+    assert np.all(corr[:4] == 0) and np.all(corr[15:] == 0)
+    np.testing.assert_array_equal(post.lock_feet(sole, contact, 0.0)[~contact], 0.0)
+
+
+def test_ground_offset_leaves_out_contacts_the_sole_did_not_reach():
+    """A toe-off frame where the sole stayed 5 cm short of the floor: with a reach tolerance
+    the offset keeps the stance's value there instead of dropping the pelvis by 5 cm."""
+    lowest = np.full(12, -0.10)
+    lowest[5] = -0.05
+    contact = np.ones(12, dtype=bool)
+    naive = post.ground_offset(lowest, contact)
+    assert naive[5] == pytest.approx(0.05)
+    off = post.ground_offset(lowest, contact, reach_tol_m=0.02)
+    np.testing.assert_allclose(off, 0.10)
+    assert np.all(lowest + off >= -1e-12)

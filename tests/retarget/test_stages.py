@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hmimic.io.clip_artifact import as_array, joint_columns, read_clip
@@ -90,3 +91,26 @@ def test_elbows_flex_and_the_arms_mirror_in_the_walk(retargeted):
     assert df["q_LARM_JOINT4_rad"].mean() < -0.2 and df["q_RARM_JOINT4_rad"].mean() < -0.2
     roll_l, roll_r = df["q_LARM_JOINT3_rad"].mean(), df["q_RARM_JOINT3_rad"].mean()
     assert abs(roll_l + roll_r) < 0.5 and abs(roll_l) < 1.5, (roll_l, roll_r)
+
+
+def test_run_stances_come_from_the_human_feet(data_dir, urdf, tmp_path):
+    """Every run clip of the manifest that the data holds: the contact labels (the human's own
+    ankle and toe joints) give the feet stances of 22-45 % of the clip (mean of both; a short
+    clip holds one or two stances of a foot) with flight phases between, and the pelvis moves without the dips of an unreached foot lock (|a_z| 95th
+    percentile under 20 m/s^2; it was up to 31 with the scaled soles' labels)."""
+    from hmimic.stages._sim import clip_arrays
+    from hmimic.stages.retarget import load_manifest
+
+    labels = load_manifest()["labels"]
+    runs = [p for p in sorted((data_dir / "mocap").glob("*.bvh")) if labels.get(p.stem) == "run"]
+    assert runs, "no run clip in the data"
+    reports, _ = run_retarget(runs[:4], resolve_robot(urdf), tmp_path,
+                              RetargetConfig(filmstrip=False), jobs=2, keep_flagged=True)
+    for rep in reports:
+        df = pd.read_parquet(rep["output"])
+        c = df[["contact_left", "contact_right"]].to_numpy().astype(bool)
+        assert 0.22 <= c.mean() <= 0.45, rep["clip"]  # the scaled soles' labels: 0.13-0.21
+        assert 0.15 <= (~c.any(axis=1)).mean() <= 0.6, rep["clip"]
+        z = clip_arrays(Path(rep["output"]), "run").root_pos_m[:, 2]
+        acc = np.gradient(np.gradient(z, 0.02), 0.02)
+        assert np.percentile(np.abs(acc), 95) < 20.0, rep["clip"]
