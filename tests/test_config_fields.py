@@ -74,10 +74,13 @@ def test_every_shipped_training_config_resolves():
 
 def test_the_makefile_names_config_files_not_set_strings():
     """Experiment variants are YAML files (`extends:` a base); the Makefile passes only the
-    G1 thread counts with --set (a property of the machine, not of the experiment)."""
+    G1 thread counts with --set (a property of the machine, not of the experiment), and the
+    all-gaits lineage's resume overrides (ALL_GAITS_SET, empty by default)."""
     text = (ROOT.parent / "Makefile").read_text()
     sets = [line for line in text.splitlines() if "--set" in line and not line.startswith("#")]
+    # ALL_GAITS_SET: a resumed segment's overrides (recorded in the run's `resumed_with`)
     assert all("checkpoint_every" in s or "threads" in s or "device=" in s or
-               "stand_episodes" in s or "push_speeds" in s for s in sets), sets
+               "stand_episodes" in s or "push_speeds" in s or "$(ALL_GAITS_SET)" in s
+               for s in sets), sets
     for arm in ("arms", "control", "label-standardised"):
         assert (ROOT.parent / f"pipelines/configs/ablations/{arm}.yaml").is_file()
