@@ -102,7 +102,7 @@ data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml hmimic/data/
 
 $(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss $(REPRO_LOSS) --preset $(if $(filter paper,$(SCALE)),paper,demo) \
-	  --iterations $(REPRO_ITERS) -o $(REPRO_RUN) --set device=$(DEVICE) \
+	  --iterations $(REPRO_ITERS) -o $(REPRO_RUN) --set runner.device=$(DEVICE) \
 	  $(if $(wildcard $(REPRO_RUN)/checkpoint.pt),--resume,)
 
 reports/repro-$(SCALE)-$(REPRO_LOSS)/report.md: $(REPRO_RUN)/checkpoint.pt
@@ -142,7 +142,7 @@ ablation: $(STAMP) data/processed/retarget/index.json
 # The paper's loss comparison (Fig. 5) from the same warm start: make losses [LOSS_SEEDS="0 1"]
 # [LOSS_ITERS=N] runs every loss and seed, two at a time on two cores (make -j2 losses); make
 # loss LOSS=bce SEED=0 runs one (again: it resumes). Every loss starts its motion critic afresh
-# (warm_start_critic=false); the two Wasserstein losses, whose reward is exp(D), take the kept
+# (critic.warm_start=false); the two Wasserstein losses, whose reward is exp(D), take the kept
 # centred reward; bce and lsgan keep their own bounded rewards: pipelines/configs/losses/*.yaml.
 LOSSES     ?= bce lsgan wgan wgan-sb
 LOSS_SEEDS ?= 0
@@ -174,8 +174,8 @@ G1_ITERS  ?= 20000
 G1_HOURS  ?= 2.0
 G1_TWO_CORES ?= 1
 # G1_TWO_CORES=1: the config's own threads (both cores) instead of one core
-G1_THREADS = --set checkpoint_every=100 $(if $(G1_TWO_CORES),,--set torch_threads=1 \
-  --set inference_threads=1 --set env.nthread=1)
+G1_THREADS = --set runner.checkpoint_every=100 $(if $(G1_TWO_CORES),,--set runner.torch_threads=1 \
+  --set runner.inference_threads=1 --set env.nthread=1)
 $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
@@ -208,7 +208,7 @@ ALL_GAITS_FROM  ?= models/jaxon-walk
 ALL_GAITS_HOURS ?= 22.39
 ALL_GAITS_ITERS ?= 200000
 # overrides for a resumed segment (docs/experiments.md lists each segment's), e.g.
-# ALL_GAITS_SET="min_action_std=0.1"
+# ALL_GAITS_SET="policy.min_action_std=0.1"
 ALL_GAITS_SET   ?=
 # A fresh checkout has no runs/: the lineage resumes from its committed checkpoint
 # (models/jaxon-all-gaits, copied to ALL_GAITS_RUN first), else it starts from the walker.

@@ -9,9 +9,9 @@ from typer.testing import CliRunner
 
 from hmimic.cli.main import app
 
-TINY = ["--envs", "4", "--set", "steps_per_env=4", "--set", "actor_hidden=[16]", "--set",
-        "critic_hidden=[16]", "--set", "motion_critic_hidden=[16]", "--set", "critic_batch=16",
-        "--set", "compile=false"]
+TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]", "--set",
+        "policy.critic_hidden=[16]", "--set", "critic.hidden=[16]", "--set", "critic.batch=16",
+        "--set", "runner.compile=false"]
 
 
 def _ok(args: list[str]) -> str:

@@ -53,17 +53,22 @@ def train(
     Config precedence: defaults < --preset < --config < explicit flags < --set."""
     check_output(output, resume)  # a refusal before the config line and the progress bar
     over = parse_overrides(set_)
-    flags: dict = {"loss": loss, "seed": seed}
+    flags: dict = {}
+    if loss is not None:
+        flags["critic"] = {"loss": loss}
+    if seed is not None:
+        flags["runner"] = {"seed": seed}
     if num_envs is not None:
         flags["env"] = {"num_envs": num_envs}
     cfg = resolve_config(preset, config, flags, over)
-    iterations = iterations if iterations is not None else cfg.iterations
+    iterations = iterations if iterations is not None else cfg.runner.iterations
     ref, cmd = cfg.env.reference, cfg.env.commands
     mix = ", ".join(f"{k} {v:g}" for k, v in (ref.label_probabilities or {}).items()) or \
         "the index's"
     if not resume:  # (a resumed run uses its stored config)
-        console.print(f"[dim]{cfg.loss}; reference mix: {mix} (by {ref.sampling}); commands: "
-                      f"{cmd.mode}; gradient penalty on {cfg.gp_space} features[/]")
+        console.print(f"[dim]{cfg.critic.loss}; reference mix: {mix} (by {ref.sampling}); "
+                      f"commands: "
+                      f"{cmd.mode}; gradient penalty on {cfg.critic.gp_space} features[/]")
     with Progress(TextColumn("[bold]train[/] it {task.completed}/{task.total}"), BarColumn(),
                   MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
                   TimeRemainingColumn(), console=console) as bar:

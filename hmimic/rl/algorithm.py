@@ -30,7 +30,6 @@ import torch
 
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.critic import (
-    CriticParams,
     MotionCritic,
     TransitionBuffer,
     critic_loss,
@@ -39,7 +38,7 @@ from hmimic.rl.critic import (
     style_reward,
 )
 from hmimic.rl.networks import ActorCritic, Normalizer
-from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
+from hmimic.rl.ppo import ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
 from hmimic.rl.symmetry import MirrorMaps, symmetry_loss
 
@@ -98,8 +97,8 @@ class AmpPpo:
                  reference: TransitionSource | None = None,
                  style_groups: dict[str, slice] | None = None,
                  mirror: MirrorMaps | None = None):
-        self.cfg, self.device = cfg, torch.device(cfg.device)
-        if cfg.symmetry_loss > 0 and mirror is None:
+        self.cfg, self.device = cfg, torch.device(cfg.runner.device)
+        if cfg.ppo.symmetry_loss > 0 and mirror is None:
             raise ValueError("symmetry_loss > 0 needs the robot's mirror maps")
         self.mirror = mirror  # left-right maps of observations and actions (symmetry loss)
         self.priv_dim = priv_dim
@@ -111,33 +110,34 @@ class AmpPpo:
         self.d_gen_std = 1.0  # running std of D on policy samples (standardised r^S)
         # a label-conditioned critic sees [one-hot motion label, transition] (critic_condition)
         self.n_cond = len(reference.labels) if (self.amp and reference is not None and
-                                                cfg.critic_condition == "label") else 0
-        self.dim_x = style_dim * (cfg.style_history + 1) + self.n_cond
+                                                cfg.critic.condition == "label") else 0
+        self.dim_x = style_dim * (cfg.critic.history + 1) + self.n_cond
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
-            torch.manual_seed(cfg.seed)
-            self.ac = ActorCritic(obs_dim, act_dim, cfg.actor_hidden, cfg.critic_hidden,
-                                  cfg.init_std, priv_dim, cfg.init).to(self.device)
+            torch.manual_seed(cfg.runner.seed)
+            pol = cfg.policy
+            self.ac = ActorCritic(obs_dim, act_dim, pol.actor_hidden, pol.critic_hidden,
+                                  pol.init_std, priv_dim, pol.init).to(self.device)
             self.obs_norm = Normalizer(obs_dim).to(self.device)
             self.priv_norm = Normalizer(priv_dim or style_dim or 1).to(self.device)
-            self.critic = MotionCritic(max(self.dim_x, 1), cfg.motion_critic_hidden
+            self.critic = MotionCritic(max(self.dim_x, 1), cfg.critic.hidden
                                        ).to(self.device)
         # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
-        self.opt = torch.optim.Adam(param_groups(self.ac, cfg.learning_rate,
-                                                 cfg.value_learning_rate), foreach=True)
-        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
+        self.opt = torch.optim.Adam(param_groups(self.ac, cfg.ppo.learning_rate,
+                                                 cfg.ppo.value_learning_rate), foreach=True)
+        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic.lr,
                                            foreach=True)
-        self.storage = RolloutStorage(cfg.steps_per_env, num_envs, obs_dim, act_dim, self.device,
-                                      obs_dim + priv_dim if priv_dim else 0)
-        self.buffer = TransitionBuffer(cfg.buffer_size if self.amp else 1, max(self.dim_x, 1),
-                                       self.device)
-        self.gen = torch.Generator().manual_seed(cfg.seed)
-        self.np_rng = np.random.default_rng(cfg.seed)
-        self.ppo = PpoParams.of(cfg)
-        self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
-        self.compiled = cfg.compile and _can_compile()
+        self.storage = RolloutStorage(cfg.runner.steps_per_env, num_envs, obs_dim, act_dim,
+                                      self.device, obs_dim + priv_dim if priv_dim else 0)
+        self.buffer = TransitionBuffer(cfg.critic.buffer_size if self.amp else 1,
+                                       max(self.dim_x, 1), self.device)
+        self.gen = torch.Generator().manual_seed(cfg.runner.seed)
+        self.np_rng = np.random.default_rng(cfg.runner.seed)
+        self.ppo = cfg.ppo
+        self.returns = ReturnScaler(num_envs, cfg.ppo.gamma) if cfg.ppo.normalize_returns else None
+        self.compiled = cfg.runner.compile and _can_compile()
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
             else ppo_loss
-        self.cp = CriticParams.of(cfg)
+        self.cp = cfg.critic
         self._pending: tuple[torch.Tensor, ...] | None = None
 
     # ------------------------------------------------------------------ acting
@@ -197,7 +197,7 @@ class AmpPpo:
     def style_scale(self) -> float:
         """s of a standardised r^S = exp((D - c) / s): the running std of D on policy samples;
         1 when r^S is not standardised."""
-        return max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
+        return max(self.d_gen_std, 1e-3) if self.cfg.critic.standardize else 1.0
 
     def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
                      timeout: np.ndarray, final_obs: np.ndarray | None = None,
@@ -213,11 +213,11 @@ class AmpPpo:
         r = self.t(r_np) if self.returns is not None or not isinstance(reward, torch.Tensor) \
             else reward
         v_end = value
-        if self.cfg.timeout_bootstrap == "final" and final_obs is not None and timeout.any():
+        if self.cfg.ppo.timeout_bootstrap == "final" and final_obs is not None and timeout.any():
             with torch.no_grad():
                 c_end = self._critic_input(self.obs_norm(self.t(final_obs)), final_priv, False)
                 v_end = self.ac.value(c_end)
-        r = r + self.cfg.gamma * v_end * self.t(timeout.astype(np.float64))
+        r = r + self.cfg.ppo.gamma * v_end * self.t(timeout.astype(np.float64))
         self.storage.add(o, a, logp, value, r, self.t(done.astype(np.float64)), c)
         self._pending = None
 
@@ -229,7 +229,7 @@ class AmpPpo:
         with torch.no_grad():
             c = self._critic_input(self.obs_norm(self.t(last_obs)), last_priv, False)
             last = self.ac.value(c)
-        self.storage.finish(last, self.cfg.gamma, self.cfg.lam)
+        self.storage.finish(last, self.cfg.ppo.gamma, self.cfg.ppo.lam)
 
     # ------------------------------------------------------------------ learning
     def update(self) -> dict[str, float]:
@@ -238,9 +238,9 @@ class AmpPpo:
                          self._symmetry if self.mirror is not None else None)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
-        if self.cfg.min_action_std is not None:  # the exploration floor
+        if self.cfg.policy.min_action_std is not None:  # the exploration floor
             with torch.no_grad():
-                self.ac.log_std.clamp_(min=math.log(self.cfg.min_action_std))
+                self.ac.log_std.clamp_(min=math.log(self.cfg.policy.min_action_std))
         out = {f"ppo/{k}": v for k, v in ppo.items()}
         return out | (self._update_critic() if self.amp else {})
 
@@ -251,17 +251,17 @@ class AmpPpo:
     def _update_critic(self) -> dict[str, float]:
         cfg, stats = self.cfg, dict[str, float]()
         assert self.reference is not None
-        held = self.buffer.latest(cfg.critic_batch)  # this rollout's: not trained on yet
+        held = self.buffer.latest(cfg.critic.batch)  # this rollout's: not trained on yet
         held_ref, held_lab = self.reference.sample_labelled_transitions(
-            self.np_rng, len(held), cfg.style_history)
+            self.np_rng, len(held), cfg.critic.history)
         held_ref = self.conditioned(held_ref, held_lab)
         heldout = heldout_rates(self.critic, self.t(held_ref), held, self.cp.loss, {
             lbl: torch.as_tensor(held_lab == i) for i, lbl in enumerate(self.reference.labels)
         }) if len(held) else {"heldout_accuracy": float("nan")}
-        for _ in range(cfg.critic_updates):
+        for _ in range(cfg.critic.updates):
             ref = self.t(self.conditioned(*self.reference.sample_labelled_transitions(
-                self.np_rng, cfg.critic_batch, cfg.style_history)))
-            gen = self.buffer.sample(cfg.critic_batch, self.gen)
+                self.np_rng, cfg.critic.batch, cfg.critic.history)))
+            gen = self.buffer.sample(cfg.critic.batch, self.gen)
             self.critic.norm.update(torch.cat([ref, gen]))
             loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)
             if not torch.isfinite(loss):

@@ -13,14 +13,16 @@ style reward.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING
 
 import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
 
 from hmimic.rl.networks import Normalizer, mlp
+
+if TYPE_CHECKING:  # the critic reads its section of the training config
+    from hmimic.rl.config import CriticConfig
 
 
 class MotionCritic(nn.Module):
@@ -31,28 +33,6 @@ class MotionCritic(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.net(self.norm(x)).squeeze(-1)
-
-
-@dataclass(frozen=True)
-class CriticParams:
-    """The critic's settings: those of the training config without defaults of their own
-    (`of`; one set of defaults, TrainConfig's), and one fixed constant."""
-
-    loss: str  # a name of LOSSES
-    eta: float  # soft boundary (paper: 0.1-0.5)
-    gp_weight: float  # lambda (wgan, wgan-sb) or w_gp (bce, lsgan)
-    max_logit: float
-    gp_space: Literal["raw", "normalized"]  # gradient w.r.t. raw or normalised inputs
-    centered_reward: bool  # r^S = exp(D - c), c a running mean of D
-    center: Literal["reference", "policy"]  # c on reference or policy samples
-    bce_reward_clip: float = 10.0
-
-    @classmethod
-    def of(cls, cfg: Any) -> CriticParams:
-        """From a TrainConfig."""
-        return cls(loss=cfg.loss, eta=cfg.eta, gp_weight=cfg.gp_weight,
-                   max_logit=cfg.style_max_logit, gp_space=cfg.gp_space,
-                   centered_reward=cfg.centered_style_reward, center=cfg.style_center)
 
 
 def _penalised(critic: MotionCritic, x: torch.Tensor, space: str) -> tuple[
@@ -91,16 +71,16 @@ class CriticLoss:
     #: 1 - (D - 1)^2 / 4 peaks at D = 1, so a shifted D would pay most below the reference
     centrable: bool = True
 
-    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         raise NotImplementedError
 
     def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
-                p: CriticParams, generator: torch.Generator | None
+                p: CriticConfig, generator: torch.Generator | None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
         """(the gradient penalty, unweighted; the gradient norms)."""
         raise NotImplementedError
 
-    def penalty_weight(self, p: CriticParams) -> float:
+    def penalty_weight(self, p: CriticConfig) -> float:
         """What the penalty is multiplied by in the critic's loss."""
         raise NotImplementedError
 
@@ -111,7 +91,7 @@ class CriticLoss:
     def accuracy(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
         raise NotImplementedError
 
-    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def reward(self, d: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         raise NotImplementedError
 
 
@@ -120,14 +100,14 @@ class _LogitLoss(CriticLoss):
     on reference samples."""
 
     def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
-                p: CriticParams, generator: torch.Generator | None
+                p: CriticConfig, generator: torch.Generator | None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
         x, d_x = _penalised(critic, _in_space(critic, ref, p.gp_space), p.gp_space)
         (grad,) = torch.autograd.grad(d_x.sum(), x, create_graph=True)
         norm = grad.norm(dim=-1)
         return (norm**2).mean(), norm
 
-    def penalty_weight(self, p: CriticParams) -> float:
+    def penalty_weight(self, p: CriticConfig) -> float:
         return 0.5 * p.gp_weight
 
     def midpoint(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
@@ -140,11 +120,11 @@ class _LogitLoss(CriticLoss):
 class Bce(_LogitLoss):
     name = "bce"
 
-    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return (F.binary_cross_entropy_with_logits(d_r, torch.ones_like(d_r))
                 + F.binary_cross_entropy_with_logits(d_g, torch.zeros_like(d_g)))
 
-    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def reward(self, d: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         prob = torch.sigmoid(d)
         return torch.clamp(-torch.log(torch.clamp(1 - prob, min=1e-6)), max=p.bce_reward_clip)
 
@@ -153,10 +133,10 @@ class Lsgan(_LogitLoss):
     name = "lsgan"
     centrable = False
 
-    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return ((d_r - 1.0) ** 2).mean() + ((d_g + 1.0) ** 2).mean()
 
-    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def reward(self, d: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return torch.clamp(1.0 - 0.25 * (d - 1.0) ** 2, min=0.0)
 
 
@@ -167,11 +147,11 @@ class Wgan(CriticLoss):
     name = "wgan"
     one_sided = False
 
-    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return -d_r.mean() + d_g.mean()
 
     def penalty(self, critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor,
-                p: CriticParams, generator: torch.Generator | None
+                p: CriticConfig, generator: torch.Generator | None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
         alpha = torch.rand(ref.shape[0], 1, generator=generator).to(ref.device)  # CPU stream
         # interpolate where the penalty acts
@@ -179,7 +159,7 @@ class Wgan(CriticLoss):
                  + (1 - alpha) * _in_space(critic, gen, p.gp_space))
         return gradient_penalty(critic, x_hat, self.one_sided, p.gp_space)
 
-    def penalty_weight(self, p: CriticParams) -> float:
+    def penalty_weight(self, p: CriticConfig) -> float:
         return p.gp_weight
 
     def midpoint(self, d_r: torch.Tensor, d_g: torch.Tensor) -> float:
@@ -189,7 +169,7 @@ class Wgan(CriticLoss):
         return float(0.5 * ((d_r > d_g.mean()).float().mean()
                             + (d_g < d_r.mean()).float().mean()))
 
-    def reward(self, d: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def reward(self, d: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return torch.exp(torch.clamp(d, max=p.max_logit))
 
 
@@ -199,7 +179,7 @@ class WganSb(Wgan):
     name = "wgan-sb"
     one_sided = True
 
-    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticParams) -> torch.Tensor:
+    def main(self, d_r: torch.Tensor, d_g: torch.Tensor, p: CriticConfig) -> torch.Tensor:
         return -torch.tanh(p.eta * d_r).mean() + torch.tanh(p.eta * d_g).mean()
 
 
@@ -207,7 +187,7 @@ class WganSb(Wgan):
 LOSSES: dict[str, CriticLoss] = {c.name: c() for c in (Bce, Lsgan, Wgan, WganSb)}
 
 
-def critic_loss(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, p: CriticParams,
+def critic_loss(critic: MotionCritic, ref: torch.Tensor, gen: torch.Tensor, p: CriticConfig,
                 generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
     lo = LOSSES[p.loss]
     d_r, d_g = critic(ref), critic(gen)
@@ -287,7 +267,7 @@ def _auc(d_r: torch.Tensor, d_g: torch.Tensor) -> float:
                  + 0.5 * (d_r[:, None] == d_g[None]).float().mean())
 
 
-def style_reward(d: torch.Tensor, p: CriticParams, offset: float = 0.0,
+def style_reward(d: torch.Tensor, p: CriticConfig, offset: float = 0.0,
                  scale: float = 1.0) -> torch.Tensor:
     """r^S from critic outputs (no gradient); `offset` is subtracted from D first and the
     difference divided by `scale` (a centred D: its running mean on reference or on policy

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import torch
 
@@ -12,32 +11,8 @@ from hmimic.rl.distributed import Comm
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.storage import Batch, RolloutStorage
 
-
-@dataclass(frozen=True)
-class PpoParams:
-    """The update's settings: those of the training config without defaults of their own
-    (`of`; one set of defaults, TrainConfig's), and three fixed constants."""
-
-    clip: float
-    entropy_coef: float
-    epochs: int
-    minibatches: int
-    desired_kl: float | None  # None: fixed learning rate
-    lr_min: float
-    value_clip: float | None  # None: unclipped value loss
-    kl_per: str  # where KL drives the adaptive rate: "minibatch" or "epoch"
-    symmetry_coef: float  # weight of the actor's symmetry loss (hmimic.rl.symmetry)
-    value_coef: float = 1.0
-    max_grad_norm: float = 1.0
-    lr_max: float = 1e-2
-
-    @classmethod
-    def of(cls, cfg: Any) -> PpoParams:
-        """From a TrainConfig."""
-        return cls(clip=cfg.clip, entropy_coef=cfg.entropy_coef, epochs=cfg.epochs,
-                   minibatches=cfg.minibatches, desired_kl=cfg.desired_kl, lr_min=cfg.lr_min,
-                   value_clip=cfg.value_clip, kl_per=cfg.kl_per,
-                   symmetry_coef=cfg.symmetry_loss)
+if TYPE_CHECKING:  # the update reads its section of the training config
+    from hmimic.rl.config import PpoConfig
 
 
 def ppo_loss(ac: ActorCritic, b: Batch, clip: float, value_coef: float, entropy_coef: float,
@@ -70,7 +45,7 @@ LossFn = Callable[..., tuple[torch.Tensor, ...]]
 SymmetryFn = Callable[[torch.Tensor], torch.Tensor]  # normalised observations -> L_sym
 
 
-def _loss(ac: ActorCritic, b: Batch, p: PpoParams, loss_fn: LossFn, comm: Comm
+def _loss(ac: ActorCritic, b: Batch, p: PpoConfig, loss_fn: LossFn, comm: Comm
           ) -> tuple[torch.Tensor, ...]:
     """One minibatch's loss terms; over several ranks the advantages are normalised over all
     their minibatches and the KL is the ranks' mean."""
@@ -83,16 +58,16 @@ def _loss(ac: ActorCritic, b: Batch, p: PpoParams, loss_fn: LossFn, comm: Comm
 
 
 def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStorage,
-               p: PpoParams, generator: torch.Generator, loss_fn: LossFn = ppo_loss,
+               p: PpoConfig, generator: torch.Generator, loss_fn: LossFn = ppo_loss,
                symmetry: SymmetryFn | None = None, comm: Comm | None = None
                ) -> dict[str, float]:
     """Epochs x minibatches of clipped-surrogate steps; loss_fn may be a compiled ppo_loss.
-    With `symmetry` and p.symmetry_coef > 0 each step also descends p.symmetry_coef * L_sym
+    With `symmetry` and p.symmetry_loss > 0 each step also descends p.symmetry_loss * L_sym
     of the minibatch's observations (logged unweighted as "symmetry"). With `comm` over several
     ranks (each its own environments) the gradients are averaged over them before clipping."""
     comm = comm or Comm()
     stats = {"surrogate": 0.0, "value_loss": 0.0, "entropy": 0.0, "kl": 0.0}
-    use_sym = symmetry is not None and p.symmetry_coef > 0
+    use_sym = symmetry is not None and p.symmetry_loss > 0
     if use_sym:
         stats["symmetry"] = 0.0
     n = 0
@@ -106,7 +81,7 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
             if use_sym:
                 assert symmetry is not None
                 sym = symmetry(b.obs)
-                loss = loss + p.symmetry_coef * sym
+                loss = loss + p.symmetry_loss * sym
                 stats["symmetry"] += float(sym.detach())
             opt.zero_grad()
             loss.backward()
@@ -122,7 +97,7 @@ def ppo_update(ac: ActorCritic, opt: torch.optim.Optimizer, storage: RolloutStor
     return {k: v / max(n, 1) for k, v in stats.items()} | {"lr": opt.param_groups[0]["lr"]}
 
 
-def _adapt_lr(opt: torch.optim.Optimizer, kl: float, p: PpoParams) -> None:
+def _adapt_lr(opt: torch.optim.Optimizer, kl: float, p: PpoConfig) -> None:
     """rsl_rl's rule: divide the rate by 1.5 above 2 x the target KL, multiply below half; on
     the groups not marked `adaptive: False` (a fixed-rate value function keeps its rate)."""
     assert p.desired_kl is not None

@@ -31,25 +31,25 @@ class Runner:
     def __init__(self, env: VecEnv, reference: ReferenceMotions, cfg: TrainConfig,
                  stand_q: np.ndarray, action_offset_q: np.ndarray | None = None,
                  action_scale_q: np.ndarray | None = None, mirror: MirrorMaps | None = None):
-        torch.set_num_threads(cfg.torch_threads)
+        torch.set_num_threads(cfg.runner.torch_threads)
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
         # target = offset + scale * a (hmimic.rl.actions); both travel with the checkpoint and
         # the export
         self.action_offset_q = stand_q if action_offset_q is None else action_offset_q
-        self.action_scale_q = (np.full(env.nu, float(cfg.action_scale)) if action_scale_q is None
-                               else action_scale_q)
+        self.action_scale_q = (np.full(env.nu, float(cfg.policy.action_scale))
+                               if action_scale_q is None else action_scale_q)
         style_dim = env.style_spec.size
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
-                          style_dim if cfg.privileged_critic else 0, style_dim, reference, groups,
-                          mirror)
+                          style_dim if cfg.policy.privileged_critic else 0, style_dim, reference,
+                          groups, mirror)
         self.weights = reward_weights(cfg.env.rewards, with_style=True)
         self.iteration, self.samples = 0, 0
         self.metrics: list[Metrics] = []
         self.obs = env.reset()
         self.priv = env.style()  # style features of the current state (privileged critic)
-        self.hist = np.repeat(self.priv[:, None], cfg.style_history + 1, axis=1)
+        self.hist = np.repeat(self.priv[:, None], cfg.critic.history + 1, axis=1)
         self.ep_len = np.zeros(env.n)
 
     # ------------------------------------------------------------------ rollout
@@ -58,7 +58,7 @@ class Runner:
         """One policy step of every environment; `learn=False` only fills the critic's buffer
         (the PPO step is dropped)."""
         cfg, env, alg = self.cfg, self.env, self.alg
-        a = alg.act(self.obs, self.priv if cfg.privileged_critic else None)
+        a = alg.act(self.obs, self.priv if cfg.policy.privileged_critic else None)
         cmd, label = env.command.copy(), env.command_label.copy()  # what this step obeyed
         res = env.step(self.action_offset_q + self.action_scale_q * a)
         self.hist = np.concatenate([self.hist[:, 1:], res.style[:, None]], axis=1)
@@ -66,11 +66,11 @@ class Runner:
         terms = res.terms | {"style": r_style.cpu().numpy().astype(np.float64)}
         if learn:
             alg.process_step(compose(terms, self.weights), res.done, res.timeout, res.final_obs,
-                             res.style if cfg.privileged_critic else None)
+                             res.style if cfg.policy.privileged_critic else None)
         else:
             alg.discard_step()
         for k, v in res.terms.items():
-            acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.steps_per_env
+            acc[k] = acc.get(k, 0.0) + float(v.mean()) / cfg.runner.steps_per_env
         for k, v in res.info.items():  # fell/<name>: the environments each condition ended
             if k.startswith("fell/"):
                 acc[f"_term_{k[5:]}"] = acc.get(f"_term_{k[5:]}", 0.0) + v / env.n
@@ -103,8 +103,8 @@ class Runner:
     def _collect(self) -> Metrics:
         acc: dict[str, float] = {}
         lens: list[float] = []
-        steps = [self._step(acc, lens) for _ in range(self.cfg.steps_per_env)]
-        self.alg.finish_rollout(self.obs, self.priv if self.cfg.privileged_critic else None)
+        steps = [self._step(acc, lens) for _ in range(self.cfg.runner.steps_per_env)]
+        self.alg.finish_rollout(self.obs, self.priv if self.cfg.policy.privileged_critic else None)
         r_s = torch.stack([s for s, _ in steps])
         acc["style_reward"], acc["style_reward_std"] = float(r_s.mean()), float(r_s.std())
         acc["style_reward_max"] = float(r_s.max())
@@ -113,22 +113,23 @@ class Runner:
             name = k[len("_err_"):]
             out[f"vel_x_abs_err/{name}"] = acc[k] / acc[f"_n_{name}"]
         for k in [k for k in acc if k.startswith("_term_")]:  # share of envs a step
-            out[f"termination/{k[len('_term_'):]}"] = acc[k] / self.cfg.steps_per_env
+            out[f"termination/{k[len('_term_'):]}"] = acc[k] / self.cfg.runner.steps_per_env
         out["episode_length"] = float(np.mean(lens)) if lens else float(self.ep_len.mean())
         out["vel_x_abs_err"] = float(np.mean([e for _, e in steps]))
         return out
 
     def train_iteration(self) -> Metrics:
         t0 = time.perf_counter()
-        torch.set_num_threads(self.cfg.inference_threads)  # small batches: threads only contend
+        # small batches: threads only contend
+        torch.set_num_threads(self.cfg.runner.inference_threads)
         try:
             roll = self._collect()
         finally:
-            torch.set_num_threads(self.cfg.torch_threads)
+            torch.set_num_threads(self.cfg.runner.torch_threads)
         t1 = time.perf_counter()
         upd = self.alg.update()
         t2 = time.perf_counter()
-        n = self.env.n * self.cfg.steps_per_env
+        n = self.env.n * self.cfg.runner.steps_per_env
         self.iteration += 1
         self.samples += n
         m = {"iteration": self.iteration, "samples": self.samples, **roll, **upd,
@@ -159,12 +160,13 @@ class Runner:
                 self.restore(snap)
                 self.metrics.append({"iteration": self.iteration, "event": f"rollback: {e}"})
                 rollbacks += 1
-                self.alg.reseed(self.cfg.seed, self.iteration, rollbacks)
+                self.alg.reseed(self.cfg.runner.seed, self.iteration, rollbacks)
                 continue
             if on_iteration:
                 on_iteration(m)
             stop = should_stop is not None and should_stop()
-            if self.iteration % self.cfg.checkpoint_every == 0 or self.iteration == end or stop:
+            every = self.cfg.runner.checkpoint_every
+            if self.iteration % every == 0 or self.iteration == end or stop:
                 rollbacks = 0
                 snap = self.snapshot()
                 if on_checkpoint:
@@ -188,7 +190,7 @@ class Runner:
         self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
         self.priv = s["priv"] if "priv" in s else self.env.style()
         self.action_offset_q = s.get("action_offset_q", self.stand_q)
-        self.action_scale_q = saved_scale_q(s, self.cfg.action_scale, self.env.nu)
+        self.action_scale_q = saved_scale_q(s, self.cfg.policy.action_scale, self.env.nu)
         if self.alg.mirror is not None:  # the action map follows the checkpoint's mapping
             self.alg.mirror = self.alg.mirror.with_actions(self.action_offset_q,
                                                            self.action_scale_q)

@@ -34,9 +34,9 @@ def learn_vector_task(alg: AmpPpo, task: VectorTask, total_steps: int,
     returns the samples done). Actions are clipped to the task's bounds for stepping; the
     sampled (unclipped) action is what PPO stores."""
     obs, done_steps = task.reset(), 0
-    per_iteration = task.num_envs * alg.cfg.steps_per_env
+    per_iteration = task.num_envs * alg.cfg.runner.steps_per_env
     while done_steps < total_steps:
-        for _ in range(alg.cfg.steps_per_env):
+        for _ in range(alg.cfg.runner.steps_per_env):
             a = alg.act(obs)
             obs, r, term, trunc, final = task.step(np.clip(a, act_low, act_high))
             alg.process_step(r, term | trunc, trunc & ~term, final)

@@ -10,7 +10,7 @@ from typing import Any
 import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
-from hmimic.stages._checkpoint import read_run_json
+from hmimic.stages._checkpoint import config_from, read_run_json
 from hmimic.stages.protocols.common import bound_split
 
 
@@ -110,27 +110,28 @@ def _machine_line() -> str:
 
 
 def _header_lines(run: Path, df: pd.DataFrame, saved: dict[str, Any]) -> list[str]:
-    cfg, meta = saved["config"], saved["meta"]
+    cfg, meta = config_from(saved["config"], run / "config.json").model_dump(), saved["meta"]
+    run_c, pol, crit = cfg["runner"], cfg["policy"], cfg["critic"]
     wall = float((df["collect_s"] + df["update_s"]).sum())
     index = meta["inputs"]["index"]
     return [f"# Model card: {run.name}", "",
-            f"- loss: `{cfg['loss']}`; seed {cfg['seed']}; device {cfg['device']}",
+            f"- loss: `{crit['loss']}`; seed {run_c['seed']}; device {run_c['device']}",
             f"- iterations: {int(df['iteration'].iloc[-1])}; samples: "
             f"{int(df['samples'].iloc[-1]):,}; training wall time: {wall / 3600:.2f} h "
             f"(collect + update, excluding checkpoints)",
             _machine_line(),
             f"- data: `{index['path']}` (sha256 {index['sha256'][:12]}...), robot "
             f"{_robot_line(saved)}",
-            f"- networks: actor {cfg['actor_hidden']}, critic {cfg['critic_hidden']}, motion "
-            f"critic {cfg['motion_critic_hidden']} (ELU); lr {cfg['learning_rate']}"
-            + _value_rate(cfg),
+            f"- networks: actor {pol['actor_hidden']}, critic {pol['critic_hidden']}, motion "
+            f"critic {crit['hidden']} (ELU); lr {cfg['ppo']['learning_rate']}"
+            + _value_rate(cfg['ppo']),
             f"- hmimic {meta['hmimic_version']} at commit {meta['git_commit']}",
             *_lineage_lines(saved)]
 
 
-def _value_rate(cfg: dict[str, Any]) -> str:
+def _value_rate(ppo: dict[str, Any]) -> str:
     """The value function's own fixed rate, where the run set one."""
-    v = cfg.get("value_learning_rate")
+    v = ppo.get("value_learning_rate")
     return f" (value function: fixed {v})" if v is not None else ""
 
 
@@ -277,7 +278,8 @@ def write_model_card(run: Path, notes: str | None = None) -> Path:
 
     df = pd.read_parquet(run / "metrics.parquet")
     saved = read_run_json(run / "config.json")
-    fig = learning_curves(df, f"{run.name}: loss {saved['config']['loss']}")
+    loss = config_from(saved["config"], run / "config.json").critic.loss
+    fig = learning_curves(df, f"{run.name}: loss {loss}")
     with atomic_path(run / "learning_curve.png", keep_suffix=True) as tmp:
         fig.savefig(tmp, dpi=90)
     plt.close(fig)

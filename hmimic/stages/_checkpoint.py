@@ -126,13 +126,13 @@ def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = N
     """Continue from a checkpoint (`state`: its contents, when already read) and its buffer
     when present and of the same iteration: returns whether it was; without it the critic's
     buffer starts empty and the resume is not exact."""
-    s = state if state is not None else read_checkpoint(path, runner.cfg.device)
+    s = state if state is not None else read_checkpoint(path, runner.cfg.runner.device)
     _adopt_narrower_critic(runner, s)
     runner.load_state_dict(s)
     bp = buffer_path(path)
     if not bp.is_file():
         return False
-    saved = torch.load(bp, map_location=runner.cfg.device)
+    saved = torch.load(bp, map_location=runner.cfg.runner.device)
     if isinstance(saved, dict):
         if saved["iteration"] != runner.iteration:  # killed between buffer and checkpoint
             return False

@@ -77,7 +77,7 @@ def compare_runs(runs: list[Path], out: Path) -> dict[str, Any]:
         # resolved in today's schema: a field newer than a run's config shows its default
         cfgs.append(config_from(cfg, r / "config.json").model_dump(mode="json"))
         summary = _evaluation_summary(r)
-        rows.append({"run": r.name, "loss": cfg["loss"]} | training_row(df)
+        rows.append({"run": r.name, "loss": cfgs[-1]["critic"]["loss"]} | training_row(df)
                     | _w1_numbers(summary))
         gait_rows += [{"run": r.name} | g
                       for g in walk_target_rows(summary.get("gait", {}).get("table", []))]

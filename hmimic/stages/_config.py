@@ -32,6 +32,17 @@ def merge(dst: dict[str, Any], src: dict[str, Any]) -> dict[str, Any]:
     return dst
 
 
+def _given(flags: dict[str, Any]) -> dict[str, Any]:
+    """The flags that were given: None values dropped, at any depth."""
+    out = {}
+    for k, v in flags.items():
+        if isinstance(v, dict):
+            v = _given(v)
+        if v is not None and v != {}:
+            out[k] = v
+    return out
+
+
 def read_config_file(path: Path, _chain: tuple[Path, ...] = ()) -> dict[str, Any]:
     """A config file's fields. `extends: other.yaml` (relative to the file) reads that file
     first and merges this one over it, key by key: a variant names only what it changes."""
@@ -61,12 +72,15 @@ def resolve(model: type[M], *, preset: dict[str, Any] | None = None,
     """The resolved config (see the module docstring)."""
     data: dict[str, Any] = model().model_dump()
     for layer in (base, preset, read_config_file(config_file) if config_file else None,
-                  {k: v for k, v in (flags or {}).items() if v is not None}, sets):
+                  _given(flags or {}), sets):
         merge(data, layer or {})
     try:
         return model.model_validate(data)
     except ValidationError as e:
         err = e.errors()[0]
         loc = ".".join(str(x) for x in err["loc"])
-        where = config_file or source
-        raise ConfigError(f"{where}: field {loc!r}: {err['msg']}") from None
+        where, msg = config_file or source, err["msg"]
+        moved = getattr(model, "moved_field", None)
+        if err["type"] == "extra_forbidden" and moved is not None and moved(loc):
+            msg = f"now {moved(loc)!r} (the config is nested in sections)"
+        raise ConfigError(f"{where}: field {loc!r}: {msg}") from None

@@ -94,13 +94,13 @@ def load_policy(run: Path, robot: ResolvedRobot | None = None) -> TrainedPolicy:
     rm, model, xml = load_sim(resolved, cfg.env.sim)
     obs_dim = policy_spec(rm.num_actuated, cfg.env.gait.clock_period_s).size
     extra = s["ac"]["critic.0.weight"].shape[1] - obs_dim  # privileged value inputs
-    ac = ActorCritic(obs_dim, rm.num_actuated, cfg.actor_hidden, cfg.critic_hidden,
-                     cfg.init_std, extra)
+    ac = ActorCritic(obs_dim, rm.num_actuated, cfg.policy.actor_hidden, cfg.policy.critic_hidden,
+                     cfg.policy.init_std, extra)
     ac.load_state_dict(s["ac"])
     norm = Normalizer(obs_dim)
     norm.load_state_dict(s["obs_norm"])
     offset = np.asarray(s.get("action_offset_q", rm.stand_q()), dtype=float)  # a = 0 pose
-    scale = saved_scale_q(s, cfg.action_scale, rm.num_actuated)
+    scale = saved_scale_q(s, cfg.policy.action_scale, rm.num_actuated)
     pol = DeployedPolicy(ac, norm, torch.tensor(offset), torch.tensor(scale),
                          torch.tensor(rm.q_lower), torch.tensor(rm.q_upper)).eval()
     return TrainedPolicy(pol, cfg, rm, resolved, model, xml, ckpt, s, saved)

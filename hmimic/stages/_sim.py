@@ -145,18 +145,19 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
     and the trainer."""
     reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
     rm, model, _ = load_sim(robot or index_robot(index), cfg.env.sim, terrain=cfg.env.terrain,
-                            stair_height_m=cfg.env.stair_height_m, seed=cfg.seed)
+                            stair_height_m=cfg.env.stair_height_m, seed=cfg.runner.seed)
     if cfg.env.reference.mirror:
         reference = with_mirrored(reference, model)
-    env = make_env(cfg.env, rm, model, reference, cfg.seed)
-    offset = reference.mean_joint_positions() if cfg.action_offset == "reference_mean" else None
+    env = make_env(cfg.env, rm, model, reference, cfg.runner.seed)
+    offset = reference.mean_joint_positions() \
+        if cfg.policy.action_offset == "reference_mean" else None
     try:
-        scale = action_scale_q(cfg.action_scale_by, cfg.action_scale,
+        scale = action_scale_q(cfg.policy.action_scale_by, cfg.policy.action_scale,
                                pd_gains(model)[0], model.actuator_forcerange[:, 1])
     except ValueError as e:
         raise ConfigError(f"train config: {e}") from None
     mirror = symmetry_maps(model, env, rm.stand_q() if offset is None else offset, scale,
-                           cfg.device) if cfg.symmetry_loss > 0 else None
+                           cfg.runner.device) if cfg.ppo.symmetry_loss > 0 else None
     return Runner(env, reference, cfg, rm.stand_q(), offset, scale, mirror)
 
 

@@ -110,7 +110,7 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
     randomisation and pushes), in `rounds` interleaved rounds (median); and the update cost."""
     from hmimic.rl.config import PRESETS, TrainConfig
 
-    over: dict[str, Any] = {} if compile_loss is None else {"compile": compile_loss}
+    over: dict[str, Any] = {} if compile_loss is None else {"runner": {"compile": compile_loss}}
     if num_envs:
         over["env"] = {"num_envs": num_envs}
     if preset not in PRESETS:
@@ -119,7 +119,7 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
     robot = robot_for_input(robot_ref, index_robot(index), str(index))
     runner = build_runner(cfg, robot, index)
     runner.train_iteration()  # warm-up (and the compile, if any)
-    n = cfg.env.num_envs * cfg.steps_per_env
+    n = cfg.env.num_envs * cfg.runner.steps_per_env
     action = np.tile(runner.stand_q, (cfg.env.num_envs, 1))
     ms, train_rates, env_rates = [], [], []
     for _ in range(rounds):
@@ -130,7 +130,7 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
                          * cfg.env.num_envs)
     ratios = [t / e for t, e in zip(train_rates, env_rates, strict=True)]
     return {"preset": preset, "compile": runner.alg.compiled, "num_envs": cfg.env.num_envs,
-            "steps_per_env": cfg.steps_per_env, "rounds": rounds,
+            "steps_per_env": cfg.runner.steps_per_env, "rounds": rounds,
             "randomization": cfg.env.randomization.model_dump(mode="json"),
             "train_samples_per_s": float(np.median(train_rates)),
             "env_only_steps_per_s": float(np.median(env_rates)),

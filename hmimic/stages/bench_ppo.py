@@ -79,16 +79,18 @@ def evaluate(task: str, policy, episodes: int, seed: int) -> float:
 def _run_hmimic(task: str, seed: int, steps: int, every: int, episodes: int,
                 overrides: dict[str, Any]) -> list[dict[str, Any]]:
     from hmimic.rl.algorithm import AmpPpo
-    from hmimic.rl.config import TrainConfig
+    from hmimic.rl.config import TrainConfig, nest_flat
     from hmimic.rl.vec_loop import learn_vector_task
+    from hmimic.stages._config import merge
 
     r = ROLLOUT
-    cfg = TrainConfig.model_validate({
+    base = nest_flat({
         "seed": seed, "steps_per_env": r["steps_per_env"], "epochs": r["epochs"],
         "minibatches": r["minibatches"], "gamma": r["gamma"], "lam": r["lam"],
         "clip": r["clip"], "learning_rate": r["learning_rate"], "desired_kl": None,
         "entropy_coef": 0.0, "actor_hidden": (64, 64), "critic_hidden": (64, 64),
-        "init_std": 1.0, "torch_threads": 1, "inference_threads": 1, **overrides})
+        "init_std": 1.0, "torch_threads": 1, "inference_threads": 1})
+    cfg = TrainConfig.model_validate(merge(base, nest_flat(overrides)))
     venv = GymVector(task, r["num_envs"], seed)
     alg = AmpPpo(cfg, venv.obs_dim, len(venv.low), venv.num_envs)
     rows: list[dict[str, Any]] = []

@@ -139,7 +139,7 @@ def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | Non
         recorded = robot_from_record(saved_robot, str(out / "config.json"))
         robot = robot_for_input(robot_ref, recorded, str(out)) if recorded else \
             train_robot(index, robot_ref)
-        state = read_checkpoint(ckpt, cfg.device)
+        state = read_checkpoint(ckpt, cfg.runner.device)
         config_from(state["config"], ckpt)
         check_fits_robot(state, ckpt, robot)
         return robot, state
@@ -150,7 +150,7 @@ def _robot_and_state(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | Non
     if init_from is None:
         return robot, None
     src_ckpt = checkpoint_of(init_from)
-    state = read_checkpoint(src_ckpt, cfg.device)
+    state = read_checkpoint(src_ckpt, cfg.runner.device)
     check_fits_robot(state, src_ckpt, robot)
     return robot, state
 
@@ -285,26 +285,26 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     from hmimic.rl import warm_start as W
 
     old_cfg = config_from(state["config"], src)
-    same_loss = old_cfg.loss == runner.cfg.loss
+    same_loss = old_cfg.critic.loss == runner.cfg.critic.loss
     # a critic conditioned on other labels (or none) reads another input: it cannot be taken
-    same_input = old_cfg.critic_condition == runner.cfg.critic_condition and \
+    same_input = old_cfg.critic.condition == runner.cfg.critic.condition and \
         state["critic"]["norm.mean"].shape[-1] == runner.alg.dim_x
-    keep_critic = same_loss and same_input and runner.cfg.warm_start_critic
+    keep_critic = same_loss and same_input and runner.cfg.critic.warm_start
     try:
         taken = W.take_over(runner.alg, state, critic=keep_critic)
     except ValueError as e:
         raise ConfigError(f"--init-from {src}: {e}; warm starts keep the network sizes") from None
     old_off = np.asarray(state.get("action_offset_q", runner.stand_q), dtype=float)
-    old_scale = saved_scale_q(state, old_cfg.action_scale, len(runner.action_scale_q))
+    old_scale = saved_scale_q(state, old_cfg.policy.action_scale, len(runner.action_scale_q))
     remapped = W.mapping_changed(old_scale, old_off, runner.action_scale_q,
                                  runner.action_offset_q)
     if remapped:
         W.remap_actions(runner.alg.ac, old_scale, old_off, runner.action_scale_q,
                         runner.action_offset_q)
     std_note = ""
-    if runner.cfg.warm_start_std is not None:
-        W.raise_std(runner.alg.ac, runner.cfg.warm_start_std)
-        std_note = f"; action std raised to at least {runner.cfg.warm_start_std:g}"
+    if runner.cfg.policy.warm_start_std is not None:
+        W.raise_std(runner.alg.ac, runner.cfg.policy.warm_start_std)
+        std_note = f"; action std raised to at least {runner.cfg.policy.warm_start_std:g}"
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
     critic_note = "" if keep_critic else \
         f"; motion critic fresh ({_fresh_critic_why(old_cfg, same_loss, same_input)})"
@@ -321,9 +321,9 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
 
 def _fresh_critic_why(old_cfg: TrainConfig, same_loss: bool, same_input: bool) -> str:
     if not same_loss:
-        return f"its output means another thing under {old_cfg.loss}"
+        return f"its output means another thing under {old_cfg.critic.loss}"
     if not same_input:
-        return f"it read another input (critic_condition={old_cfg.critic_condition})"
+        return f"it read another input (critic_condition={old_cfg.critic.condition})"
     return "warm_start_critic=false"
 
 

@@ -6,4 +6,5 @@
 # hmimic train --config pipelines/configs/g1-effort.yaml --robot g1 \
 #     --index data/processed/retarget-g1-walk/index.json -o runs/g1-effort
 extends: g1-walk.yaml
-action_scale_by: effort
+policy:
+  action_scale_by: effort

@@ -5,14 +5,17 @@
 # running mean of D on policy samples; g1-stand's uncentred exp(D) fell to 0.01-0.03), the clips'
 # mirrored copies and the actor's left-right symmetry loss.
 # make g1 G1_CONFIG=pipelines/configs/g1-stand-push.yaml G1_RUN=runs/g1-stand-push
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
-symmetry_loss: 1.0
+policy:
+  init_std: 0.2
+  action_scale_by: effort
+ppo:
+  symmetry_loss: 1.0
+critic:
+  loss: wgan-sb
+  gp_space: normalized
+  centered_reward: true
+  center: policy
+  max_logit: 0.0
 env:
   num_envs: 64
   reference_init_prob: 0.0

@@ -6,10 +6,12 @@
 # (observation, actuation, termination), not in the task.
 # hmimic train --config pipelines/configs/g1-stand.yaml --robot g1 \
 #     --index data/processed/retarget-g1-walk/index.json -o runs/g1-stand
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
+policy:
+  init_std: 0.2
+  action_scale_by: effort
+critic:
+  loss: wgan-sb
+  gp_space: normalized
 env:
   num_envs: 64
   reference_init_prob: 0.0

@@ -5,10 +5,11 @@
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push-2core.yaml G1_RUN=runs/g1-vel-push-2core
 #   G1_TWO_CORES=1 MAX_HOURS=1.9
 extends: g1-vel-push.yaml
-compile: true
-torch_threads: 2
-inference_threads: 1
-checkpoint_every: 100
+runner:
+  compile: true
+  torch_threads: 2
+  inference_threads: 1
+  checkpoint_every: 100
 env:
   num_envs: 128
   nthread: 2

@@ -4,11 +4,13 @@
 # mix, pushes every 2-5 s, the uncentred style reward exp(min(D, 3)); plus G1's effort action
 # scales and randomised physics per episode.
 # make g1 G1_CONFIG=pipelines/configs/g1-vel-push.yaml G1_RUN=runs/g1-vel-push MAX_HOURS=1.9
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-style_max_logit: 3.0
+policy:
+  init_std: 0.2
+  action_scale_by: effort
+critic:
+  loss: wgan-sb
+  gp_space: normalized
+  max_logit: 3.0
 env:
   num_envs: 64
   commands:

@@ -8,4 +8,5 @@
 # make g1 G1_CONFIG=pipelines/configs/g1-walk-push-gait-wide.yaml G1_RUN=runs/g1-walk-push-gait-wide \
 #   G1_ITERS=20000 MAX_HOURS=1.8 G1_TWO_CORES=1
 extends: g1-walk-push-gait.yaml
-init_std: 0.6
+policy:
+  init_std: 0.6

@@ -8,11 +8,13 @@
 # make g1 G1_CONFIG=pipelines/configs/g1-walk-push-vlr.yaml G1_RUN=runs/g1-walk-push-vlr \
 #   G1_ITERS=20000 MAX_HOURS=1.8 G1_TWO_CORES=1
 extends: g1-walk-push.yaml
-value_learning_rate: 5.0e-4
-compile: true
-torch_threads: 2
-inference_threads: 1
-checkpoint_every: 100
+runner:
+  compile: true
+  torch_threads: 2
+  inference_threads: 1
+  checkpoint_every: 100
+ppo:
+  value_learning_rate: 5.0e-4
 env:
   num_envs: 128
   nthread: 2

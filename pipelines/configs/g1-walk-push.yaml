@@ -5,14 +5,17 @@
 # (walks at their measured speeds), reference-state initialisation on 30 % of the resets, and
 # pushes twice as often as the standard ones (every 2-5 s, up to 0.5 m/s per axis).
 # make g1 G1_CONFIG=pipelines/configs/g1-walk-push.yaml G1_RUN=runs/g1-walk-push MAX_HOURS=1.9
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
-action_scale_by: effort
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
-symmetry_loss: 1.0
+policy:
+  init_std: 0.2
+  action_scale_by: effort
+ppo:
+  symmetry_loss: 1.0
+critic:
+  loss: wgan-sb
+  gp_space: normalized
+  centered_reward: true
+  center: policy
+  max_logit: 0.0
 env:
   num_envs: 64
   reference_init_prob: 0.3

@@ -2,5 +2,6 @@
 # freshly initialised critic: see jaxon-all-gaits-wgan.yaml.
 # make collapse-arm ARM=bce
 extends: jaxon-all-gaits.yaml
-loss: bce
-warm_start_critic: false
+critic:
+  loss: bce
+  warm_start: false

@@ -5,4 +5,5 @@
 # same walker). A changed loss starts the motion critic afresh (hmimic.rl.warm_start).
 # make collapse-arm ARM=wgan
 extends: jaxon-all-gaits.yaml
-loss: wgan
+critic:
+  loss: wgan

@@ -22,15 +22,17 @@
 # - JAXON's motors as DC motors (sim.actuator: dcmotor): the driving torque falls to zero at
 #   the URDF velocity limit (legs 17 rad/s, arms and chest 4 rad/s).
 # - the action noise raised to at least 0.2 on every joint at the warm start
-#   (warm_start_std): the walker's legs had shrunk to 0.04-0.06 (0.01-0.016 rad), and a first
+#   (policy.warm_start_std): the walker's legs had shrunk to 0.04-0.06 (0.01-0.016 rad), and a first
 #   start from it (2.3 M samples, docs/experiments.md) held the KL rule's rate at lr_min (1e-5)
 #   throughout with KL 0.02 against 0.01 desired: the policy could barely move its mean, and a
 #   run needs the legs to explore. 0.2 is the walker lineage's own initial noise.
 extends: pilot-walk.yaml
-warm_start_std: 0.2
-centered_style_reward: true
-style_center: policy
-style_max_logit: 0.0
+policy:
+  warm_start_std: 0.2
+critic:
+  centered_reward: true
+  center: policy
+  max_logit: 0.0
 env:
   sim:
     actuator: dcmotor

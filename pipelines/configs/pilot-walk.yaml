@@ -10,9 +10,11 @@
 # - 64 environments and init_std 0.2 as the committed run had: the demo preset's 256 x 24
 #   samples per iteration and std 0.5 learned far slower per sample (mean episode 35 steps at
 #   1.4 M samples against the committed run's 277 at 1 M).
-loss: wgan-sb
-gp_space: normalized
-init_std: 0.2
+policy:
+  init_std: 0.2
+critic:
+  loss: wgan-sb
+  gp_space: normalized
 env:
   num_envs: 64
   commands:

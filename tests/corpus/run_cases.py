@@ -179,7 +179,7 @@ def checkpoint_cases() -> list[Case]:
         Case("ckpt_binary_garbage", "run", s, _run(lambda b: GARBAGE)),
         Case("ckpt_not_mapping", "run", s, _run(lambda b: {"weights": [1.0, 2.0]}, field="ac")),
         Case("ckpt_missing_weights", "run", s, _run(_without_actor, field="actor.0.weight")),
-        Case("ckpt_bad_config", "run", s, _run(bad_cfg, field="config.loss")),
+        Case("ckpt_bad_config", "run", s, _run(bad_cfg, field="config.critic.loss")),
         Case("ckpt_other_robot", "run", s, _run(
             lambda b: b.state | {"robot": b.g1_record}, field="unitree_g1")),
     ]

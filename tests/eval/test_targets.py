@@ -70,13 +70,13 @@ def test_compare_reports_last_tenth_means_w1_excess_and_gait_targets(tmp_path):
     ta, tb = res["table"]
     assert ta["D_gen"] == -4.0 and tb["D_gen"] == -1.0 and ta["samples"] == 1000
     assert np.isclose(tb["rS_mean"], np.exp(-1.0)) and ta["changes"] == "-"
-    assert tb["changes"] == "loss=bce" and np.isclose(tb["w1_walk_excess"], 1.5)
+    assert tb["changes"] == "critic.loss=bce" and np.isclose(tb["w1_walk_excess"], 1.5)
     assert "w1_walk" not in ta or ta["w1_walk"] is None
     # a field newer than the first run's config is compared with its default, not dropped
     c = _fake_run(tmp_path, "c", {"loss": "wgan-sb", "eta": 0.3, "critic_condition": "label",
                                   "env": {"commands": {"mode": "reference"}}}, -4.0)
     assert compare_runs([a, c], tmp_path / "cmp2")["table"][1]["changes"] == \
-        "critic_condition=label, env.commands.mode=reference"
+        "critic.condition=label, env.commands.mode=reference"
     assert [(g["run"], g["clip"], g["targets"]) for g in res["gait"]] == [("b", "walk_a", "7/7")]
     text = (tmp_path / "cmp" / "compare.md").read_text()
     assert "Gait at matched commands" in text and "1.1 / 0.9" in text

@@ -18,16 +18,16 @@ def _write(d: Path, name: str, text: str) -> Path:
 
 
 def test_a_chain_merges_key_by_key(tmp_path: Path) -> None:
-    _write(tmp_path, "a.yaml", "init_std: 0.2\nenv:\n  num_envs: 64\n  nthread: 1\n"
+    _write(tmp_path, "a.yaml", "policy: {init_std: 0.2}\nenv:\n  num_envs: 64\n  nthread: 1\n"
            "  commands:\n    yaw_rate: [-0.3, 0.3]\n")
     (tmp_path / "sub").mkdir()
     _write(tmp_path / "sub", "b.yaml", "extends: ../a.yaml\nenv:\n  num_envs: 128\n")
-    c = _write(tmp_path, "c.yaml", "extends: sub/b.yaml\ninit_std: 0.6\n"
+    c = _write(tmp_path, "c.yaml", "extends: sub/b.yaml\npolicy: {init_std: 0.6}\n"
                "env:\n  commands:\n    yaw_rate: [0.0, 0.0]\n")
-    assert read_config_file(c) == {"init_std": 0.6, "env": {
+    assert read_config_file(c) == {"policy": {"init_std": 0.6}, "env": {
         "num_envs": 128, "nthread": 1, "commands": {"yaw_rate": [0.0, 0.0]}}}
     cfg = resolve(TrainConfig, config_file=c)
-    assert (cfg.init_std, cfg.env.num_envs, cfg.env.nthread) == (0.6, 128, 1)
+    assert (cfg.policy.init_std, cfg.env.num_envs, cfg.env.nthread) == (0.6, 128, 1)
 
 
 @pytest.mark.parametrize("text,msg", [
@@ -53,4 +53,5 @@ def test_a_shipped_variant_is_its_base_with_its_change() -> None:
     d = Path(__file__).resolve().parents[2] / "pipelines" / "configs"
     wide = resolve_config("demo", d / "g1-walk-push-gait-wide.yaml", {}, None).model_dump()
     base = resolve_config("demo", d / "g1-walk-push-gait.yaml", {}, None).model_dump()
-    assert (wide.pop("init_std"), base.pop("init_std")) == (0.6, 0.2) and wide == base
+    assert (wide["policy"].pop("init_std"), base["policy"].pop("init_std")) == (0.6, 0.2)
+    assert wide == base

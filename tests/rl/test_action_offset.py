@@ -13,13 +13,13 @@ def test_action_offset_at_the_reference_mean_travels_to_the_export(sim_model, re
     offset, and the exported policy (the same network) maps a zero actor output to it."""
     import numpy as np
 
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._checkpoint import save_checkpoint
     from hmimic.stages._policy import load_policy
     from hmimic.stages._sim import build_runner
 
-    cfg = TrainConfig(action_offset="reference_mean", steps_per_env=4, actor_hidden=(8,),
+    cfg = flat_config(action_offset="reference_mean", steps_per_env=4, actor_hidden=(8,),
                       critic_hidden=(8,), motion_critic_hidden=(8,), critic_batch=8,
                       env=EnvConfig(num_envs=2, nthread=0), compile=False)
     robot, _ = sim_model
@@ -45,7 +45,7 @@ def test_effort_scale_is_per_joint_and_travels_to_the_export(sim_model, retarget
     import pytest
 
     from hmimic.rl.actions import action_scale_q
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._checkpoint import save_checkpoint
     from hmimic.stages._policy import load_policy
@@ -58,7 +58,7 @@ def test_effort_scale_is_per_joint_and_travels_to_the_export(sim_model, retarget
     with pytest.raises(ValueError, match="kp"):
         action_scale_q("effort", 0.25, np.array([0.0]), np.array([1.0]))
 
-    cfg = TrainConfig(action_scale_by="effort", steps_per_env=4, actor_hidden=(8,),
+    cfg = flat_config(action_scale_by="effort", steps_per_env=4, actor_hidden=(8,),
                       critic_hidden=(8,), motion_critic_hidden=(8,), critic_batch=8,
                       env=EnvConfig(num_envs=2, nthread=0), compile=False)
     run = build_runner(cfg, None, retargeted)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hmimic.rl.algorithm import AmpPpo
-from hmimic.rl.config import TrainConfig
+from tests.rl.params import flat_config
 
 
 class PointToOrigin:
@@ -30,14 +30,14 @@ class PointToOrigin:
 
 
 def _train(iterations: int, seed: int = 0) -> float:
-    cfg = TrainConfig(seed=seed, steps_per_env=20, actor_hidden=(32,), critic_hidden=(32,),
+    cfg = flat_config(seed=seed, steps_per_env=20, actor_hidden=(32,), critic_hidden=(32,),
                       epochs=4, minibatches=2, learning_rate=3e-3, init_std=0.5)
     env = PointToOrigin(16, seed)
     alg = AmpPpo(cfg, obs_dim=1, act_dim=1, num_envs=env.n)
     obs, returns = env.obs(), []
     for _ in range(iterations):
         total = 0.0
-        for _ in range(cfg.steps_per_env):
+        for _ in range(cfg.runner.steps_per_env):
             obs2, r, done, timeout = env.step(alg.act(obs))
             alg.process_step(r, done, timeout & False)
             obs, total = obs2, total + float(r.mean())
@@ -53,14 +53,14 @@ def test_ppo_learns_a_toy_task_through_the_algorithm_object():
 
 
 def test_snapshot_and_restore_give_the_same_next_update():
-    cfg = TrainConfig(steps_per_env=8, actor_hidden=(16,), critic_hidden=(16,), epochs=1,
+    cfg = flat_config(steps_per_env=8, actor_hidden=(16,), critic_hidden=(16,), epochs=1,
                       minibatches=1)
     alg = AmpPpo(cfg, obs_dim=1, act_dim=1, num_envs=4)
 
     def one_iteration() -> dict:
         env = PointToOrigin(4, 1)
         obs = env.obs()
-        for _ in range(cfg.steps_per_env):
+        for _ in range(cfg.runner.steps_per_env):
             obs, r, done, timeout = env.step(alg.act(obs))
             alg.process_step(r, done, timeout)
         alg.finish_rollout(obs)
@@ -93,7 +93,7 @@ def test_bench_ppo_runs_both_algorithms_on_a_gymnasium_task(tmp_path):
 
 def test_centred_style_reward_offset_follows_the_chosen_running_mean():
     def alg_for(**kw) -> AmpPpo:
-        return AmpPpo(TrainConfig(actor_hidden=(8,), critic_hidden=(8,), **kw), obs_dim=1,
+        return AmpPpo(flat_config(actor_hidden=(8,), critic_hidden=(8,), **kw), obs_dim=1,
                       act_dim=1, num_envs=2)
     plain = alg_for()
     plain.d_ref_mean, plain.d_gen_mean = 6.0, -5.0
@@ -117,7 +117,7 @@ def test_standardised_style_reward_grades_d_in_the_policys_own_spreads():
     from pydantic import ValidationError
 
     def alg_for(**kw) -> AmpPpo:
-        return AmpPpo(TrainConfig(actor_hidden=(8,), critic_hidden=(8,),
+        return AmpPpo(flat_config(actor_hidden=(8,), critic_hidden=(8,),
                                   motion_critic_hidden=(8,), **kw), obs_dim=1, act_dim=1,
                       num_envs=2, style_dim=3)
 
@@ -136,5 +136,5 @@ def test_standardised_style_reward_grades_d_in_the_policys_own_spreads():
     again = alg_for(style_standardize=True, **kw)
     again.load_state_dict(alg.state_dict())
     assert again.d_gen_std == 4.0
-    with pytest.raises(ValidationError, match="centered_style_reward"):
-        TrainConfig(style_standardize=True)
+    with pytest.raises(ValidationError, match="centered_reward"):
+        flat_config(style_standardize=True)

@@ -94,14 +94,14 @@ def test_a_centred_reward_is_refused_where_it_would_not_rise_with_d():
     pay reference-like samples less than average ones, so the config refuses it."""
     from pydantic import ValidationError
 
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
 
     with pytest.raises(ValidationError, match="lsgan"):
-        TrainConfig(loss="lsgan", centered_style_reward=True)
+        flat_config(loss="lsgan", centered_style_reward=True)
     for loss in ("bce", "wgan", "wgan-sb"):  # monotone in D: a shift keeps the order
         d = torch.linspace(-3, 3, 7)
         r = style_reward(d, critic_params(loss=loss), offset=-1.0)
-        assert TrainConfig(loss=loss, centered_style_reward=True).centered_style_reward
+        assert flat_config(loss=loss, centered_style_reward=True).critic.centered_reward
         assert bool((r[1:] >= r[:-1]).all())
 
 
@@ -222,9 +222,9 @@ def test_return_scaler_divides_by_the_running_return_std():
 
 def test_timeout_bootstraps_from_the_final_observation():
     from hmimic.rl.algorithm import AmpPpo
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
 
-    cfg = TrainConfig(steps_per_env=1, actor_hidden=(8,), critic_hidden=(8,),
+    cfg = flat_config(steps_per_env=1, actor_hidden=(8,), critic_hidden=(8,),
                       timeout_bootstrap="final", gamma=0.9, normalize_returns=False)
     alg = AmpPpo(cfg, obs_dim=2, act_dim=1, num_envs=2)
     obs, final = np.zeros((2, 2)), np.array([[1.0, 2.0], [3.0, 4.0]])

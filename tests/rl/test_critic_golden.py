@@ -26,10 +26,10 @@ LOSSES = ("bce", "lsgan", "wgan", "wgan-sb")
 
 def _metrics(loss: str, index: Path, out: Path) -> list[dict[str, float]]:
     args = ["train", "--loss", loss, "--iterations", "2", "-o", str(out), "--index", str(index),
-            "--num-envs", "4", "--seed", "3", "--set", "steps_per_env=4",
-            "--set", "actor_hidden=[16]", "--set", "critic_hidden=[16]",
-            "--set", "motion_critic_hidden=[16]", "--set", "critic_batch=16",
-            "--set", "buffer_size=1000", "--set", "env.nthread=0", "--set", "compile=false"]
+            "--num-envs", "4", "--seed", "3", "--set", "runner.steps_per_env=4",
+            "--set", "policy.actor_hidden=[16]", "--set", "policy.critic_hidden=[16]",
+            "--set", "critic.hidden=[16]", "--set", "critic.batch=16",
+            "--set", "critic.buffer_size=1000", "--set", "env.nthread=0", "--set", "runner.compile=false"]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     df = pd.read_parquet(out / "metrics.parquet")
@@ -57,7 +57,7 @@ def test_a_new_loss_is_one_class_and_one_registry_line(monkeypatch):
     import torch
 
     from hmimic.rl import critic as C
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
 
     class Hinge(C._LogitLoss):
         name = "hinge"
@@ -69,7 +69,7 @@ def test_a_new_loss_is_one_class_and_one_registry_line(monkeypatch):
             return torch.relu(d)
 
     monkeypatch.setitem(C.LOSSES, "hinge", Hinge())
-    assert TrainConfig(loss="hinge").loss == "hinge"
+    assert flat_config(loss="hinge").critic.loss == "hinge"
     torch.manual_seed(0)
     critic = C.MotionCritic(6, (8,))
     ref, gen = torch.randn(32, 6) + 1.0, torch.randn(32, 6) - 1.0

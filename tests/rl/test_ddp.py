@@ -4,7 +4,6 @@ and the single-process path is the one-process code (Comm() reduces nothing)."""
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import tempfile
 from pathlib import Path
@@ -61,8 +60,7 @@ def _update(batches: list[Batch], comm: Comm) -> tuple[dict, dict]:
     ac = _model()
     opt = torch.optim.SGD(ac.parameters(), lr=0.05)  # scale-sensitive, unlike Adam
     # no clipping and plain SGD: both would hide a gradient of the wrong scale
-    p = dataclasses.replace(ppo_params(epochs=2, minibatches=MINIBATCHES, value_clip=0.2),
-                            max_grad_norm=1e9)
+    p = ppo_params(epochs=2, minibatches=MINIBATCHES, value_clip=0.2, max_grad_norm=1e9)
     stats = ppo_update(ac, opt, Fixed(batches), p, torch.Generator(), comm=comm)
     return {k: v.detach().clone() for k, v in ac.state_dict().items()}, stats
 

@@ -11,7 +11,7 @@ import torch
 from pydantic import ValidationError
 
 from hmimic.rl.algorithm import AmpPpo
-from hmimic.rl.config import TrainConfig
+from tests.rl.params import flat_config
 
 STAND, WALK = 0, 1
 REFERENCE_MODE = {"commands": {"mode": "reference"}}
@@ -31,7 +31,7 @@ class TwoLabels:
 
 
 def _alg(condition: str) -> AmpPpo:
-    cfg = TrainConfig(actor_hidden=(8,), critic_hidden=(8,), motion_critic_hidden=(16, 16),
+    cfg = flat_config(actor_hidden=(8,), critic_hidden=(8,), motion_critic_hidden=(16, 16),
                       critic_batch=128, buffer_size=2048, critic_lr=1e-2, loss="wgan-sb",
                       critic_condition=condition, env=REFERENCE_MODE, gp_space="normalized")
     return AmpPpo(cfg, obs_dim=1, act_dim=1, num_envs=256, style_dim=2, reference=TwoLabels())
@@ -77,21 +77,22 @@ def test_standing_under_a_walk_command_passes_only_for_an_unconditioned_critic()
 
 def test_a_label_conditioned_critic_needs_commands_drawn_per_label():
     with pytest.raises(ValidationError, match="commands.mode: reference"):
-        TrainConfig(critic_condition="label")
-    TrainConfig(critic_condition="label", env=REFERENCE_MODE)
+        flat_config(critic_condition="label")
+    flat_config(critic_condition="label", env=REFERENCE_MODE)
 
 
 def test_each_environment_knows_the_label_its_command_was_drawn_for(retargeted):
     """env.command_label follows every draw (resets and the periodic resampling): stand
     commands are zero, the others lie in their label's measured speed range."""
     from hmimic.stages._sim import build_runner
+    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config
 
-    cfg = resolve_config("demo", None, {}, {
+    cfg = resolve_config("demo", None, {}, nest_flat({
         "steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
         "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000,
         "critic_condition": "label",
-        "env": {"num_envs": 32, "commands": {"mode": "reference", "resample_s": 0.1}}})
+        "env": {"num_envs": 32, "commands": {"mode": "reference", "resample_s": 0.1}}}))
     runner = build_runner(cfg, None, retargeted)
     env, ref = runner.env, runner.ref
     assert runner.alg.n_cond == len(ref.labels) >= 2
@@ -112,12 +113,13 @@ def test_velocity_error_is_logged_per_commanded_label(retargeted):
     """vel_x_abs_err/<label>: the commanded-minus-measured forward speed over the steps that
     obeyed a command of that label; their step-weighted mean is the overall error."""
     from hmimic.stages._sim import build_runner
+    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config
 
-    cfg = resolve_config("demo", None, {}, {
+    cfg = resolve_config("demo", None, {}, nest_flat({
         "steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
         "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000,
-        "env": {"num_envs": 16, "commands": {"mode": "reference"}}})
+        "env": {"num_envs": 16, "commands": {"mode": "reference"}}}))
     runner = build_runner(cfg, None, retargeted)
     m = runner.train_iteration()
     per = {k.split("/")[1]: v for k, v in m.items() if k.startswith("vel_x_abs_err/")}

@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
-from hmimic.rl.config import TrainConfig
+from tests.rl.params import flat_config
 from hmimic.rl.runner import Runner
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig
@@ -24,9 +24,9 @@ TINY = {"steps_per_env": 4, "actor_hidden": (32, 32), "critic_hidden": (32, 32),
 
 def _runner(sim_model, retargeted, **kw):
     robot, m = sim_model
-    cfg = TrainConfig(**(TINY | kw))
+    cfg = flat_config(**(TINY | kw))
     ref = load_reference(retargeted)
-    env = VecEnv(m, cfg.env, robot.stand_q(), ref, cfg.seed)
+    env = VecEnv(m, cfg.env, robot.stand_q(), ref, cfg.runner.seed)
     return Runner(env, ref, cfg, robot.stand_q())
 
 
@@ -69,9 +69,9 @@ def test_train_cli_two_tiny_iterations(loss, urdf, retargeted, tmp_path):
     out, summ = tmp_path / "run", tmp_path / "s.json"
     args = ["train", "--loss", loss, "--iterations", "2", "-o", str(out), "--robot", str(urdf),
             "--index", str(retargeted), "--summary", str(summ), "--num-envs", "4",
-            "--set", "steps_per_env=4", "--set", "actor_hidden=[32,32]",
-            "--set", "critic_hidden=[32,32]", "--set", "motion_critic_hidden=[32]",
-            "--set", "critic_batch=16", "--set", "env.nthread=0"]
+            "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[32,32]",
+            "--set", "policy.critic_hidden=[32,32]", "--set", "critic.hidden=[32]",
+            "--set", "critic.batch=16", "--set", "env.nthread=0"]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     s = json.loads(summ.read_text())
@@ -100,9 +100,9 @@ def test_export_and_evaluate_a_tiny_run(urdf, retargeted, tmp_path):
     out = tmp_path / "run"
     res = CliRunner().invoke(app, [
         "train", "--iterations", "1", "-o", str(out), "--robot", str(urdf), "--index",
-        str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
-        "--set", "actor_hidden=[32,32]", "--set", "critic_hidden=[32,32]",
-        "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16"])
+        str(retargeted), "--num-envs", "4", "--set", "runner.steps_per_env=4",
+        "--set", "policy.actor_hidden=[32,32]", "--set", "policy.critic_hidden=[32,32]",
+        "--set", "critic.hidden=[32]", "--set", "critic.batch=16"])
     assert res.exit_code == 0, res.output
     res = CliRunner().invoke(app, ["export", str(out), "--robot", str(urdf), "-o", str(out)])
     assert res.exit_code == 0, res.output
@@ -160,9 +160,9 @@ def test_cli_resume_keeps_the_history_outside_the_checkpoint(urdf, retargeted, t
 
     out = tmp_path / "run"
     args = ["train", "--iterations", "2", "-o", str(out), "--robot", str(urdf), "--index",
-            str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
-            "--set", "actor_hidden=[32]", "--set", "critic_hidden=[32]",
-            "--set", "motion_critic_hidden=[32]", "--set", "critic_batch=16",
+            str(retargeted), "--num-envs", "4", "--set", "runner.steps_per_env=4",
+            "--set", "policy.actor_hidden=[32]", "--set", "policy.critic_hidden=[32]",
+            "--set", "critic.hidden=[32]", "--set", "critic.batch=16",
             "--set", "env.nthread=0"]
     assert CliRunner().invoke(app, args).exit_code == 0
     first = pd.read_parquet(out / "metrics.parquet")
@@ -193,7 +193,7 @@ def test_non_finite_loss_rolls_back_to_the_last_checkpoint(sim_model, retargeted
     def flaky(*args, **kwargs):
         calls["n"] += 1
         loss, stats = real(*args, **kwargs)
-        if calls["n"] == 3 * r.cfg.critic_updates:  # poison the third iteration once
+        if calls["n"] == 3 * r.cfg.critic.updates:  # poison the third iteration once
             loss = loss * torch.tensor(float("nan"))
         return loss, stats
 
@@ -257,13 +257,14 @@ def test_config_precedence_is_the_same_everywhere(tmp_path):
     from hmimic.stages.train import resolve_config
 
     f = tmp_path / "c.yaml"
-    f.write_text("loss: bce\nseed: 7\nlearning_rate: 1.0e-3\nenv: {num_envs: 8}\n")
-    cfg = resolve_config("paper", f, {"loss": "wgan", "seed": None},
-                         {"learning_rate": 2e-4})
-    assert cfg.loss == "wgan"  # the explicit flag beats the file
-    assert cfg.seed == 7  # a flag not given does not count
-    assert cfg.learning_rate == 2e-4  # --set beats everything
-    assert cfg.actor_hidden == (1024, 512, 256) and cfg.env.num_envs == 8  # preset, file
+    f.write_text("critic: {loss: bce}\nrunner: {seed: 7}\nppo: {learning_rate: 1.0e-3}\n"
+                 "env: {num_envs: 8}\n")
+    cfg = resolve_config("paper", f, {"critic": {"loss": "wgan"}, "runner": {"seed": None}},
+                         {"ppo": {"learning_rate": 2e-4}})
+    assert cfg.critic.loss == "wgan"  # the explicit flag beats the file
+    assert cfg.runner.seed == 7  # a flag not given does not count
+    assert cfg.ppo.learning_rate == 2e-4  # --set beats everything
+    assert cfg.policy.actor_hidden == (1024, 512, 256) and cfg.env.num_envs == 8  # preset, file
     f.write_text("fps: 30\n")
     assert resolve(RetargetConfig, config_file=f, flags={"fps": None}).fps == 30
     assert resolve(RetargetConfig, config_file=f, flags={"fps": 50.0}).fps == 50
@@ -292,9 +293,9 @@ def test_clips_must_be_at_the_policy_rate(sim_model, retargeted):
 
 def test_train_refuses_to_overwrite_a_run_and_bad_counts(urdf, retargeted, tmp_path):
     out = tmp_path / "run"
-    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--set", "steps_per_env=4",
-            "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
-            "motion_critic_hidden=[8]", "--set", "critic_batch=8", "-o", str(out)]
+    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--set", "runner.steps_per_env=4",
+            "--set", "policy.actor_hidden=[8]", "--set", "policy.critic_hidden=[8]", "--set",
+            "critic.hidden=[8]", "--set", "critic.batch=8", "-o", str(out)]
     assert CliRunner().invoke(app, args + ["--iterations", "1"]).exit_code == 0
     before = (out / "checkpoint.pt").read_bytes()
     again = CliRunner().invoke(app, args + ["--iterations", "1"])
@@ -303,7 +304,7 @@ def test_train_refuses_to_overwrite_a_run_and_bad_counts(urdf, retargeted, tmp_p
     for bad in (["--iterations", "0"], ["--iterations", "-1"], ["--num-envs", "0"]):
         res = CliRunner().invoke(app, args + bad)
         assert res.exit_code == 2, bad
-    tiny = CliRunner().invoke(app, args + ["--num-envs", "1", "--set", "minibatches=4",
+    tiny = CliRunner().invoke(app, args + ["--num-envs", "1", "--set", "ppo.minibatches=4",
                                            "-o", str(tmp_path / "r2")])
     assert tiny.exit_code == 2 and "need at least 2 samples each" in tiny.output
 
@@ -331,11 +332,11 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
     out = tmp_path / "run"
     summ = tmp_path / "s.json"
     cmd = [sys.executable, "-m", "hmimic.cli.main", "train", "--index", str(retargeted),
-           "--num-envs", "4", "--iterations", "100000", "-o", str(out), "--set", "steps_per_env=4",
+           "--num-envs", "4", "--iterations", "100000", "-o", str(out), "--set", "runner.steps_per_env=4",
            "--summary", str(summ),
-           "--set", "actor_hidden=[8]", "--set", "critic_hidden=[8]", "--set",
-           "motion_critic_hidden=[8]", "--set", "critic_batch=8", "--set",
-           "checkpoint_every=100000"]
+           "--set", "policy.actor_hidden=[8]", "--set", "policy.critic_hidden=[8]", "--set",
+           "critic.hidden=[8]", "--set", "critic.batch=8", "--set",
+           "runner.checkpoint_every=100000"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 90
     while not (out / "config.json").is_file() and time.time() < deadline:
@@ -358,9 +359,9 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
 def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp_path):
     out = tmp_path / "run"
     args = ["train", "--index", str(retargeted), "--num-envs", "4", "--iterations", "1", "-o",
-            str(out), "--set", "steps_per_env=4", "--set", "actor_hidden=[8]", "--set",
-            "critic_hidden=[8]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8",
-            "--set", "buffer_size=1000"]
+            str(out), "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]", "--set",
+            "policy.critic_hidden=[8]", "--set", "critic.hidden=[8]", "--set", "critic.batch=8",
+            "--set", "critic.buffer_size=1000"]
     assert CliRunner().invoke(app, args).exit_code == 0
     (out / "checkpoint.buffer.pt").unlink()
     res = CliRunner().invoke(app, args + ["--resume"])

@@ -7,11 +7,11 @@ import numpy as np
 
 
 def _runner(retargeted, **fields):
-    from hmimic.rl.config import TrainConfig
+    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._sim import build_runner
 
-    cfg = TrainConfig(steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,),
+    cfg = flat_config(steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,),
                       motion_critic_hidden=(8,), critic_batch=8, init_std=0.05,
                       env=EnvConfig(num_envs=2, nthread=0), compile=False, **fields)
     return build_runner(cfg, None, retargeted)

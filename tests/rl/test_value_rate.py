@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from hmimic.rl.algorithm import AmpPpo, param_groups
-from hmimic.rl.config import TrainConfig
+from tests.rl.params import flat_config
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.ppo import _adapt_lr
 from tests.rl.params import ppo_params
@@ -44,7 +44,7 @@ def test_shared_rate_follows_the_kl_rule():
 
 
 def _rollout(alg: AmpPpo, rng: np.random.Generator) -> dict[str, float]:
-    for _ in range(alg.cfg.steps_per_env):
+    for _ in range(alg.cfg.runner.steps_per_env):
         a = alg.act(rng.normal(size=(4, 3)))
         alg.process_step(-np.abs(a).sum(1), np.zeros(4, bool), np.zeros(4, bool))
     alg.finish_rollout(rng.normal(size=(4, 3)))
@@ -52,7 +52,7 @@ def _rollout(alg: AmpPpo, rng: np.random.Generator) -> dict[str, float]:
 
 
 def test_value_rate_stays_through_updates_and_a_snapshot_restores():
-    cfg = TrainConfig(steps_per_env=8, actor_hidden=(16,), critic_hidden=(16,), epochs=2,
+    cfg = flat_config(steps_per_env=8, actor_hidden=(16,), critic_hidden=(16,), epochs=2,
                       minibatches=2, learning_rate=1e-3, value_learning_rate=3e-4)
     alg = AmpPpo(cfg, obs_dim=3, act_dim=2, num_envs=4)
     rng = np.random.default_rng(0)

@@ -17,9 +17,9 @@ from hmimic.errors import InputFileError
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.warm_start import mapping_changed, remap_actions
 
-TINY = ["--envs", "4", "--set", "steps_per_env=4", "--set", "actor_hidden=[16]", "--set",
-        "critic_hidden=[16]", "--set", "motion_critic_hidden=[8]", "--set", "critic_batch=8",
-        "--set", "buffer_size=1000", "--iterations", "1"]
+TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]", "--set",
+        "policy.critic_hidden=[16]", "--set", "critic.hidden=[8]", "--set", "critic.batch=8",
+        "--set", "critic.buffer_size=1000", "--iterations", "1"]
 
 
 def test_remap_keeps_the_joint_targets_and_their_spread():
@@ -64,7 +64,7 @@ def test_init_from_starts_a_new_run_with_the_same_policy(urdf, retargeted, tmp_p
     _train(["--index", str(retargeted), *TINY, "-o", str(src)])
     new = tmp_path / "new"
     res = _train(["--index", str(retargeted), *TINY, "--init-from", str(src), "--set",
-                  "action_scale=0.5", "--set", "action_offset=reference_mean", "-o", str(new)])
+                  "policy.action_scale=0.5", "--set", "policy.action_offset=reference_mean", "-o", str(new)])
     assert "warm start from" in res.output
     saved = json.loads((new / "config.json").read_text())
     assert saved["init_from"]["iteration"] == 1 and saved["init_from"]["actions_remapped"]
@@ -73,12 +73,14 @@ def test_init_from_starts_a_new_run_with_the_same_policy(urdf, retargeted, tmp_p
 
     # at the warm start itself (before any update) the targets are the source policy's
     from hmimic.stages._sim import build_runner
+    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config
 
     cfg = resolve_config("demo", None, {"env": {"num_envs": 4}},
-                         {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
-                          "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000,
-                          "action_scale": 0.5, "action_offset": "reference_mean"})
+                         nest_flat({"steps_per_env": 4, "actor_hidden": [16],
+                                    "critic_hidden": [16], "motion_critic_hidden": [8],
+                                    "critic_batch": 8, "buffer_size": 1000,
+                                    "action_scale": 0.5, "action_offset": "reference_mean"}))
     runner = build_runner(cfg, None, retargeted)
     state = torch.load(src / "checkpoint.pt", weights_only=False)
     warm_start(runner, src / "checkpoint.pt", state, refill=False)
@@ -96,7 +98,7 @@ def test_init_from_refuses_other_network_sizes_and_resume(urdf, retargeted, tmp_
     src = tmp_path / "src"
     _train(["--index", str(retargeted), *TINY, "-o", str(src)])
     bad = CliRunner().invoke(app, ["train", "--index", str(retargeted), *TINY, "--set",
-                                   "actor_hidden=[24]", "--init-from", str(src), "-o",
+                                   "policy.actor_hidden=[24]", "--init-from", str(src), "-o",
                                    str(tmp_path / "b")])
     assert bad.exit_code == 2 and "--init-from" in bad.output and "networks differ" in bad.output
     assert not (tmp_path / "b").exists()
@@ -110,6 +112,7 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
     starts each other loss's critic afresh, and the lineage says so; so does a critic that
     reads another input (conditioned on the motion label)."""
     from hmimic.stages._sim import build_runner
+    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config, warm_start
 
     src = tmp_path / "src"
@@ -122,9 +125,10 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
     for loss, keep in (("wgan-sb", True), ("bce", True), ("wgan-sb", False), ("label", True)):
         torch.manual_seed(1)  # both fresh critics start from the same draw
         extra = label if loss == "label" else {}
-        runner = build_runner(resolve_config("demo", None, {"env": {"num_envs": 4},
-                                                            "loss": "wgan-sb" if extra else loss},
-                                             {**sets, "warm_start_critic": keep, **extra}),
+        flags = nest_flat({"env": {"num_envs": 4}, "loss": "wgan-sb" if extra else loss})
+        runner = build_runner(resolve_config("demo", None, flags,
+                                             nest_flat({**sets, "warm_start_critic": keep,
+                                                        **extra})),
                               None, retargeted)
         fresh = {k: v.clone() for k, v in runner.alg.critic.state_dict().items()}
         lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
@@ -200,6 +204,7 @@ def test_warm_start_std_raises_the_noise_and_keeps_the_mean(urdf, retargeted, tm
     0.04-0.06, which pinned the KL rule's rate at lr_min)."""
     from hmimic.rl.warm_start import raise_std
     from hmimic.stages._sim import build_runner
+    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config, warm_start
 
     src = tmp_path / "src"
@@ -209,7 +214,8 @@ def test_warm_start_std_raises_the_noise_and_keeps_the_mean(urdf, retargeted, tm
     state["ac"]["log_std"][3:] = float(np.log(0.5))
     tiny = {"steps_per_env": 4, "actor_hidden": [16], "critic_hidden": [16],
             "motion_critic_hidden": [8], "critic_batch": 8, "buffer_size": 1000}
-    cfg = resolve_config("demo", None, {"env": {"num_envs": 4}}, tiny | {"warm_start_std": 0.2})
+    cfg = resolve_config("demo", None, {"env": {"num_envs": 4}},
+                         nest_flat(tiny | {"warm_start_std": 0.2}))
     runner = build_runner(cfg, None, retargeted)
     lineage = warm_start(runner, src / "checkpoint.pt", state, refill=False)
     std = runner.alg.ac.log_std.exp().detach().numpy()

@@ -1,4 +1,5 @@
 # Issue 12 ablation arm `arms-sym`: arm `arms` (arms.yaml) with what it adds below; make
 # ablation ARM=arms-sym.
 extends: arms.yaml
-symmetry_loss: 1.0
+ppo:
+  symmetry_loss: 1.0

@@ -3,8 +3,9 @@
 # warm-starts from models/jaxon-walk: make ablation ARM=<arm> (docs/experiments.md has each
 # arm's numbers).
 extends: ../pilot-walk.yaml
-torch_threads: 1
-inference_threads: 1
-checkpoint_every: 100
+runner:
+  torch_threads: 1
+  inference_threads: 1
+  checkpoint_every: 100
 env:
   nthread: 1

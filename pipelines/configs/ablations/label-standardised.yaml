@@ -1,4 +1,5 @@
 # Issue 12 ablation arm `label-standardised`: arm `standardised` (standardised.yaml) with what
 # it adds below; make ablation ARM=label-standardised.
 extends: standardised.yaml
-critic_condition: label
+critic:
+  condition: label

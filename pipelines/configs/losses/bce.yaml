@@ -2,5 +2,6 @@
 # walk) with a fresh motion critic (a fair comparison); bce and lsgan keep their own bounded
 # rewards. make loss LOSS=bce SEED=0.
 extends: ../ablations/base.yaml
-loss: bce
-warm_start_critic: false
+critic:
+  loss: bce
+  warm_start: false

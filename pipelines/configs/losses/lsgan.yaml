@@ -2,5 +2,6 @@
 # (models/jaxon-walk) with a fresh motion critic (a fair comparison); bce and lsgan keep their
 # own bounded rewards. make loss LOSS=lsgan SEED=0.
 extends: ../ablations/base.yaml
-loss: lsgan
-warm_start_critic: false
+critic:
+  loss: lsgan
+  warm_start: false

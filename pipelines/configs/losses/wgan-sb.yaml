@@ -3,5 +3,6 @@
 # whose reward is exp(D), take the ablations' kept centred reward (arm centred0). make loss
 # LOSS=wgan-sb SEED=0.
 extends: ../ablations/centred0.yaml
-loss: wgan-sb
-warm_start_critic: false
+critic:
+  loss: wgan-sb
+  warm_start: false

@@ -3,5 +3,6 @@
 # whose reward is exp(D), take the ablations' kept centred reward (arm centred0). make loss
 # LOSS=wgan SEED=0.
 extends: ../ablations/centred0.yaml
-loss: wgan
-warm_start_critic: false
+critic:
+  loss: wgan
+  warm_start: false
