@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import typer
@@ -36,6 +39,9 @@ def train(
     num_envs: int = typer.Option(None, "--envs", "--num-envs", min=1,
                                  help="Number of environments [default: the preset's, 256]"),
     seed: int = typer.Option(None, "--seed", help="Seed [default: 0]"),
+    nproc: int = typer.Option(1, "--nproc", min=1, help="Data-parallel ranks on this machine "
+                              "(torchrun --standalone; one per GPU, or gloo on CPU): each its "
+                              "own --envs environments, the update averaged over all"),
     output: Path = typer.Option(Path("runs/run"), "-o", "--output",
                                 help="Run folder (models/ holds the kept policies)"),
     resume: bool = flag(False, "--resume", help="Continue the run in --output"),
@@ -51,6 +57,10 @@ def train(
     """Train a velocity-conditioned policy against the motion critic.
 
     Config precedence: defaults < --preset < --config < explicit flags < --set."""
+    if nproc > 1 and "WORLD_SIZE" not in os.environ:
+        _launch(nproc)  # does not return
+    if int(os.environ.get("RANK", "0")) > 0:  # one rank speaks: rank 0
+        console.quiet = err_console.quiet = True
     check_output(output, resume)  # a refusal before the config line and the progress bar
     over = parse_overrides(set_)
     flags: dict = {}
@@ -97,3 +107,17 @@ def train(
                   f"{res['checkpoint']}")
     if summary:
         write_json(summary, res)
+
+
+def _launch(nproc: int) -> None:
+    """Run this same command under torchrun with `nproc` ranks (single node; for several
+    nodes run torchrun yourself: docs/training.md) and exit with its status."""
+    args = [a for i, a in enumerate(sys.argv[1:]) if not _is_nproc(sys.argv[1:], i)]
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone",
+           f"--nproc-per-node={nproc}", "-m", "hmimic", *args]
+    raise typer.Exit(subprocess.call(cmd))
+
+
+def _is_nproc(argv: list[str], i: int) -> bool:
+    a = argv[i]
+    return a == "--nproc" or a.startswith("--nproc=") or (i > 0 and argv[i - 1] == "--nproc")

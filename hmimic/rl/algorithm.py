@@ -37,6 +37,7 @@ from hmimic.rl.critic import (
     heldout_rates,
     style_reward,
 )
+from hmimic.rl.distributed import Comm, rank_seed
 from hmimic.rl.networks import ActorCritic, Normalizer
 from hmimic.rl.ppo import ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
@@ -62,9 +63,15 @@ class ReturnScaler:
         self.ret = np.zeros(n)
         self.mean, self.var, self.count = 0.0, 1.0, 1e-4
 
-    def scale(self, r: np.ndarray, done: np.ndarray) -> np.ndarray:
+    def scale(self, r: np.ndarray, done: np.ndarray, comm: Comm | None = None) -> np.ndarray:
+        """r / std of the discounted return; with a distributed `comm` the batch is every
+        rank's environments."""
         self.ret = self.ret * self.gamma + r
-        b_mean, b_var, b = float(self.ret.mean()), float(self.ret.var()), len(self.ret)
+        if comm is not None and comm.distributed:
+            n, m, v = comm.moments(torch.as_tensor(self.ret, dtype=torch.float64)[:, None])
+            b_mean, b_var, b = float(m[0]), float(v[0]), n
+        else:
+            b_mean, b_var, b = float(self.ret.mean()), float(self.ret.var()), len(self.ret)
         delta, total = b_mean - self.mean, self.count + b
         self.var = (self.var * self.count + b_var * b + delta**2 * self.count * b / total) / total
         self.mean, self.count = self.mean + delta * b / total, total
@@ -96,8 +103,11 @@ class AmpPpo:
                  priv_dim: int = 0, style_dim: int = 0,
                  reference: TransitionSource | None = None,
                  style_groups: dict[str, slice] | None = None,
-                 mirror: MirrorMaps | None = None):
+                 mirror: MirrorMaps | None = None, comm: Comm | None = None):
         self.cfg, self.device = cfg, torch.device(cfg.runner.device)
+        # data parallel: every rank its own environments and sampling streams, the networks
+        # and their updates the same on all (hmimic.rl.distributed)
+        self.comm = comm or Comm()
         if cfg.ppo.symmetry_loss > 0 and mirror is None:
             raise ValueError("symmetry_loss > 0 needs the robot's mirror maps")
         self.mirror = mirror  # left-right maps of observations and actions (symmetry loss)
@@ -130,8 +140,9 @@ class AmpPpo:
                                       self.device, obs_dim + priv_dim if priv_dim else 0)
         self.buffer = TransitionBuffer(cfg.critic.buffer_size if self.amp else 1,
                                        max(self.dim_x, 1), self.device)
-        self.gen = torch.Generator().manual_seed(cfg.runner.seed)
-        self.np_rng = np.random.default_rng(cfg.runner.seed)
+        own = rank_seed(cfg.runner.seed, self.comm.rank)
+        self.gen = torch.Generator().manual_seed(own)
+        self.np_rng = np.random.default_rng(own)
         self.ppo = cfg.ppo
         self.returns = ReturnScaler(num_envs, cfg.ppo.gamma) if cfg.ppo.normalize_returns else None
         self.compiled = cfg.runner.compile and _can_compile()
@@ -151,14 +162,14 @@ class AmpPpo:
             return o
         p = self.t(priv)
         if update:
-            self.priv_norm.update(p)
+            self.priv_norm.update(p, self.comm)
         return torch.cat([o, self.priv_norm(p)], dim=-1)
 
     def act(self, obs: np.ndarray, priv: np.ndarray | None = None) -> np.ndarray:
         """Sample actions (policy units) for raw observations; remembers the step for
         `process_step`. `priv`: privileged value inputs (asymmetric actor-critic)."""
         obs_t = self.t(obs)
-        self.obs_norm.update(obs_t)
+        self.obs_norm.update(obs_t, self.comm)
         o = self.obs_norm(obs_t)
         c = self._critic_input(o, priv, update=True)
         with torch.no_grad():
@@ -209,7 +220,7 @@ class AmpPpo:
         o, a, logp, value, c = self._pending
         r_np = reward.cpu().numpy() if isinstance(reward, torch.Tensor) else np.asarray(reward)
         if self.returns is not None:
-            r_np = self.returns.scale(r_np.astype(np.float64), done)
+            r_np = self.returns.scale(r_np.astype(np.float64), done, self.comm)
         r = self.t(r_np) if self.returns is not None or not isinstance(reward, torch.Tensor) \
             else reward
         v_end = value
@@ -235,7 +246,8 @@ class AmpPpo:
     def update(self) -> dict[str, float]:
         """PPO epochs, then the motion critic's minibatches; raises on a non-finite loss."""
         ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss,
-                         self._symmetry if self.mirror is not None else None)
+                         self._symmetry if self.mirror is not None else None,
+                         self.comm if self.comm.distributed else None)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
         if self.cfg.policy.min_action_std is not None:  # the exploration floor
@@ -262,13 +274,16 @@ class AmpPpo:
             ref = self.t(self.conditioned(*self.reference.sample_labelled_transitions(
                 self.np_rng, cfg.critic.batch, cfg.critic.history)))
             gen = self.buffer.sample(cfg.critic.batch, self.gen)
-            self.critic.norm.update(torch.cat([ref, gen]))
+            self.critic.norm.update(torch.cat([ref, gen]), self.comm)
             loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)
             if not torch.isfinite(loss):
                 raise FloatingPointError("critic loss is not finite")
             self.critic_opt.zero_grad()
             loss.backward()
+            self.comm.mean_grads(self.critic.net.parameters())
             self.critic_opt.step()
+        if stats and self.comm.distributed:  # the running means of D: every rank's
+            stats = {k: self.comm.mean_float(v) for k, v in stats.items()}
         if stats:
             self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
             self.d_gen_mean = 0.9 * self.d_gen_mean + 0.1 * stats["d_gen_mean"]
@@ -281,8 +296,16 @@ class AmpPpo:
 
     def reseed(self, seed: int, iteration: int, attempt: int) -> None:
         """New (still seed-determined) sampling streams, e.g. for a retry after a rollback."""
+        seed = rank_seed(seed, self.comm.rank)
         self.gen.manual_seed(seed * 1_000_003 + iteration * 101 + attempt)
         self.np_rng = np.random.default_rng([seed, iteration, attempt])
+
+    def checksum(self) -> tuple[float, ...]:
+        """Sums of the networks' weights and of the normalisers' statistics: equal on every
+        rank of a data-parallel run (a check that they have not drifted apart)."""
+        parts = (self.ac, self.critic, self.obs_norm, self.priv_norm)
+        return tuple(float(sum(t.double().sum() for t in m.state_dict().values()))
+                     for m in parts)
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:

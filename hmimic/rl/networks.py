@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import torch
 from torch import nn
@@ -36,11 +37,16 @@ class Normalizer(nn.Module):
         self._inv_std: torch.Tensor | None = None  # cache, dropped whenever var changes
 
     @torch.no_grad()
-    def update(self, x: torch.Tensor) -> None:
-        b = float(x.shape[0])
-        if b == 0:
-            return
-        mean, var = x.mean(0), x.var(0, unbiased=False)
+    def update(self, x: torch.Tensor, comm: Any = None) -> None:
+        """Merge a batch's moments; with a distributed `comm` (hmimic.rl.distributed) the
+        batch is every rank's, so the statistics stay the same on all of them."""
+        if comm is not None and comm.distributed:
+            b, mean, var = comm.moments(x)
+        else:
+            b = float(x.shape[0])
+            if b == 0:
+                return
+            mean, var = x.mean(0), x.var(0, unbiased=False)
         total = self.count + b
         delta = mean - self.mean
         self.mean += delta * b / total

@@ -18,6 +18,7 @@ import torch
 from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.algorithm import AmpPpo
 from hmimic.rl.config import TrainConfig
+from hmimic.rl.distributed import Comm
 from hmimic.rl.symmetry import MirrorMaps
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ReferenceMotions
@@ -30,7 +31,8 @@ Metrics = dict[str, Any]
 class Runner:
     def __init__(self, env: VecEnv, reference: ReferenceMotions, cfg: TrainConfig,
                  stand_q: np.ndarray, action_offset_q: np.ndarray | None = None,
-                 action_scale_q: np.ndarray | None = None, mirror: MirrorMaps | None = None):
+                 action_scale_q: np.ndarray | None = None, mirror: MirrorMaps | None = None,
+                 comm: Comm | None = None):
         torch.set_num_threads(cfg.runner.torch_threads)
         self.env, self.ref, self.cfg = env, reference, cfg
         self.stand_q = stand_q
@@ -43,7 +45,8 @@ class Runner:
         groups = env.style_spec.slices()  # per-group separation in the critic metrics
         self.alg = AmpPpo(cfg, env.obs_spec.size, env.nu, env.n,
                           style_dim if cfg.policy.privileged_critic else 0, style_dim, reference,
-                          groups, mirror)
+                          groups, mirror, comm)
+        self.comm = self.alg.comm
         self.weights = reward_weights(cfg.env.rewards, with_style=True)
         self.iteration, self.samples = 0, 0
         self.metrics: list[Metrics] = []
@@ -129,7 +132,7 @@ class Runner:
         t1 = time.perf_counter()
         upd = self.alg.update()
         t2 = time.perf_counter()
-        n = self.env.n * self.cfg.runner.steps_per_env
+        n = self.env.n * self.cfg.runner.steps_per_env * self.comm.world  # every rank's
         self.iteration += 1
         self.samples += n
         m = {"iteration": self.iteration, "samples": self.samples, **roll, **upd,
@@ -164,7 +167,7 @@ class Runner:
                 continue
             if on_iteration:
                 on_iteration(m)
-            stop = should_stop is not None and should_stop()
+            stop = self.comm.any(should_stop is not None and should_stop())  # together
             every = self.cfg.runner.checkpoint_every
             if self.iteration % every == 0 or self.iteration == end or stop:
                 rollbacks = 0
@@ -195,6 +198,26 @@ class Runner:
             self.alg.mirror = self.alg.mirror.with_actions(self.action_offset_q,
                                                            self.action_scale_q)
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
+
+    def local_state(self) -> dict[str, Any]:
+        """What this rank owns (data parallel): its environments, their observations and
+        histories, its sampling streams, return scaler and replay buffer; the rest of the
+        state is the same on every rank."""
+        a = self.alg.state_dict()
+        data, pos = self.alg.buffer_state()
+        return {"env": self.env.get_state(), "obs": self.obs, "hist": self.hist,
+                "ep_len": self.ep_len, "priv": self.priv, "gen": a["gen"],
+                "np_rng": a["np_rng"], "return_scaler": a.get("return_scaler"),
+                "buffer": {"data": data, "pos": pos}, "checksum": self.alg.checksum()}
+
+    def load_local_state(self, s: dict[str, Any]) -> None:
+        self.env.set_full_state(s["env"])
+        self.obs, self.hist, self.ep_len, self.priv = s["obs"], s["hist"], s["ep_len"], s["priv"]
+        self.alg.gen.set_state(s["gen"])
+        self.alg.np_rng.bit_generator.state = s["np_rng"]
+        if self.alg.returns is not None and s["return_scaler"] is not None:
+            self.alg.returns.load(s["return_scaler"])
+        self.alg.load_buffer_state(s["buffer"]["data"], s["buffer"]["pos"])
 
     def snapshot(self) -> dict[str, Any]:
         return {"alg": self.alg.snapshot(), "runner": {

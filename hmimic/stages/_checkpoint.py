@@ -95,13 +95,25 @@ def _gait_period(state: dict[str, Any]) -> float | None:
     return ((cfg.get("env") or {}).get("gait") or {}).get("clock_period_s")
 
 
-def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | None) -> None:
-    """The replay buffer (tagged with its iteration), then the checkpoint: a kill between the
-    two leaves a buffer newer than the checkpoint, which the resume detects and says."""
+def ranks_path(path: Path) -> Path:
+    """Beside a data-parallel run's checkpoint: what each rank owns (hmimic.rl.runner
+    `local_state`: its environments, sampling streams, return scaler, replay buffer)."""
+    return path.with_name(path.stem + ".ranks.pt")
+
+
+def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | None,
+                    ranks: list[dict[str, Any]] | None = None) -> None:
+    """The replay buffer (tagged with its iteration) and, for a data-parallel run, every
+    rank's own state, then the checkpoint: a kill between them leaves the first newer than
+    the checkpoint, which the resume detects and says."""
     data, pos = runner.alg.buffer_state()
     with atomic_path(buffer_path(path)) as tmp:
         torch.save({"iteration": runner.iteration, "data": data, "pos": pos}, tmp)
-    state = runner.state_dict() | ({"robot": robot_record} if robot_record else {})
+    if ranks is not None:
+        with atomic_path(ranks_path(path)) as tmp:
+            torch.save({"iteration": runner.iteration, "ranks": ranks}, tmp)
+    state = runner.state_dict() | ({"robot": robot_record} if robot_record else {}) | {
+        "world": runner.comm.world}
     with atomic_path(path) as tmp:
         torch.save(state, tmp)
 
@@ -129,6 +141,12 @@ def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = N
     s = state if state is not None else read_checkpoint(path, runner.cfg.runner.device)
     _adopt_narrower_critic(runner, s)
     runner.load_state_dict(s)
+    world = int(s.get("world", 1))
+    if world != runner.comm.world:
+        raise InputFileError(path, f"trained on {world} rank(s); resume it with --nproc "
+                             f"{world} (this run has {runner.comm.world})")
+    if world > 1:
+        return _load_rank(runner, path)
     bp = buffer_path(path)
     if not bp.is_file():
         return False
@@ -138,6 +156,19 @@ def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = N
             return False
         saved = (saved["data"], saved["pos"])
     runner.alg.load_buffer_state(*saved)
+    return True
+
+
+def _load_rank(runner: Runner, path: Path) -> bool:
+    """A data-parallel rank's own state from the ranks file, when it is of the checkpoint's
+    iteration (else False: the resume is not exact)."""
+    rp = ranks_path(path)
+    if not rp.is_file():
+        return False
+    saved = torch.load(rp, map_location=runner.cfg.runner.device, weights_only=False)
+    if saved["iteration"] != runner.iteration:
+        return False
+    runner.load_local_state(saved["ranks"][runner.comm.rank])
     return True
 
 

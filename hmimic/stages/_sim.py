@@ -13,6 +13,7 @@ from hmimic.io.artifacts import atomic_path
 from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geometry
 from hmimic.rl.actions import action_scale_q
 from hmimic.rl.config import TrainConfig
+from hmimic.rl.distributed import Comm, rank_seed
 from hmimic.rl.runner import Runner
 from hmimic.rl.symmetry import MirrorMaps
 from hmimic.robot.model import RobotModel
@@ -140,15 +141,16 @@ def make_env(cfg: EnvConfig, robot: RobotModel, model: mujoco.MjModel,
 
 
 def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
-                 index: Path) -> Runner:
+                 index: Path, comm: Comm | None = None) -> Runner:
     """The simulated robot (None: the index's), the reference motions of `index`, the envs
-    and the trainer."""
+    and the trainer; with a distributed `comm`, this rank's envs (its own seed)."""
     reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
     rm, model, _ = load_sim(robot or index_robot(index), cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.runner.seed)
     if cfg.env.reference.mirror:
         reference = with_mirrored(reference, model)
-    env = make_env(cfg.env, rm, model, reference, cfg.runner.seed)
+    env = make_env(cfg.env, rm, model, reference,
+                   rank_seed(cfg.runner.seed, comm.rank if comm is not None else 0))
     offset = reference.mean_joint_positions() \
         if cfg.policy.action_offset == "reference_mean" else None
     try:
@@ -158,7 +160,7 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
         raise ConfigError(f"train config: {e}") from None
     mirror = symmetry_maps(model, env, rm.stand_q() if offset is None else offset, scale,
                            cfg.runner.device) if cfg.ppo.symmetry_loss > 0 else None
-    return Runner(env, reference, cfg, rm.stand_q(), offset, scale, mirror)
+    return Runner(env, reference, cfg, rm.stand_q(), offset, scale, mirror, comm)
 
 
 def symmetry_maps(model: mujoco.MjModel, env: VecEnv, offset_q: np.ndarray,

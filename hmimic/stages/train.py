@@ -16,6 +16,7 @@ from hmimic.errors import ConfigError, InputFileError
 from hmimic.io.artifacts import atomic_path, make_meta, write_json
 from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.config import PRESETS, TrainConfig, migrate_train_config
+from hmimic.rl.distributed import Comm, from_env, rank_device
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.stages._checkpoint import (
@@ -93,7 +94,8 @@ def read_metrics(out: Path) -> list[dict[str, Any]]:
     return sorted(rows, key=lambda m: m["iteration"])
 
 
-def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> TrainConfig:
+def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None,
+                    lead: bool = True) -> TrainConfig:
     """The run's stored config (migrated), with a curriculum step's overrides on top."""
     if not (out / "checkpoint.pt").is_file():
         raise ConfigError(f"--resume: no checkpoint in {out}")
@@ -104,7 +106,7 @@ def _resumed_config(out: Path, resume_overrides: dict[str, Any] | None) -> Train
         raise InputFileError(out / "config.json", f"field 'config': not a training config "
                              f"({e})") from None
     cfg = resolve(TrainConfig, base=data, sets=resume_overrides, source=str(out / "config.json"))
-    if resume_overrides:
+    if resume_overrides and lead:
         saved.setdefault("resumed_with", []).append(resume_overrides)
         saved["config"] = cfg.model_dump(mode="json")
         write_json(out / "config.json", saved)
@@ -185,6 +187,15 @@ def _write_new_run(out: Path, cfg: TrainConfig, robot: ResolvedRobot, index: Pat
         **({"init_from": lineage} if lineage is not None else {})})
 
 
+def _on_rank_devices(cfg: TrainConfig, comm: Comm) -> TrainConfig:
+    """Data parallel on GPUs: each rank's networks and physics on its own GPU."""
+    dev, env_dev = rank_device(cfg.runner.device, comm), rank_device(cfg.env.device, comm)
+    if (dev, env_dev) == (cfg.runner.device, cfg.env.device):
+        return cfg
+    return cfg.model_copy(update={"runner": cfg.runner.model_copy(update={"device": dev}),
+                                  "env": cfg.env.model_copy(update={"device": env_dev})})
+
+
 def train_hours(metrics: list[dict[str, Any]]) -> float:
     """A run's training time [h]: its iterations' collect + update time (what model cards
     count in a lineage), without checkpoints, evaluation or start-up."""
@@ -195,25 +206,37 @@ def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
            on_iteration: Callable[[dict[str, Any]], None] | None,
            max_hours: float | None = None) -> tuple[bool, bool]:
     """Train for `iterations` with TensorBoard and checkpoints, or until the run's training
-    time reaches `max_hours`; (Ctrl-C stopped it, the time budget stopped it)."""
+    time reaches `max_hours`; (Ctrl-C stopped it, the time budget stopped it). Data parallel:
+    rank 0 writes the metrics, TensorBoard and the checkpoint, with every rank's own state
+    gathered into it; the ranks stop together."""
+    comm, lead = runner.comm, runner.comm.rank == 0
     spent = [train_hours(runner.metrics)]
-    if max_hours is not None and spent[0] >= max_hours:
+    if comm.any(max_hours is not None and spent[0] >= max_hours):
         return False, True
-    tb = TensorBoardLog(out)
+    tb = TensorBoardLog(out) if lead else None
 
     def each(m: dict[str, Any]) -> None:
         spent[0] += train_hours([m])
-        tb.log(m)
-        if on_iteration:
+        if tb is not None:
+            tb.log(m)
+        if on_iteration and lead:
             on_iteration(m)
 
     def over_budget() -> bool:
         return max_hours is not None and spent[0] >= max_hours
 
     def checkpoint(r: Runner) -> None:  # metrics first: a kill leaves them ahead, never behind
-        write_metrics(r, out)
-        save_checkpoint(r, out / "checkpoint.pt", record)
-        tb.flush()
+        ranks = comm.gather(r.local_state()) if comm.distributed else None
+        if ranks is not None and len({x["checksum"] for x in ranks}) > 1:
+            sums = [x["checksum"] for x in ranks]
+            raise RuntimeError(f"data-parallel ranks drifted apart at iteration {r.iteration} "
+                               f"(network and normaliser checksums {sums})")
+        if lead:
+            write_metrics(r, out)
+            save_checkpoint(r, out / "checkpoint.pt", record, ranks)
+            assert tb is not None
+            tb.flush()
+        comm.barrier()
 
     stop = _StopOnInterrupt()
     try:
@@ -221,9 +244,11 @@ def _learn(runner: Runner, out: Path, record: dict[str, Any], iterations: int,
             runner.learn(iterations, each, checkpoint,
                          should_stop=lambda: stop.requested() or over_budget())
     finally:
-        tb.close()
-    write_metrics(runner, out)
-    return stop.requested(), over_budget()
+        if tb is not None:
+            tb.close()
+    if lead:
+        write_metrics(runner, out)
+    return comm.any(stop.requested()), comm.any(over_budget())
 
 
 def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
@@ -234,10 +259,18 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
               init_from: Path | None = None, max_hours: float | None = None) -> dict[str, Any]:
     if resume and init_from is not None:
         raise ConfigError("--init-from starts a new run; --resume continues one: give one")
+    comm = from_env(cfg.runner.device)  # torchrun's group, or the one process
+    lead = comm.rank == 0
+    cfg = _on_rank_devices(cfg, comm)
     if resume:
-        cfg = _resumed_config(out, resume_overrides)
-    robot, state = _robot_and_state(out, cfg, robot_ref, index, resume, init_from)
-    runner = build_runner(cfg, robot, index)
+        cfg = _resumed_config(out, resume_overrides, lead)
+    if lead:  # rank 0 holds the run folder (and clears a killed run's temporary files)
+        robot, state = _robot_and_state(out, cfg, robot_ref, index, resume, init_from)
+    comm.barrier()
+    if not lead:
+        robot, state = _robot_and_state.__wrapped__(out, cfg, robot_ref, index, resume,
+                                                    init_from)
+    runner = build_runner(cfg, robot, index, comm)
     record = robot_record(load_model(robot))
     notes: list[str] = []
     lineage = None
@@ -250,7 +283,7 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
         if on_note:
             for n in notes:
                 on_note(n)
-    else:
+    elif lead:
         _write_new_run(out, cfg, robot, index, record, lineage, init_from)
     t0, samples0, n_before = time.perf_counter(), runner.samples, len(runner.metrics)
     interrupted, budget = _learn(runner, out, record, iterations, on_iteration, max_hours)

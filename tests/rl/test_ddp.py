@@ -8,6 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
@@ -101,3 +102,53 @@ def test_one_process_is_not_reduced():
     x = torch.randn(10)
     assert not c.distributed and c.mean(x) is x
     torch.testing.assert_close(c.normalize(x), (x - x.mean()) / (x.std() + 1e-8))
+
+
+def _moments_rank(rank: int, init: str, out: str) -> None:
+    from hmimic.rl.algorithm import ReturnScaler
+    from hmimic.rl.networks import Normalizer
+
+    dist.init_process_group("gloo", init_method=init, rank=rank, world_size=2)
+    torch.set_num_threads(1)
+    x, r = _halves()
+    norm, scaler = Normalizer(OBS), ReturnScaler(len(r[rank]) // 2, 0.99)
+    for i in range(2):  # two batches, merged into the running moments
+        norm.update(x[rank][i], TorchComm())
+    scaled = [scaler.scale(r[rank][j::2].numpy(), np.zeros(len(r[rank]) // 2, bool), TorchComm())
+              for j in range(2)]
+    if rank == 0:
+        torch.save({"mean": norm.mean, "var": norm.var, "count": norm.count,
+                    "scaled": scaled[-1], "ret_var": scaler.var}, out)
+    dist.destroy_process_group()
+
+
+def _halves() -> tuple[list[list[torch.Tensor]], list[torch.Tensor]]:
+    g = torch.Generator().manual_seed(1)
+    x = [[torch.randn(8 + 4 * r, OBS, generator=g) * (r + 1) + r for _ in range(2)]
+         for r in range(2)]
+    return x, [torch.randn(16, generator=g, dtype=torch.float64) for _ in range(2)]
+
+
+def test_the_normalisers_see_every_ranks_batch():
+    """The observation normaliser's and the return scaler's moments over 2 ranks equal one
+    process's over both ranks' batches (unequal batch sizes per rank for the normaliser)."""
+    from hmimic.rl.algorithm import ReturnScaler
+    from hmimic.rl.networks import Normalizer
+
+    x, r = _halves()
+    norm = Normalizer(OBS)
+    for i in range(2):
+        norm.update(torch.cat([x[0][i], x[1][i]]))
+    scaler = ReturnScaler(16, 0.99)
+    both = [np.concatenate([r[0][j::2].numpy(), r[1][j::2].numpy()]) for j in range(2)]
+    scaled = [scaler.scale(b, np.zeros(16, bool)) for b in both]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = str(Path(tmp) / "rank0.pt")
+        os.environ.pop("WORLD_SIZE", None)
+        mp.spawn(_moments_rank, args=(f"file://{tmp}/store", out), nprocs=2, join=True)
+        two = torch.load(out, weights_only=False)
+    torch.testing.assert_close(two["mean"], norm.mean, atol=1e-6, rtol=1e-6)
+    torch.testing.assert_close(two["var"], norm.var, atol=1e-6, rtol=1e-6)
+    assert float(two["count"]) == float(norm.count) == 40
+    np.testing.assert_allclose(two["scaled"], scaled[-1][:8], rtol=1e-12)
+    assert abs(two["ret_var"] - scaler.var) <= 1e-12 * scaler.var
