@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test test-warp lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
+.PHONY: setup venv-build test test-warp gpu-check gpu-wheels lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -42,6 +42,27 @@ test: $(STAMP)
 test-warp: $(STAMP)
 	$(BIN)/pip install -q -e '.[gpu]' -c constraints.txt
 	HMIMIC_DATA=$(DATA) $(BIN)/pytest -q tests_warp
+
+
+# One GPU's numbers (issue 42), at most about 5 minutes once installed, offline: on the GPU
+# machine (its own CUDA torch kept: hmimic goes in without dependencies), the rest from a
+# folder of wheels made beforehand on a networked machine of the same Python
+# (`make gpu-wheels WHEELS=wheels`). Writes benchmarks/gpu/HOST.json part by part
+# (pipelines/gpu_check.py; `--quick --device cpu` checks the script on a CPU).
+GPU_PY ?= python3
+WHEELS ?= wheels
+gpu-wheels:
+	$(BIN)/pip download -d $(WHEELS) --only-binary=:all: mujoco-warp==4.1.0 warp-lang==1.20.1 \
+	  'mujoco>=3.1' 'numpy>=1.26,<3' scipy pandas pyarrow typer rich pydantic pyyaml matplotlib \
+	  casadi pin tensorboard pot onnxruntime
+gpu-check:
+	$(GPU_PY) -m pip install --no-index --find-links $(WHEELS) mujoco-warp==4.1.0 warp-lang==1.20.1 \
+	  'mujoco>=3.1' scipy pandas pyarrow typer rich pydantic pyyaml matplotlib casadi pin \
+	  tensorboard pot onnxruntime
+	$(GPU_PY) -m pip install --no-index --no-deps --no-build-isolation -e .
+	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(GPU_PY) -m hmimic \
+	  retarget $(DATA)/mocap/*.bvh --keep-flagged --jobs 4
+	HMIMIC_DATA=$(DATA) $(GPU_PY) pipelines/gpu_check.py --out benchmarks/gpu/$$(hostname).json
 
 lint: $(STAMP)
 	$(BIN)/ruff check hmimic tests tests_warp pipelines

@@ -76,13 +76,18 @@ def sim(envs: int = typer.Option(64, "--envs", min=1, help="Number of environmen
                                        "nominal physics)"),
         pool: int = typer.Option(0, "--pool", min=0, help="With --randomize: K shared model "
                                  "variants (0: one copy per environment)"),
+        backend: str = typer.Option("mujoco", "--backend", help="Physics: mujoco (C, CPU "
+                                    "threads) or warp (MuJoCo Warp; the optional extra .[gpu])"),
+        device: str = typer.Option("cpu", "--device", help="--backend warp: the Warp device "
+                                   "(cpu, cuda, cuda:N)"),
         robot: str = typer.Option(None, "--robot", help=ROBOT_HELP_NO_INPUT),
         summary: Path = typer.Option(None, "--summary", help="Write the results as JSON"),
         data_dir: Path = typer.Option(None, "--data-dir", help=DATA_DIR_HELP)) -> None:
     """Env policy steps/s against raw batched MuJoCo stepping of the nominal model."""
     from hmimic.stages.bench import bench_sim
 
-    res = bench_sim(resolve_robot(robot, data_dir), envs, seconds, threads, randomize, pool)
+    res = bench_sim(resolve_robot(robot, data_dir), envs, seconds, threads, randomize, pool,
+                    backend=backend, device=device)
     what = (f"randomised per episode + pushes, {'pool of ' + str(pool) if pool else 'a copy'}"
             f"{' per env' if not pool else ''}" if randomize else "nominal")
     t = Table(title=f"sim ({what}): {envs} envs, {threads} threads, {res['substeps']} x "
@@ -93,6 +98,10 @@ def sim(envs: int = typer.Option(64, "--envs", min=1, help="Number of environmen
     if randomize:
         cols += ["raw same-physics steps/s", "ratio"]
         row += [f"{res['raw_same_physics_steps_per_s']:,.0f}", f"{res['ratio_same_physics']:.2f}"]
+    if backend == "warp":
+        cols[1] = f"raw C MuJoCo ({res['raw_nominal_threads']} threads)"
+        cols += [f"raw Warp ({device}) steps/s", "ratio"]
+        row += [f"{res['raw_backend_steps_per_s']:,.0f}", f"{res['ratio_backend']:.2f}"]
     for col in cols:
         t.add_column(col, justify="right")
     t.add_row(*row)

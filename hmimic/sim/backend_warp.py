@@ -59,6 +59,10 @@ class WarpRollout:
             self.m = mjw.put_model(model)
             self.d = mjw.put_data(model, mujoco.MjData(model), nworld=n,
                                   nconmax=NCONMAX, njmax=4 * NCONMAX + 2 * model.nv)
+        # on a CUDA device the substeps run as one captured CUDA graph (captured at the first
+        # step, after Warp has compiled its kernels; plain launches where capture fails)
+        self.graph: Any = None
+        self.capture = bool(wp.get_device(device).is_cuda)
 
     def _put(self, dst: Any, src: Array) -> None:
         dst.assign(self.wp.array(np.ascontiguousarray(src, dtype=np.float32),
@@ -75,12 +79,32 @@ class WarpRollout:
             self._put(self.d.qpos, state[:, 1:1 + nq])
             self._put(self.d.qvel, state[:, 1 + nq:1 + nq + nv])
             self._put(self.d.ctrl, ctrl)
-            for _ in range(self.substeps):
-                self.mjw.step(self.m, self.d)
+            self._substeps()
             out = np.concatenate([self.d.time.numpy()[:, None], self.d.qpos.numpy(),
                                   self.d.qvel.numpy()], axis=1).astype(np.float64)
             sens = self.d.sensordata.numpy().astype(np.float64)
         return out, sens
+
+    def _substeps(self) -> None:
+        if self.graph is not None:
+            self.wp.capture_launch(self.graph)
+            return
+        if self.capture:
+            self.capture = False  # one try
+            try:
+                with self.wp.ScopedCapture(device=self.device) as cap:
+                    for _ in range(self.substeps):
+                        self.mjw.step(self.m, self.d)
+                self.graph = cap.graph
+                self.wp.capture_launch(self.graph)
+                return
+            except Exception as e:  # noqa: BLE001 - a driver without graph support
+                import warnings
+
+                warnings.warn(f"env.backend warp: CUDA graph capture failed ({e}); stepping "
+                              "with plain kernel launches", stacklevel=2)
+        for _ in range(self.substeps):
+            self.mjw.step(self.m, self.d)
 
     def forward(self, model: mujoco.MjModel, state: Array) -> Array:
         """Sensors of one state (after a reset), by C MuJoCo on the host."""

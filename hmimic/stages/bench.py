@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -105,9 +106,11 @@ def bench_retarget(clip_path: Path, robot_ref: ResolvedRobot, cfg: Any = None) -
 
 def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
                 num_envs: int | None = None, preset: str = "demo",
-                compile_loss: bool | None = None, rounds: int = 5) -> dict[str, Any]:
+                compile_loss: bool | None = None, rounds: int = 5,
+                sets: dict[str, Any] | None = None) -> dict[str, Any]:
     """Training samples/s against env-only stepping of the trainer's own envs (the same
-    randomisation and pushes), in `rounds` interleaved rounds (median); and the update cost."""
+    randomisation and pushes), in `rounds` interleaved rounds (median); and the update cost.
+    `sets`: config overrides (e.g. {"runner": {"device": "cuda"}})."""
     from hmimic.rl.config import PRESETS, TrainConfig
 
     over: dict[str, Any] = {} if compile_loss is None else {"runner": {"compile": compile_loss}}
@@ -115,7 +118,7 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
         over["env"] = {"num_envs": num_envs}
     if preset not in PRESETS:
         raise ConfigError(f"--preset: unknown {preset!r}; valid: {', '.join(PRESETS)}")
-    cfg = resolve(TrainConfig, preset=PRESETS[preset], flags=over)
+    cfg = resolve(TrainConfig, preset=PRESETS[preset], flags=over, sets=sets)
     robot = robot_for_input(robot_ref, index_robot(index), str(index))
     runner = build_runner(cfg, robot, index)
     runner.train_iteration()  # warm-up (and the compile, if any)
@@ -141,44 +144,75 @@ def bench_train(robot_ref: Robot, index: Path, iterations: int = 4,
 
 
 def bench_sim(robot_ref: ResolvedRobot, num_envs: int, seconds: float, nthread: int = 2,
-              randomize: bool = False, pool_size: int = 0, rounds: int = 5) -> dict[str, Any]:
+              randomize: bool = False, pool_size: int = 0, rounds: int = 5,
+              backend: str = "mujoco", device: str = "cpu") -> dict[str, Any]:
     """Env policy steps/s against two limits, measured in interleaved rounds (median; this
     machine's speed drifts): raw `rollout` stepping of the nominal model (one shared model,
     same substeps) and, with `randomize`, raw stepping of the env's own randomised models
     from its states (the same physics without the env around it). `randomize`: new physics
     per episode (2 s episodes, so resets are part of the cost) and base pushes; `pool_size`
-    K shares K variants."""
+    K shares K variants. `backend: warp` steps the env on MuJoCo Warp on `device` (nominal
+    physics only), measured beside the bare Warp stepping and C MuJoCo on every CPU core."""
+    if backend == "warp" and randomize:
+        raise ConfigError("bench sim --backend warp: the Warp backend has no per-environment "
+                          "randomised physics yet; drop --randomize")
     rc = {"enabled": True, "pushes": True, "per_episode": True, "pool_size": pool_size} \
         if randomize else {}
     cfg = EnvConfig.model_validate({"num_envs": num_envs, "nthread": nthread,
-                                    "randomization": rc,
+                                    "randomization": rc, "backend": backend, "device": device,
                                     "episode_length_s": 2.0 if randomize else 20.0})
     robot, model, _ = load_sim(robot_ref, cfg.sim)
     env = make_env(cfg, robot, model, None, seed=0)
     env.reset()
     action = np.tile(robot.stand_q(), (num_envs, 1))
+    cores = os.cpu_count() or 1
     sides = {"env": lambda: env.step(action),
              "raw_nominal": _raw_stepper(model, [model] * num_envs, env.state, action,
-                                         cfg.sim.substeps, nthread)}
+                                         cfg.sim.substeps, cores if backend == "warp"
+                                         else nthread)}
     if randomize:
         sides["raw_same_physics"] = _raw_stepper(model, env.models, env.state, action,
                                                  cfg.sim.substeps, nthread)
-    per_round = seconds / rounds
-    rates: dict[str, list[float]] = {k: [] for k in sides}
-    for _ in range(rounds):
-        for k, fn in sides.items():
-            rates[k].append(_rate(fn, per_round) * num_envs)
-    med = {k: float(np.median(v)) for k, v in rates.items()}
+    if backend == "warp":
+        sides["raw_backend"] = _backend_stepper(env, action)
+    med, rates = _interleaved(sides, seconds, rounds, num_envs)
     out = {"num_envs": num_envs, "nthread": nthread, "substeps": cfg.sim.substeps,
-           "timestep_s": cfg.sim.timestep_s, "rounds": rounds,
-           "env_steps_per_s": med["env"], "raw_policy_steps_per_s": med["raw_nominal"],
+           "timestep_s": cfg.sim.timestep_s, "rounds": rounds, "backend": backend,
+           "device": device, "env_steps_per_s": med["env"],
+           "raw_policy_steps_per_s": med["raw_nominal"],
            "ratio": med["env"] / med["raw_nominal"], "randomize": randomize,
            "pool_size": pool_size, "rates_per_round": rates,
            "state_size": int(mujoco.mj_stateSize(model, STATE_SPEC))}
     if randomize:
         out["raw_same_physics_steps_per_s"] = med["raw_same_physics"]
         out["ratio_same_physics"] = med["env"] / med["raw_same_physics"]
+    if backend == "warp":  # C MuJoCo's raw side ran on every core here
+        out |= {"raw_nominal_threads": cores, "raw_backend_steps_per_s": med["raw_backend"],
+                "ratio_backend": med["env"] / med["raw_backend"]}
     return out
+
+
+def _interleaved(sides: dict[str, Callable[[], Any]], seconds: float, rounds: int,
+                 num_envs: int) -> tuple[dict[str, float], dict[str, list[float]]]:
+    """Median policy steps/s of each side over `rounds` interleaved rounds."""
+    per_round = seconds / rounds
+    rates: dict[str, list[float]] = {k: [] for k in sides}
+    for _ in range(rounds):
+        for k, fn in sides.items():
+            rates[k].append(_rate(fn, per_round) * num_envs)
+    return {k: float(np.median(v)) for k, v in rates.items()}, rates
+
+
+def _backend_stepper(env: Any, action: np.ndarray) -> Callable[[], None]:
+    """The env's own physics backend stepped alone (no observations, rewards or resets)."""
+    state = env.state.copy()
+    models = env.models
+    ctrl = np.asarray(action, dtype=np.float64)
+
+    def step() -> None:
+        out, _ = env.backend.step(models, state, ctrl)
+        state[:] = out
+    return step
 
 
 def _raw_stepper(model: mujoco.MjModel, models: list, state0: np.ndarray, action: np.ndarray,
