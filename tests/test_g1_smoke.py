@@ -9,7 +9,8 @@ from typer.testing import CliRunner
 
 from hmimic.cli.main import app
 
-TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]", "--set",
+TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]",
+        "--set",
         "policy.critic_hidden=[16]", "--set", "critic.hidden=[16]", "--set", "critic.batch=16",
         "--set", "runner.compile=false"]
 

@@ -2,6 +2,7 @@
 same kernels as on a GPU, slowly; needs the optional extra .[gpu]):
 - JAXON and G1 stand under PD from the stand pose on both backends: joint positions within
   1e-3 rad after 0.1 s and 2e-2 rad after 0.5 s (Warp runs in float32), both soles in contact;
+  and JAXON with every environment's physics randomised, the same bounds;
 - the sensors of one mid-stride state of the walker (what observations, style features and
   reward terms read): kinematics within 1e-5, contact forces within 1e-4 of their size;
 - the walker (models/jaxon-walk) for 10 s over 8 environments: the same survival, mean speed
@@ -16,7 +17,6 @@ import pytest
 
 pytest.importorskip("mujoco_warp")
 
-from hmimic.errors import ConfigError  # noqa: E402
 from hmimic.sim.config import SimConfig  # noqa: E402
 from hmimic.sim.env import VecEnv  # noqa: E402
 from hmimic.sim.env_config import EnvConfig  # noqa: E402
@@ -51,13 +51,33 @@ def test_standing_under_pd_agrees_with_c_mujoco(robot_name, data_dir):
     assert (c_soles > 0).all() and (w_soles > 0).all()
 
 
-def test_randomised_models_are_refused_with_the_setting_to_change(data_dir):
+def _randomised(backend: str, steps: int) -> list[np.ndarray]:
+    """JAXON under PD from the stand pose, every environment its own randomised physics
+    (friction, contact damping, joint friction, masses, inertias, armature, gains, motor
+    strength: the training randomisation, drawn from the same seed on both backends)."""
     robot, model, _ = load_sim(resolve_robot("jaxon"), SimConfig())
-    cfg = EnvConfig(num_envs=N, nthread=0, backend="warp", randomization={"enabled": True})
-    env = VecEnv(model, cfg, robot.stand_q(), None, seed=0)
+    cfg = EnvConfig(num_envs=N, nthread=0, backend=backend, device="cpu",
+                    reference_init_prob=0.0,
+                    randomization={"enabled": True, "per_episode": True, "pushes": False})
+    env = VecEnv(model, cfg, robot.stand_q(), None, seed=3)
     env.reset()
-    with pytest.raises(ConfigError, match="randomization.enabled false"):
-        env.step(np.tile(robot.stand_q(), (N, 1)))
+    assert not np.allclose(env.models[0].body_mass, env.models[1].body_mass)
+    target = np.tile(robot.stand_q(), (N, 1))
+    qs = []
+    for _ in range(steps):
+        env.step(target)
+        qs.append(env.qpos[:, 7:].copy())
+    return qs
+
+
+def test_randomised_models_agree_with_c_mujoco():
+    """Per-environment randomised model fields on Warp (batched per world) against C MuJoCo
+    stepping the same randomised models: within 1e-3 rad after 0.1 s, 2e-2 after 0.5 s; and the
+    two environments' physics differ on both."""
+    c, w = _randomised("mujoco", 25), _randomised("warp", 25)
+    assert np.abs(w[4] - c[4]).max() < 1e-3
+    assert np.abs(w[24] - c[24]).max() < 2e-2
+    assert np.abs(c[24][0] - c[24][1]).max() > 1e-3  # the randomisation shows
 
 
 def test_sensors_agree_with_c_mujoco_given_the_same_state(data_dir):

@@ -58,13 +58,14 @@ def host_forward(model: mujoco.MjModel, d: mujoco.MjData, state: Array) -> Array
 
 
 def make_backend(name: str, model: mujoco.MjModel, n: int, substeps: int,
-                 nthread: int, device: str = "cpu") -> Backend:
-    """`mujoco`: CPU MuJoCo (`nthread` threads); `warp`: MuJoCo Warp on `device`
-    (hmimic.sim.backend_warp, the optional extra)."""
+                 nthread: int, device: str = "cpu", per_env_models: bool = False) -> Backend:
+    """`mujoco`: CPU MuJoCo (`nthread` threads; any list of models); `warp`: MuJoCo Warp on
+    `device` (hmimic.sim.backend_warp, the optional extra), `per_env_models`: each
+    environment its own randomised model fields."""
     if name == "mujoco":
         return MujocoRollout(model, n, substeps, nthread)
     if name == "warp":
         from hmimic.sim.backend_warp import WarpRollout
 
-        return WarpRollout(model, n, substeps, device)
+        return WarpRollout(model, n, substeps, device, per_env_models=per_env_models)
     raise ValueError(f"env.backend: unknown backend {name!r} (available: mujoco, warp)")

@@ -4,9 +4,11 @@ Warp device (`env.device`: cpu, cuda, cuda:N), the same two methods as the CPU b
 Needs the optional extra (`pip install -e .[gpu]`: mujoco-warp and warp-lang, pinned to the
 MuJoCo release hmimic runs). Warp computes in float32; the env keeps its float64 state arrays,
 copied to the device and back each policy step (sharing them with torch without copies is the
-next step of this backend). Per-environment randomised models are not supported yet: the
-backend refuses them. The first step of a process compiles Warp's kernels (about a minute on a
-CPU; cached in ~/.cache/warp afterwards)."""
+next step of this backend). Per-environment randomised models (`per_env_models`, set when
+env.randomization is enabled): the fields hmimic's randomisation sets (NOMINAL_FIELDS) are
+batched per world (mujoco_warp's `batch_sizes`) and uploaded from the env's models each policy
+step (a change hook would upload them only at resets). The first step of a process compiles
+Warp's kernels (about a minute on a CPU; cached in ~/.cache/warp afterwards)."""
 
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from numpy.typing import NDArray
 
 from hmimic.errors import ConfigError
 from hmimic.sim.backend import STATE_SPEC, host_forward
+from hmimic.sim.randomization import NOMINAL_FIELDS
 
 Array = NDArray[np.float64]
 #: the full-physics state components this backend carries (MuJoCo's order): the others
@@ -44,7 +47,7 @@ class WarpRollout:
     """`substeps` mujoco_warp steps per policy step for all environments at once."""
 
     def __init__(self, model: mujoco.MjModel, n: int, substeps: int, device: str = "cpu",
-                 state_spec: int = int(STATE_SPEC)):
+                 state_spec: int = int(STATE_SPEC), per_env_models: bool = False):
         try:
             import mujoco_warp as mjw
             import warp as wp
@@ -55,8 +58,10 @@ class WarpRollout:
         self.wp, self.mjw, self.device, self.substeps = wp, mjw, device, substeps
         self.model, self.nq, self.nv = model, model.nq, model.nv
         self.cpu = mujoco.MjData(model)  # forward() of one state (resets)
+        self.per_env = per_env_models
+        batch = {f: n for f in NOMINAL_FIELDS} if per_env_models else None
         with wp.ScopedDevice(device):
-            self.m = mjw.put_model(model)
+            self.m = mjw.put_model(model, batch_sizes=batch)
             self.d = mjw.put_data(model, mujoco.MjData(model), nworld=n,
                                   nconmax=NCONMAX, njmax=4 * NCONMAX + 2 * model.nv)
         # on a CUDA device the substeps run as one captured CUDA graph (captured at the first
@@ -70,11 +75,14 @@ class WarpRollout:
 
     def step(self, models: list[mujoco.MjModel], state: Array, ctrl: Array) -> tuple[Array,
                                                                                      Array]:
-        if any(m is not self.model for m in models):
-            raise ConfigError("env.backend warp: per-environment (randomised) models are not "
-                             "supported yet; set env.randomization.enabled false")
+        if not self.per_env and any(m is not self.model for m in models):
+            raise ConfigError("env.backend warp: this backend was built for one shared model; "
+                             "per-environment models need it built with per_env_models (the "
+                             "env does so when env.randomization.enabled is true)")
         nq, nv = self.nq, self.nv
         with self.wp.ScopedDevice(self.device):
+            if self.per_env:
+                self._upload_models(models)
             self._put(self.d.time, state[:, 0])
             self._put(self.d.qpos, state[:, 1:1 + nq])
             self._put(self.d.qvel, state[:, 1 + nq:1 + nq + nv])
@@ -84,6 +92,13 @@ class WarpRollout:
                                   self.d.qvel.numpy()], axis=1).astype(np.float64)
             sens = self.d.sensordata.numpy().astype(np.float64)
         return out, sens
+
+    def _upload_models(self, models: list[mujoco.MjModel]) -> None:
+        """Each world's randomised fields from its environment's model."""
+        for f in NOMINAL_FIELDS:
+            dst = getattr(self.m, f)
+            src = np.stack([getattr(m, f) for m in models]).astype(np.float32)
+            dst.assign(self.wp.array(src, dtype=dst.dtype, device=self.device))
 
     def _substeps(self) -> None:
         if self.graph is not None:

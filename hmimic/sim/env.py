@@ -99,7 +99,7 @@ class VecEnv:
         self.models = ([copy.copy(model) for _ in range(self.n)]
                        if cfg.randomization.enabled and self.pool is None else [model] * self.n)
         self.backend = make_backend(cfg.backend, model, self.n, cfg.sim.substeps, cfg.nthread,
-                                    cfg.device)
+                                    cfg.device, per_env_models=cfg.randomization.enabled)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.sens = _sensor_slices()
         self.terrain_boxes = terrain_boxes(model)

@@ -14,9 +14,11 @@ from hmimic.cli.main import app
 from hmimic.stages.train import train_hours
 
 runner = CliRunner()
-TINY = ["--num-envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]", "--set",
+TINY = ["--num-envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]",
+        "--set",
         "policy.critic_hidden=[8]", "--set", "critic.hidden=[8]", "--set", "critic.batch=8",
-        "--set", "runner.checkpoint_every=50", "--set", "critic.buffer_size=1000", "--set", "runner.compile=false"]
+        "--set", "runner.checkpoint_every=50", "--set", "critic.buffer_size=1000", "--set",
+        "runner.compile=false"]
 
 
 def _train(index, out, *extra: str) -> dict:

@@ -96,8 +96,9 @@ def test_elbows_flex_and_the_arms_mirror_in_the_walk(retargeted):
 def test_run_stances_come_from_the_human_feet(data_dir, urdf, tmp_path):
     """Every run clip of the manifest that the data holds: the contact labels (the human's own
     ankle and toe joints) give the feet stances of 22-45 % of the clip (mean of both; a short
-    clip holds one or two stances of a foot) with flight phases between, and the pelvis moves without the dips of an unreached foot lock (|a_z| 95th
-    percentile under 20 m/s^2; it was up to 31 with the scaled soles' labels)."""
+    clip holds one or two stances of a foot) with flight phases between, and the pelvis moves
+    without the dips of an unreached foot lock (|a_z| 95th percentile under 20 m/s^2; it was up
+    to 31 with the scaled soles' labels)."""
     from hmimic.stages._sim import clip_arrays
     from hmimic.stages.retarget import load_manifest
 

@@ -13,11 +13,11 @@ def test_action_offset_at_the_reference_mean_travels_to_the_export(sim_model, re
     offset, and the exported policy (the same network) maps a zero actor output to it."""
     import numpy as np
 
-    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._checkpoint import save_checkpoint
     from hmimic.stages._policy import load_policy
     from hmimic.stages._sim import build_runner
+    from tests.rl.params import flat_config
 
     cfg = flat_config(action_offset="reference_mean", steps_per_env=4, actor_hidden=(8,),
                       critic_hidden=(8,), motion_critic_hidden=(8,), critic_batch=8,
@@ -45,11 +45,11 @@ def test_effort_scale_is_per_joint_and_travels_to_the_export(sim_model, retarget
     import pytest
 
     from hmimic.rl.actions import action_scale_q
-    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._checkpoint import save_checkpoint
     from hmimic.stages._policy import load_policy
     from hmimic.stages._sim import build_runner
+    from tests.rl.params import flat_config
 
     np.testing.assert_allclose(action_scale_q("effort", 0.25, np.array([40.0, 17.0]),
                                               np.array([88.0, 5.0])), [0.55, 0.25 * 5 / 17])

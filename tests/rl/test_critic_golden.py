@@ -29,7 +29,8 @@ def _metrics(loss: str, index: Path, out: Path) -> list[dict[str, float]]:
             "--num-envs", "4", "--seed", "3", "--set", "runner.steps_per_env=4",
             "--set", "policy.actor_hidden=[16]", "--set", "policy.critic_hidden=[16]",
             "--set", "critic.hidden=[16]", "--set", "critic.batch=16",
-            "--set", "critic.buffer_size=1000", "--set", "env.nthread=0", "--set", "runner.compile=false"]
+            "--set", "critic.buffer_size=1000", "--set", "env.nthread=0", "--set",
+            "runner.compile=false"]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     df = pd.read_parquet(out / "metrics.parquet")

@@ -84,8 +84,8 @@ def test_a_label_conditioned_critic_needs_commands_drawn_per_label():
 def test_each_environment_knows_the_label_its_command_was_drawn_for(retargeted):
     """env.command_label follows every draw (resets and the periodic resampling): stand
     commands are zero, the others lie in their label's measured speed range."""
-    from hmimic.stages._sim import build_runner
     from hmimic.rl.config import nest_flat
+    from hmimic.stages._sim import build_runner
     from hmimic.stages.train import resolve_config
 
     cfg = resolve_config("demo", None, {}, nest_flat({
@@ -112,8 +112,8 @@ def test_each_environment_knows_the_label_its_command_was_drawn_for(retargeted):
 def test_velocity_error_is_logged_per_commanded_label(retargeted):
     """vel_x_abs_err/<label>: the commanded-minus-measured forward speed over the steps that
     obeyed a command of that label; their step-weighted mean is the overall error."""
-    from hmimic.stages._sim import build_runner
     from hmimic.rl.config import nest_flat
+    from hmimic.stages._sim import build_runner
     from hmimic.stages.train import resolve_config
 
     cfg = resolve_config("demo", None, {}, nest_flat({

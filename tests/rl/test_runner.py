@@ -10,12 +10,12 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
-from tests.rl.params import flat_config
 from hmimic.rl.runner import Runner
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig
 from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
 from hmimic.stages._sim import load_reference
+from tests.rl.params import flat_config
 
 TINY = {"steps_per_env": 4, "actor_hidden": (32, 32), "critic_hidden": (32, 32),
         "motion_critic_hidden": (32,), "critic_batch": 16, "buffer_size": 1000,
@@ -293,7 +293,8 @@ def test_clips_must_be_at_the_policy_rate(sim_model, retargeted):
 
 def test_train_refuses_to_overwrite_a_run_and_bad_counts(urdf, retargeted, tmp_path):
     out = tmp_path / "run"
-    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--set", "runner.steps_per_env=4",
+    args = ["train", "--index", str(retargeted), "--num-envs", "4", "--set",
+            "runner.steps_per_env=4",
             "--set", "policy.actor_hidden=[8]", "--set", "policy.critic_hidden=[8]", "--set",
             "critic.hidden=[8]", "--set", "critic.batch=8", "-o", str(out)]
     assert CliRunner().invoke(app, args + ["--iterations", "1"]).exit_code == 0
@@ -332,7 +333,8 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
     out = tmp_path / "run"
     summ = tmp_path / "s.json"
     cmd = [sys.executable, "-m", "hmimic.cli.main", "train", "--index", str(retargeted),
-           "--num-envs", "4", "--iterations", "100000", "-o", str(out), "--set", "runner.steps_per_env=4",
+           "--num-envs", "4", "--iterations", "100000", "-o", str(out), "--set",
+           "runner.steps_per_env=4",
            "--summary", str(summ),
            "--set", "policy.actor_hidden=[8]", "--set", "policy.critic_hidden=[8]", "--set",
            "critic.hidden=[8]", "--set", "critic.batch=8", "--set",
@@ -359,7 +361,8 @@ def test_ctrl_c_stops_after_a_whole_iteration_and_saves_it(retargeted, tmp_path)
 def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp_path):
     out = tmp_path / "run"
     args = ["train", "--index", str(retargeted), "--num-envs", "4", "--iterations", "1", "-o",
-            str(out), "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]", "--set",
+            str(out), "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]",
+                "--set",
             "policy.critic_hidden=[8]", "--set", "critic.hidden=[8]", "--set", "critic.batch=8",
             "--set", "critic.buffer_size=1000"]
     assert CliRunner().invoke(app, args).exit_code == 0

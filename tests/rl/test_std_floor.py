@@ -7,9 +7,9 @@ import numpy as np
 
 
 def _runner(retargeted, **fields):
-    from tests.rl.params import flat_config
     from hmimic.sim.env_config import EnvConfig
     from hmimic.stages._sim import build_runner
+    from tests.rl.params import flat_config
 
     cfg = flat_config(steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,),
                       motion_critic_hidden=(8,), critic_batch=8, init_std=0.05,

@@ -106,9 +106,9 @@ def test_symmetry_loss_falls_under_its_own_gradient(sim_model):
 def test_training_with_the_symmetry_loss_logs_it_and_resumes(sim_model, retargeted, tmp_path):
     """symmetry_loss > 0: the PPO update logs ppo/symmetry; a checkpoint round trip keeps the
     action map (from the checkpoint's mapping)."""
-    from tests.rl.params import flat_config
     from hmimic.stages._checkpoint import load_checkpoint, save_checkpoint
     from hmimic.stages._sim import build_runner
+    from tests.rl.params import flat_config
 
     cfg = flat_config(symmetry_loss=0.5, steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,),
                       motion_critic_hidden=(8,), critic_batch=8, compile=False,
@@ -121,6 +121,6 @@ def test_training_with_the_symmetry_loss_logs_it_and_resumes(sim_model, retarget
     load_checkpoint(again, tmp_path / "checkpoint.pt")
     assert again.alg.mirror is not None
     torch.testing.assert_close(again.alg.mirror.act_bias, run.alg.mirror.act_bias)
-    off = build_runner(cfg.model_copy(update={"ppo": cfg.ppo.model_copy(update={"symmetry_loss": 0.0})}),
-                       None, retargeted)
+    no_sym = cfg.ppo.model_copy(update={"symmetry_loss": 0.0})
+    off = build_runner(cfg.model_copy(update={"ppo": no_sym}), None, retargeted)
     assert off.alg.mirror is None and "ppo/symmetry" not in off.train_iteration()

@@ -9,10 +9,9 @@ import pytest
 import torch
 
 from hmimic.rl.algorithm import AmpPpo, param_groups
-from tests.rl.params import flat_config
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.ppo import _adapt_lr
-from tests.rl.params import ppo_params
+from tests.rl.params import flat_config, ppo_params
 
 
 def _ac() -> ActorCritic:

@@ -17,7 +17,8 @@ from hmimic.errors import InputFileError
 from hmimic.rl.networks import ActorCritic
 from hmimic.rl.warm_start import mapping_changed, remap_actions
 
-TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]", "--set",
+TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[16]",
+        "--set",
         "policy.critic_hidden=[16]", "--set", "critic.hidden=[8]", "--set", "critic.batch=8",
         "--set", "critic.buffer_size=1000", "--iterations", "1"]
 
@@ -64,7 +65,8 @@ def test_init_from_starts_a_new_run_with_the_same_policy(urdf, retargeted, tmp_p
     _train(["--index", str(retargeted), *TINY, "-o", str(src)])
     new = tmp_path / "new"
     res = _train(["--index", str(retargeted), *TINY, "--init-from", str(src), "--set",
-                  "policy.action_scale=0.5", "--set", "policy.action_offset=reference_mean", "-o", str(new)])
+                  "policy.action_scale=0.5", "--set", "policy.action_offset=reference_mean", "-o",
+                  str(new)])
     assert "warm start from" in res.output
     saved = json.loads((new / "config.json").read_text())
     assert saved["init_from"]["iteration"] == 1 and saved["init_from"]["actions_remapped"]
@@ -72,8 +74,8 @@ def test_init_from_starts_a_new_run_with_the_same_policy(urdf, retargeted, tmp_p
     assert torch.load(new / "checkpoint.pt", weights_only=False)["iteration"] == 1  # restarted
 
     # at the warm start itself (before any update) the targets are the source policy's
-    from hmimic.stages._sim import build_runner
     from hmimic.rl.config import nest_flat
+    from hmimic.stages._sim import build_runner
     from hmimic.stages.train import resolve_config
 
     cfg = resolve_config("demo", None, {"env": {"num_envs": 4}},
@@ -111,8 +113,8 @@ def test_the_motion_critic_is_taken_over_only_under_the_same_loss(urdf, retarget
     """A wgan-sb critic's scores are not bce logits: a loss comparison from one warm start
     starts each other loss's critic afresh, and the lineage says so; so does a critic that
     reads another input (conditioned on the motion label)."""
-    from hmimic.stages._sim import build_runner
     from hmimic.rl.config import nest_flat
+    from hmimic.stages._sim import build_runner
     from hmimic.stages.train import resolve_config, warm_start
 
     src = tmp_path / "src"
@@ -202,9 +204,9 @@ def test_warm_start_std_raises_the_noise_and_keeps_the_mean(urdf, retargeted, tm
     """warm_start_std: every joint's action std at least the floor after the warm start, the
     larger ones and the actor's mean untouched (issue 39: the walker's legs had shrunk to
     0.04-0.06, which pinned the KL rule's rate at lr_min)."""
+    from hmimic.rl.config import nest_flat
     from hmimic.rl.warm_start import raise_std
     from hmimic.stages._sim import build_runner
-    from hmimic.rl.config import nest_flat
     from hmimic.stages.train import resolve_config, warm_start
 
     src = tmp_path / "src"
