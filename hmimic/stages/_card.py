@@ -11,7 +11,7 @@ import pandas as pd
 
 from hmimic.io.artifacts import atomic_path, write_json
 from hmimic.stages._checkpoint import config_from, read_run_json
-from hmimic.stages.protocols.common import bound_split
+from hmimic.stages.protocols import PROTOCOLS
 
 
 def _robot_line(saved: dict[str, Any]) -> str:
@@ -149,91 +149,14 @@ def _metric_lines(df: pd.DataFrame) -> list[str]:
 
 
 _NOT_PROTOCOLS = ("meta", "schema", "timing_s", "push_no_step_bound", "files")
-
-
-def _pct(x: float | None) -> str:
-    return "-" if x is None else f"{100 * x:.0f} %"
-
-
-def _stand_lines(stand: dict[str, Any]) -> list[str]:
-    p, bound = stand["pushes"], stand.get("no_step_bound", {})
-    b = bound.get("bound_m_s", {})
-    ci = stand.get("survival_ci95")  # summaries before the interval was recorded lack it
-    ci_s = f" (95 % interval {_pct(ci[0])} to {_pct(ci[1])})" if ci else ""
-    out = [f"- stand: {_pct(stand['survival'])}{ci_s} of {stand['episodes']} episodes of "
-           f"{stand['seconds']:g} s survived under random pushes (every {p['interval_s'][0]:g}-"
-           f"{p['interval_s'][1]:g} s, up to {p['max_per_axis_m_s']:g} m/s per horizontal axis)"]
-    if b:
-        out[0] += (f"; no-step bound back / forward / sideways {b['back']:.2f} / "
-                   f"{b['forward']:.2f} / {b['left']:.2f} m/s")
-    if "falls_by_bound" in stand:
-        out.append("- stand, falls after a kick: " + bound_split(stand["falls_by_bound"]))
-    return out
-
-
-def _push_lines(push: dict[str, Any]) -> list[str]:
-    out = []
-    for cmd, rows in push.items():
-        if not isinstance(rows, list) or not rows or "survival" not in rows[0]:
-            continue
-        low = [r for r in rows if r["magnitude_m_s"] <= 0.5 + 1e-9]
-        bad = [r for r in low if r["survival"] < 0.95]
-        out.append(f"- push matrix ({cmd}): {len(bad)} of {len(low)} cells up to 0.5 m/s "
-                   f"below 95 % survival; a step in some episode of "
-                   f"{_pct(sum(r['stepped'] > 0 for r in rows) / len(rows))} of its cells")
-    return out
-
-
-def _sweep_lines(sweep: dict[str, Any]) -> list[str]:
-    rows = sweep.get("table", [])
-    if not rows:
-        return []
-    out = ["", "| speed bin [m/s] | alive | falls | tracking error [m/s] | gait | steps/s "
-           "| stride [m] |", "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        f = (r.get("step_freq_hz_l") or 0.0) + (r.get("step_freq_hz_r") or 0.0)
-        stride = "-" if r.get("stride_m") is None else f"{r['stride_m']:.2f}"
-        out.append(f"| {r['bin_m_s']} | {r['envs_alive']} | {r['falls']} | "
-                   f"{r['tracking_error_m_s']:.2f} | {r['gait']} | {f:.2f} | {stride} |")
-    return out
-
-
-def _gait_line(r: dict[str, Any]) -> str:
-    f_ref, f_pol = r.get("step_freq_hz_ref") or 0.0, r.get("step_freq_hz_policy") or 0.0
-    return (f"- gait on {r['clip']} at {r['command_m_s']:.2f} m/s: {r['gait_policy']} (human: "
-            f"{r['gait_ref']}), survived {r['survived']}, step frequency {f_pol:.2f} Hz "
-            f"(human {f_ref:.2f})")
-
-
-def _sim2sim_lines(s2s: dict[str, Any]) -> list[str]:
-    rows = s2s.get("table", [])
-    ok = [r for r in rows if r["survival"] >= 1.0 and r["tracking_error_m_s"] <= 0.2]
-    return [f"- sim2sim: {len(ok)} of {len(rows)} setups pass (survival 1.0, tracking error "
-            "<= 0.2 m/s); failing: " + (", ".join(r["setup"] for r in rows if r not in ok)
-                                         or "none")] if rows else []
-
-
-def _transitions_lines(t: dict[str, Any]) -> list[str]:
-    """Issue 39's transitions protocol: the sweep up and down, the hold, the step sequences and
-    its targets, met or missed."""
-    hold = t["hold"]
-    steps = ", ".join(f"{r['sequence']} {r['survived']}/{r['episodes']}" for r in t["steps"])
-    met = [k for k, v in t.get("targets", {}).items() if v is True]
-    missed = [k for k, v in t.get("targets", {}).items() if v is False]
-    return [f"- transitions: sweep 0 -> {t['v_max']:g} -> 0 m/s, {t['falls']} falls of "
-            f"{len(t['stood_again'])}; mean speed over the top hold "
-            f"{hold['speed_heading_m_s']:.2f} m/s; stood again within 3 s: "
-            f"{t['stood_within_3s']} of {len(t['stood_again'])}; step sequences survived: "
-            f"{steps}; gait changes on the way up: "
-            + (", ".join(f"{x['from']} -> {x['to']} at {x['at_bin_m_s']}"
-                         for x in t["transitions"]) or "none"),
-            f"- issue 39 targets met: {', '.join(met) or 'none'}; missed: "
-            f"{', '.join(missed) or 'none'}"]
+#: the protocols' card lines in the order the card lists them
+CARD_ORDER = ("stand", "push", "gait", "sim2sim", "sweep", "transitions")
 
 
 def _evaluation_lines(run: Path) -> list[str]:
     """Every `evaluation/*.json` (an `hmimic evaluate` summary.json copied into the run
-    folder), rendered from the simulated physics it measured, with its seed."""
+    folder), rendered from the simulated physics it measured, with its seed: each protocol's
+    own card lines (hmimic.stages.protocols), in CARD_ORDER."""
     files = sorted((run / "evaluation").glob("*.json")) if (run / "evaluation").is_dir() else []
     if not files:
         return []
@@ -243,12 +166,9 @@ def _evaluation_lines(run: Path) -> list[str]:
         cfg = d.get("meta", {}).get("config", {})
         lines += ["", f"`evaluation/{f.name}`: seed {cfg.get('seed', '?')}, protocols "
                       f"{', '.join(k for k in d if k not in _NOT_PROTOCOLS)}", ""]
-        lines += _stand_lines(d["stand"]) if "stand" in d else []
-        lines += _push_lines(d["push"]) if "push" in d else []
-        lines += [_gait_line(r) for r in d.get("gait", {}).get("table", [])]
-        lines += _sim2sim_lines(d["sim2sim"]) if "sim2sim" in d else []
-        lines += _sweep_lines(d["sweep"]) if "sweep" in d else []
-        lines += _transitions_lines(d["transitions"]) if "transitions" in d else []
+        for name in CARD_ORDER:
+            if name in d:
+                lines += PROTOCOLS[name].card(d[name])
     return lines
 
 

@@ -91,7 +91,9 @@ def test_stand_support_of_the_committed_jaxon(data_dir):
 
 
 def test_report_and_card_print_the_split_as_counted():
-    from hmimic.stages._card import _stand_lines
+    from hmimic.stages.protocols import PROTOCOLS
+
+    _stand_lines = PROTOCOLS["stand"].card
     from hmimic.stages.protocols.common import bound_bins, bound_split
 
     fb = falls_by_bound(np.array([0.2, 0.9, 1.1]), np.array([False, True, True]))

@@ -125,7 +125,9 @@ def test_all_gait_targets_by_hand() -> None:
 
 
 def test_the_card_renders_a_transitions_summary() -> None:
-    from hmimic.stages._card import _transitions_lines
+    from hmimic.stages.protocols import PROTOCOLS
+
+    _transitions_lines = PROTOCOLS["transitions"].card
 
     t = {"v_max": 3.5, "falls": 1, "stood_again": [{}, {}], "stood_within_3s": 1,
          "hold": {"speed_heading_m_s": 3.31},

@@ -1,5 +1,5 @@
 """One evaluation protocol: its run (the physics into tables, figures and videos written in the
-report folder), its report.md section and its part of summary.json."""
+report folder), its report.md section, its part of summary.json and its model-card lines."""
 
 from __future__ import annotations
 
@@ -18,3 +18,5 @@ class Protocol:
     run: Callable[[Any, Path, Any, Path | None], Result]
     section: Callable[[Result], list[str]]  # report.md lines
     summary: Callable[[Result], Result]  # summary.json keys (usually just the protocol's name)
+    #: its summary.json part -> the model card's lines (hmimic card); none by default
+    card: Callable[[Result], list[str]] = lambda part: []

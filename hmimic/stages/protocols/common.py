@@ -107,3 +107,8 @@ def record_video(ctx: Any, rec: Any, path: Path, env_i: int = 0) -> str:
         raise HmimicError(f"rendering unavailable ({e}); set MUJOCO_GL=egl") from None
     write_video(path, frames, int(round(0.5 / rec.dt_s)))
     return path.name
+
+
+def pct(x: float | None) -> str:
+    """A share as a whole percentage ("-" for none)."""
+    return "-" if x is None else f"{100 * x:.0f} %"

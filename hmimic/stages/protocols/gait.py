@@ -169,7 +169,14 @@ def _summary(r: dict[str, Any]) -> dict[str, Any]:
                      "joint_gaps": json_records(r["joint_gaps"])}}
 
 
+def _gait_line(r: dict[str, Any]) -> str:
+    f_ref, f_pol = r.get("step_freq_hz_ref") or 0.0, r.get("step_freq_hz_policy") or 0.0
+    return (f"- gait on {r['clip']} at {r['command_m_s']:.2f} m/s: {r['gait_policy']} (human: "
+            f"{r['gait_ref']}), survived {r['survived']}, step frequency {f_pol:.2f} Hz "
+            f"(human {f_ref:.2f})")
+
+
 PROTOCOL = Protocol("gait", lambda ctx, out, cfg, index: run_gait(
     ctx, out, index, max(2, cfg.envs // 4), cfg.seed, cfg.video,  # type: ignore[arg-type]
     cfg.heading_hold_gain),
-    _gait_section, _summary)
+    _gait_section, _summary, card=lambda part: [_gait_line(r) for r in part.get("table", [])])

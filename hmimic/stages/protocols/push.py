@@ -13,7 +13,13 @@ from hmimic.eval import protocols as P
 from hmimic.sim.env import VecEnv
 from hmimic.stages._files import json_records, save_fig, save_table
 from hmimic.stages.protocols.base import Protocol
-from hmimic.stages.protocols.common import PUSH_MAGNITUDES, md_table, no_step_line, record_video
+from hmimic.stages.protocols.common import (
+    PUSH_MAGNITUDES,
+    md_table,
+    no_step_line,
+    pct,
+    record_video,
+)
 from hmimic.stages.protocols.context import Context
 
 
@@ -93,5 +99,19 @@ def _summary(r: dict[str, Any]) -> dict[str, Any]:
             "push_no_step_bound": r["no_step"]}
 
 
+def _push_lines(push: dict[str, Any]) -> list[str]:
+    out = []
+    for cmd, rows in push.items():
+        if not isinstance(rows, list) or not rows or "survival" not in rows[0]:
+            continue
+        low = [r for r in rows if r["magnitude_m_s"] <= 0.5 + 1e-9]
+        bad = [r for r in low if r["survival"] < 0.95]
+        out.append(f"- push matrix ({cmd}): {len(bad)} of {len(low)} cells up to 0.5 m/s "
+                   f"below 95 % survival; a step in some episode of "
+                   f"{pct(sum(r['stepped'] > 0 for r in rows) / len(rows))} of its cells")
+    return out
+
+
 PROTOCOL = Protocol("push", lambda ctx, out, cfg, index: run_push(
-    ctx, out, cfg.push_reps, cfg.video, cfg.push_speeds_m_s), _push_section, _summary)
+    ctx, out, cfg.push_reps, cfg.video, cfg.push_speeds_m_s), _push_section, _summary,
+    card=_push_lines)

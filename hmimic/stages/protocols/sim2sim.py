@@ -52,5 +52,13 @@ def _summary(r: dict[str, Any]) -> dict[str, Any]:
                         "training_randomization": r["randomization"]}}
 
 
+def _sim2sim_lines(s2s: dict[str, Any]) -> list[str]:
+    rows = s2s.get("table", [])
+    ok = [r for r in rows if r["survival"] >= 1.0 and r["tracking_error_m_s"] <= 0.2]
+    return [f"- sim2sim: {len(ok)} of {len(rows)} setups pass (survival 1.0, tracking error "
+            "<= 0.2 m/s); failing: " + (", ".join(r["setup"] for r in rows if r not in ok)
+                                         or "none")] if rows else []
+
+
 PROTOCOL = Protocol("sim2sim", lambda ctx, out, cfg, index: run_sim2sim(ctx, out),
-                    _sim2sim_section, _summary)
+                    _sim2sim_section, _summary, card=_sim2sim_lines)

@@ -17,6 +17,7 @@ from hmimic.stages.protocols.common import (
     bound_split,
     md_table,
     no_step_line,
+    pct,
     push_falls_by_bound,
     record_video,
 )
@@ -80,5 +81,23 @@ def _summary(r: dict[str, Any]) -> dict[str, Any]:
                       "push_table": json_records(r["push_table"])}}
 
 
+def _stand_lines(stand: dict[str, Any]) -> list[str]:
+    p, bound = stand["pushes"], stand.get("no_step_bound", {})
+    if "push_interval_s" in p:  # summaries of the first stand protocol named them so
+        p = {"interval_s": p["push_interval_s"], "max_per_axis_m_s": p["push_velocity_m_s"]}
+    b = bound.get("bound_m_s", {})
+    ci = stand.get("survival_ci95")  # summaries before the interval was recorded lack it
+    ci_s = f" (95 % interval {pct(ci[0])} to {pct(ci[1])})" if ci else ""
+    out = [f"- stand: {pct(stand['survival'])}{ci_s} of {stand['episodes']} episodes of "
+           f"{stand['seconds']:g} s survived under random pushes (every {p['interval_s'][0]:g}-"
+           f"{p['interval_s'][1]:g} s, up to {p['max_per_axis_m_s']:g} m/s per horizontal axis)"]
+    if b:
+        out[0] += (f"; no-step bound back / forward / sideways {b['back']:.2f} / "
+                   f"{b['forward']:.2f} / {b['left']:.2f} m/s")
+    if "falls_by_bound" in stand:
+        out.append("- stand, falls after a kick: " + bound_split(stand["falls_by_bound"]))
+    return out
+
+
 PROTOCOL = Protocol("stand", lambda ctx, out, cfg, index: run_stand(
-    ctx, out, cfg.stand_episodes, cfg.video), _stand_section, _summary)
+    ctx, out, cfg.stand_episodes, cfg.video), _stand_section, _summary, card=_stand_lines)

@@ -54,5 +54,19 @@ def _summary(r: dict[str, Any]) -> dict[str, Any]:
                       "v_max": r["v_max"]}}
 
 
+def _sweep_lines(sweep: dict[str, Any]) -> list[str]:
+    rows = sweep.get("table", [])
+    if not rows:
+        return []
+    out = ["", "| speed bin [m/s] | alive | falls | tracking error [m/s] | gait | steps/s "
+           "| stride [m] |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = (r.get("step_freq_hz_l") or 0.0) + (r.get("step_freq_hz_r") or 0.0)
+        stride = "-" if r.get("stride_m") is None else f"{r['stride_m']:.2f}"
+        out.append(f"| {r['bin_m_s']} | {r['envs_alive']} | {r['falls']} | "
+                   f"{r['tracking_error_m_s']:.2f} | {r['gait']} | {f:.2f} | {stride} |")
+    return out
+
+
 PROTOCOL = Protocol("sweep", lambda ctx, out, cfg, index: run_sweep(
-    ctx, out, cfg.envs, cfg.v_max, cfg.video), _sweep_section, _summary)
+    ctx, out, cfg.envs, cfg.v_max, cfg.video), _sweep_section, _summary, card=_sweep_lines)

@@ -147,7 +147,25 @@ def transitions_section(r: dict[str, Any], md_table: Any) -> list[str]:
             "![gait against speed](gait_vs_speed.png)", ""]
 
 
+def _transitions_lines(t: dict[str, Any]) -> list[str]:
+    """Issue 39's transitions protocol: the sweep up and down, the hold, the step sequences and
+    its targets, met or missed."""
+    hold = t["hold"]
+    steps = ", ".join(f"{r['sequence']} {r['survived']}/{r['episodes']}" for r in t["steps"])
+    met = [k for k, v in t.get("targets", {}).items() if v is True]
+    missed = [k for k, v in t.get("targets", {}).items() if v is False]
+    return [f"- transitions: sweep 0 -> {t['v_max']:g} -> 0 m/s, {t['falls']} falls of "
+            f"{len(t['stood_again'])}; mean speed over the top hold "
+            f"{hold['speed_heading_m_s']:.2f} m/s; stood again within 3 s: "
+            f"{t['stood_within_3s']} of {len(t['stood_again'])}; step sequences survived: "
+            f"{steps}; gait changes on the way up: "
+            + (", ".join(f"{x['from']} -> {x['to']} at {x['at_bin_m_s']}"
+                         for x in t["transitions"]) or "none"),
+            f"- issue 39 targets met: {', '.join(met) or 'none'}; missed: "
+            f"{', '.join(missed) or 'none'}"]
+
+
 PROTOCOL = Protocol("transitions", lambda ctx, out, cfg, index: run_transitions(
     ctx, out, cfg.envs, cfg.transition_episodes, cfg.v_max, index, cfg.video, record_video),
     lambda r: transitions_section(r, md_table),
-    lambda r: {"transitions": summarize_transitions(r)})
+    lambda r: {"transitions": summarize_transitions(r)}, card=_transitions_lines)
