@@ -127,3 +127,15 @@ def test_the_walker_walks_alike_on_both_backends(data_dir):
         out[backend] = alive, float(speed[alive].mean()) if alive.any() else 0.0
     assert (out["warp"][0] == out["mujoco"][0]).all()
     assert abs(out["warp"][1] - out["mujoco"][1]) <= 0.05 * abs(out["mujoco"][1])
+
+
+def test_bench_sim_measures_the_warp_backend_beside_c_mujoco():
+    """`hmimic bench sim --backend warp`: the env on Warp, bare Warp stepping and C MuJoCo on
+    every core, all positive and the env no faster than its own bare backend allows."""
+    from hmimic.stages.bench import bench_sim
+
+    r = bench_sim(resolve_robot("jaxon"), 4, 1.0, rounds=1, backend="warp", device="cpu")
+    assert r["backend"] == "warp" and r["raw_nominal_threads"] >= 1
+    assert min(r["env_steps_per_s"], r["raw_backend_steps_per_s"],
+               r["raw_policy_steps_per_s"]) > 0
+    assert r["ratio_backend"] < 1.5

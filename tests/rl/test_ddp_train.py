@@ -21,12 +21,12 @@ TINY = ["--envs", "4", "--set", "runner.steps_per_env=4", "--set", "policy.actor
         "--set", "runner.checkpoint_every=2"]
 
 
-def _train(index, out, *extra: str) -> subprocess.CompletedProcess:
+def _train(index, out, *extra: str, nproc: int = 2, rc: int = 0) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k not in ("WORLD_SIZE", "RANK")}
-    res = subprocess.run([sys.executable, "-m", "hmimic", "train", "--nproc", "2",
+    res = subprocess.run([sys.executable, "-m", "hmimic", "train", "--nproc", str(nproc),
                           "--index", str(index), *TINY, "-o", str(out), *extra],
                          capture_output=True, text=True, env=env, timeout=600)
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+    assert res.returncode == rc, res.stdout[-2000:] + res.stderr[-3000:]
     return res
 
 
@@ -51,3 +51,7 @@ def test_two_ranks_train_as_one_run_and_resume_exactly(retargeted, tmp_path):
     ma, mb = (pd.read_parquet(r / "metrics.parquet") for r in (a, b))
     keep = [c for c in ma.columns if not c.endswith("_s") and "per_s" not in c]
     pd.testing.assert_frame_equal(ma[keep], mb[keep])
+    # resumed on another number of ranks: refused in one line, naming the run's
+    bad = _train(retargeted, b, "--iterations", "1", "--resume", nproc=1, rc=2)
+    assert "trained on 2 rank(s); resume it with --nproc 2" in bad.stderr + bad.stdout
+    assert "Traceback" not in bad.stderr
