@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test test-warp lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
+.PHONY: setup venv-build test test-warp gpu-check gpu-wheels lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -42,6 +42,27 @@ test: $(STAMP)
 test-warp: $(STAMP)
 	$(BIN)/pip install -q -e '.[gpu]' -c constraints.txt
 	HMIMIC_DATA=$(DATA) $(BIN)/pytest -q tests_warp
+
+
+# One GPU's numbers (issue 42), at most about 5 minutes once installed, offline: on the GPU
+# machine (its own CUDA torch kept: hmimic goes in without dependencies), the rest from a
+# folder of wheels made beforehand on a networked machine of the same Python
+# (`make gpu-wheels WHEELS=wheels`). Writes benchmarks/gpu/HOST.json part by part
+# (pipelines/gpu_check.py; `--quick --device cpu` checks the script on a CPU).
+GPU_PY ?= python3
+WHEELS ?= wheels
+gpu-wheels:
+	$(BIN)/pip download -d $(WHEELS) --only-binary=:all: mujoco-warp==4.1.0 warp-lang==1.20.1 \
+	  'mujoco>=3.1' 'numpy>=1.26,<3' scipy pandas pyarrow typer rich pydantic pyyaml matplotlib \
+	  casadi pin tensorboard pot onnxruntime
+gpu-check:
+	$(GPU_PY) -m pip install --no-index --find-links $(WHEELS) mujoco-warp==4.1.0 warp-lang==1.20.1 \
+	  'mujoco>=3.1' scipy pandas pyarrow typer rich pydantic pyyaml matplotlib casadi pin \
+	  tensorboard pot onnxruntime
+	$(GPU_PY) -m pip install --no-index --no-deps --no-build-isolation -e .
+	@[ -f data/processed/retarget/index.json ] || HMIMIC_DATA=$(DATA) $(GPU_PY) -m hmimic \
+	  retarget $(DATA)/mocap/*.bvh --keep-flagged --jobs 4
+	HMIMIC_DATA=$(DATA) $(GPU_PY) pipelines/gpu_check.py --out benchmarks/gpu/$$(hostname).json
 
 lint: $(STAMP)
 	$(BIN)/ruff check hmimic tests tests_warp pipelines
@@ -102,7 +123,7 @@ data/processed/retarget/index.json: $(CLIPS) hmimic/data/clips.yaml hmimic/data/
 
 $(REPRO_RUN)/checkpoint.pt: data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --loss $(REPRO_LOSS) --preset $(if $(filter paper,$(SCALE)),paper,demo) \
-	  --iterations $(REPRO_ITERS) -o $(REPRO_RUN) --set device=$(DEVICE) \
+	  --iterations $(REPRO_ITERS) -o $(REPRO_RUN) --set runner.device=$(DEVICE) \
 	  $(if $(wildcard $(REPRO_RUN)/checkpoint.pt),--resume,)
 
 reports/repro-$(SCALE)-$(REPRO_LOSS)/report.md: $(REPRO_RUN)/checkpoint.pt
@@ -142,7 +163,7 @@ ablation: $(STAMP) data/processed/retarget/index.json
 # The paper's loss comparison (Fig. 5) from the same warm start: make losses [LOSS_SEEDS="0 1"]
 # [LOSS_ITERS=N] runs every loss and seed, two at a time on two cores (make -j2 losses); make
 # loss LOSS=bce SEED=0 runs one (again: it resumes). Every loss starts its motion critic afresh
-# (warm_start_critic=false); the two Wasserstein losses, whose reward is exp(D), take the kept
+# (critic.warm_start=false); the two Wasserstein losses, whose reward is exp(D), take the kept
 # centred reward; bce and lsgan keep their own bounded rewards: pipelines/configs/losses/*.yaml.
 LOSSES     ?= bce lsgan wgan wgan-sb
 LOSS_SEEDS ?= 0
@@ -174,8 +195,8 @@ G1_ITERS  ?= 20000
 G1_HOURS  ?= 2.0
 G1_TWO_CORES ?= 1
 # G1_TWO_CORES=1: the config's own threads (both cores) instead of one core
-G1_THREADS = --set checkpoint_every=100 $(if $(G1_TWO_CORES),,--set torch_threads=1 \
-  --set inference_threads=1 --set env.nthread=1)
+G1_THREADS = --set runner.checkpoint_every=100 $(if $(G1_TWO_CORES),,--set runner.torch_threads=1 \
+  --set runner.inference_threads=1 --set env.nthread=1)
 $(G1_INDEX): $(G1_CLIPS) | $(STAMP)
 	$(DATA_LOCK) env HMIMIC_DATA=$(DATA) $(BIN)/hmimic retarget $(G1_CLIPS) --robot g1 -o $(dir $(G1_INDEX))
 g1: $(STAMP) $(G1_INDEX)
@@ -208,7 +229,7 @@ ALL_GAITS_FROM  ?= models/jaxon-walk
 ALL_GAITS_HOURS ?= 22.39
 ALL_GAITS_ITERS ?= 200000
 # overrides for a resumed segment (docs/experiments.md lists each segment's), e.g.
-# ALL_GAITS_SET="min_action_std=0.1"
+# ALL_GAITS_SET="policy.min_action_std=0.1"
 ALL_GAITS_SET   ?=
 # A fresh checkout has no runs/: the lineage resumes from its committed checkpoint
 # (models/jaxon-all-gaits, copied to ALL_GAITS_RUN first), else it starts from the walker.

@@ -30,7 +30,6 @@ import torch
 
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.critic import (
-    CriticParams,
     MotionCritic,
     TransitionBuffer,
     critic_loss,
@@ -38,8 +37,9 @@ from hmimic.rl.critic import (
     heldout_rates,
     style_reward,
 )
+from hmimic.rl.distributed import Comm, rank_seed
 from hmimic.rl.networks import ActorCritic, Normalizer
-from hmimic.rl.ppo import PpoParams, ppo_loss, ppo_update
+from hmimic.rl.ppo import ppo_loss, ppo_update
 from hmimic.rl.storage import RolloutStorage
 from hmimic.rl.symmetry import MirrorMaps, symmetry_loss
 
@@ -63,9 +63,15 @@ class ReturnScaler:
         self.ret = np.zeros(n)
         self.mean, self.var, self.count = 0.0, 1.0, 1e-4
 
-    def scale(self, r: np.ndarray, done: np.ndarray) -> np.ndarray:
+    def scale(self, r: np.ndarray, done: np.ndarray, comm: Comm | None = None) -> np.ndarray:
+        """r / std of the discounted return; with a distributed `comm` the batch is every
+        rank's environments."""
         self.ret = self.ret * self.gamma + r
-        b_mean, b_var, b = float(self.ret.mean()), float(self.ret.var()), len(self.ret)
+        if comm is not None and comm.distributed:
+            n, m, v = comm.moments(torch.as_tensor(self.ret, dtype=torch.float64)[:, None])
+            b_mean, b_var, b = float(m[0]), float(v[0]), n
+        else:
+            b_mean, b_var, b = float(self.ret.mean()), float(self.ret.var()), len(self.ret)
         delta, total = b_mean - self.mean, self.count + b
         self.var = (self.var * self.count + b_var * b + delta**2 * self.count * b / total) / total
         self.mean, self.count = self.mean + delta * b / total, total
@@ -97,9 +103,12 @@ class AmpPpo:
                  priv_dim: int = 0, style_dim: int = 0,
                  reference: TransitionSource | None = None,
                  style_groups: dict[str, slice] | None = None,
-                 mirror: MirrorMaps | None = None):
-        self.cfg, self.device = cfg, torch.device(cfg.device)
-        if cfg.symmetry_loss > 0 and mirror is None:
+                 mirror: MirrorMaps | None = None, comm: Comm | None = None):
+        self.cfg, self.device = cfg, torch.device(cfg.runner.device)
+        # data parallel: every rank its own environments and sampling streams, the networks
+        # and their updates the same on all (hmimic.rl.distributed)
+        self.comm = comm or Comm()
+        if cfg.ppo.symmetry_loss > 0 and mirror is None:
             raise ValueError("symmetry_loss > 0 needs the robot's mirror maps")
         self.mirror = mirror  # left-right maps of observations and actions (symmetry loss)
         self.priv_dim = priv_dim
@@ -111,33 +120,35 @@ class AmpPpo:
         self.d_gen_std = 1.0  # running std of D on policy samples (standardised r^S)
         # a label-conditioned critic sees [one-hot motion label, transition] (critic_condition)
         self.n_cond = len(reference.labels) if (self.amp and reference is not None and
-                                                cfg.critic_condition == "label") else 0
-        self.dim_x = style_dim * (cfg.style_history + 1) + self.n_cond
+                                                cfg.critic.condition == "label") else 0
+        self.dim_x = style_dim * (cfg.critic.history + 1) + self.n_cond
         with torch.random.fork_rng(devices=[]):  # seeded init, global RNG left as it was
-            torch.manual_seed(cfg.seed)
-            self.ac = ActorCritic(obs_dim, act_dim, cfg.actor_hidden, cfg.critic_hidden,
-                                  cfg.init_std, priv_dim, cfg.init).to(self.device)
+            torch.manual_seed(cfg.runner.seed)
+            pol = cfg.policy
+            self.ac = ActorCritic(obs_dim, act_dim, pol.actor_hidden, pol.critic_hidden,
+                                  pol.init_std, priv_dim, pol.init).to(self.device)
             self.obs_norm = Normalizer(obs_dim).to(self.device)
             self.priv_norm = Normalizer(priv_dim or style_dim or 1).to(self.device)
-            self.critic = MotionCritic(max(self.dim_x, 1), cfg.motion_critic_hidden
+            self.critic = MotionCritic(max(self.dim_x, 1), cfg.critic.hidden
                                        ).to(self.device)
         # foreach: one kernel per step for all tensors (the per-tensor loop dominates on CPU)
-        self.opt = torch.optim.Adam(param_groups(self.ac, cfg.learning_rate,
-                                                 cfg.value_learning_rate), foreach=True)
-        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic_lr,
+        self.opt = torch.optim.Adam(param_groups(self.ac, cfg.ppo.learning_rate,
+                                                 cfg.ppo.value_learning_rate), foreach=True)
+        self.critic_opt = torch.optim.Adam(self.critic.net.parameters(), lr=cfg.critic.lr,
                                            foreach=True)
-        self.storage = RolloutStorage(cfg.steps_per_env, num_envs, obs_dim, act_dim, self.device,
-                                      obs_dim + priv_dim if priv_dim else 0)
-        self.buffer = TransitionBuffer(cfg.buffer_size if self.amp else 1, max(self.dim_x, 1),
-                                       self.device)
-        self.gen = torch.Generator().manual_seed(cfg.seed)
-        self.np_rng = np.random.default_rng(cfg.seed)
-        self.ppo = PpoParams.of(cfg)
-        self.returns = ReturnScaler(num_envs, cfg.gamma) if cfg.normalize_returns else None
-        self.compiled = cfg.compile and _can_compile()
+        self.storage = RolloutStorage(cfg.runner.steps_per_env, num_envs, obs_dim, act_dim,
+                                      self.device, obs_dim + priv_dim if priv_dim else 0)
+        self.buffer = TransitionBuffer(cfg.critic.buffer_size if self.amp else 1,
+                                       max(self.dim_x, 1), self.device)
+        own = rank_seed(cfg.runner.seed, self.comm.rank)
+        self.gen = torch.Generator().manual_seed(own)
+        self.np_rng = np.random.default_rng(own)
+        self.ppo = cfg.ppo
+        self.returns = ReturnScaler(num_envs, cfg.ppo.gamma) if cfg.ppo.normalize_returns else None
+        self.compiled = cfg.runner.compile and _can_compile()
         self.ppo_loss: Callable[..., Any] = torch.compile(ppo_loss) if self.compiled \
             else ppo_loss
-        self.cp = CriticParams.of(cfg)
+        self.cp = cfg.critic
         self._pending: tuple[torch.Tensor, ...] | None = None
 
     # ------------------------------------------------------------------ acting
@@ -151,14 +162,14 @@ class AmpPpo:
             return o
         p = self.t(priv)
         if update:
-            self.priv_norm.update(p)
+            self.priv_norm.update(p, self.comm)
         return torch.cat([o, self.priv_norm(p)], dim=-1)
 
     def act(self, obs: np.ndarray, priv: np.ndarray | None = None) -> np.ndarray:
         """Sample actions (policy units) for raw observations; remembers the step for
         `process_step`. `priv`: privileged value inputs (asymmetric actor-critic)."""
         obs_t = self.t(obs)
-        self.obs_norm.update(obs_t)
+        self.obs_norm.update(obs_t, self.comm)
         o = self.obs_norm(obs_t)
         c = self._critic_input(o, priv, update=True)
         with torch.no_grad():
@@ -197,7 +208,7 @@ class AmpPpo:
     def style_scale(self) -> float:
         """s of a standardised r^S = exp((D - c) / s): the running std of D on policy samples;
         1 when r^S is not standardised."""
-        return max(self.d_gen_std, 1e-3) if self.cfg.style_standardize else 1.0
+        return max(self.d_gen_std, 1e-3) if self.cfg.critic.standardize else 1.0
 
     def process_step(self, reward: np.ndarray | torch.Tensor, done: np.ndarray,
                      timeout: np.ndarray, final_obs: np.ndarray | None = None,
@@ -209,15 +220,15 @@ class AmpPpo:
         o, a, logp, value, c = self._pending
         r_np = reward.cpu().numpy() if isinstance(reward, torch.Tensor) else np.asarray(reward)
         if self.returns is not None:
-            r_np = self.returns.scale(r_np.astype(np.float64), done)
+            r_np = self.returns.scale(r_np.astype(np.float64), done, self.comm)
         r = self.t(r_np) if self.returns is not None or not isinstance(reward, torch.Tensor) \
             else reward
         v_end = value
-        if self.cfg.timeout_bootstrap == "final" and final_obs is not None and timeout.any():
+        if self.cfg.ppo.timeout_bootstrap == "final" and final_obs is not None and timeout.any():
             with torch.no_grad():
                 c_end = self._critic_input(self.obs_norm(self.t(final_obs)), final_priv, False)
                 v_end = self.ac.value(c_end)
-        r = r + self.cfg.gamma * v_end * self.t(timeout.astype(np.float64))
+        r = r + self.cfg.ppo.gamma * v_end * self.t(timeout.astype(np.float64))
         self.storage.add(o, a, logp, value, r, self.t(done.astype(np.float64)), c)
         self._pending = None
 
@@ -229,18 +240,19 @@ class AmpPpo:
         with torch.no_grad():
             c = self._critic_input(self.obs_norm(self.t(last_obs)), last_priv, False)
             last = self.ac.value(c)
-        self.storage.finish(last, self.cfg.gamma, self.cfg.lam)
+        self.storage.finish(last, self.cfg.ppo.gamma, self.cfg.ppo.lam)
 
     # ------------------------------------------------------------------ learning
     def update(self) -> dict[str, float]:
         """PPO epochs, then the motion critic's minibatches; raises on a non-finite loss."""
         ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss,
-                         self._symmetry if self.mirror is not None else None)
+                         self._symmetry if self.mirror is not None else None,
+                         self.comm if self.comm.distributed else None)
         if not all(np.isfinite(v) for v in ppo.values()):
             raise FloatingPointError("PPO loss is not finite")
-        if self.cfg.min_action_std is not None:  # the exploration floor
+        if self.cfg.policy.min_action_std is not None:  # the exploration floor
             with torch.no_grad():
-                self.ac.log_std.clamp_(min=math.log(self.cfg.min_action_std))
+                self.ac.log_std.clamp_(min=math.log(self.cfg.policy.min_action_std))
         out = {f"ppo/{k}": v for k, v in ppo.items()}
         return out | (self._update_critic() if self.amp else {})
 
@@ -251,24 +263,27 @@ class AmpPpo:
     def _update_critic(self) -> dict[str, float]:
         cfg, stats = self.cfg, dict[str, float]()
         assert self.reference is not None
-        held = self.buffer.latest(cfg.critic_batch)  # this rollout's: not trained on yet
+        held = self.buffer.latest(cfg.critic.batch)  # this rollout's: not trained on yet
         held_ref, held_lab = self.reference.sample_labelled_transitions(
-            self.np_rng, len(held), cfg.style_history)
+            self.np_rng, len(held), cfg.critic.history)
         held_ref = self.conditioned(held_ref, held_lab)
         heldout = heldout_rates(self.critic, self.t(held_ref), held, self.cp.loss, {
             lbl: torch.as_tensor(held_lab == i) for i, lbl in enumerate(self.reference.labels)
         }) if len(held) else {"heldout_accuracy": float("nan")}
-        for _ in range(cfg.critic_updates):
+        for _ in range(cfg.critic.updates):
             ref = self.t(self.conditioned(*self.reference.sample_labelled_transitions(
-                self.np_rng, cfg.critic_batch, cfg.style_history)))
-            gen = self.buffer.sample(cfg.critic_batch, self.gen)
-            self.critic.norm.update(torch.cat([ref, gen]))
+                self.np_rng, cfg.critic.batch, cfg.critic.history)))
+            gen = self.buffer.sample(cfg.critic.batch, self.gen)
+            self.critic.norm.update(torch.cat([ref, gen]), self.comm)
             loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)
             if not torch.isfinite(loss):
                 raise FloatingPointError("critic loss is not finite")
             self.critic_opt.zero_grad()
             loss.backward()
+            self.comm.mean_grads(self.critic.net.parameters())
             self.critic_opt.step()
+        if stats and self.comm.distributed:  # the running means of D: every rank's
+            stats = {k: self.comm.mean_float(v) for k, v in stats.items()}
         if stats:
             self.d_ref_mean = 0.9 * self.d_ref_mean + 0.1 * stats["d_ref_mean"]
             self.d_gen_mean = 0.9 * self.d_gen_mean + 0.1 * stats["d_gen_mean"]
@@ -281,8 +296,16 @@ class AmpPpo:
 
     def reseed(self, seed: int, iteration: int, attempt: int) -> None:
         """New (still seed-determined) sampling streams, e.g. for a retry after a rollback."""
+        seed = rank_seed(seed, self.comm.rank)
         self.gen.manual_seed(seed * 1_000_003 + iteration * 101 + attempt)
         self.np_rng = np.random.default_rng([seed, iteration, attempt])
+
+    def checksum(self) -> tuple[float, ...]:
+        """Sums of the networks' weights and of the normalisers' statistics: equal on every
+        rank of a data-parallel run (a check that they have not drifted apart)."""
+        parts = (self.ac, self.critic, self.obs_norm, self.priv_norm)
+        return tuple(float(sum(t.double().sum() for t in m.state_dict().values()))
+                     for m in parts)
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:
