@@ -1,7 +1,7 @@
 """Every kept policy behaves as it did before this stop's changes: the same actions on fixed
 observations and the same 2 s of closed-loop physics (environment 0 nominal, environment 1
 randomised) at seed 12345, against numbers recorded at commit 4c84887 (before issues 39-40's
-work; jaxon-all-gaits at commit 520fbef, which trained its checkpoint;
+work; jaxon-all-gaits at commit d024cd5, whose code trained its checkpoint (stop 45);
 tests/data/kept_policies_golden.json; identical to the last bit when recorded). A refactor
 that moves any of them fails here."""
 

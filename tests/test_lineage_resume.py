@@ -1,9 +1,7 @@
 """Issue 39's lineage survives the refactors: `models/jaxon-all-gaits` (its committed checkpoint,
 config and metrics) resumed for two iterations under today's code continues exactly as it did
-under the code that trained that checkpoint (iteration 16,824; commit 520fbef's trainer),
-recorded at commit bf53b2b, whose retargeting (stop 45: contact labels from the human's feet)
-makes the small dataset the resume runs on (tests/data/all_gaits_resume_golden.json;
-identical to the last bit when recorded).
+under the code of commit d024cd5, which trained that checkpoint (iteration 20,238, stop 45)
+(tests/data/all_gaits_resume_golden.json; identical to the last bit when recorded).
 
 The resume is the lineage's own config (64 environments, its reference mix, DC motors, the
 critic's 100,000-transition buffer refilled by the checkpoint's policy) on a small dataset
