@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import torch
 from torch import nn
+
+from hmimic.rl.distributed import Comm
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 
@@ -37,16 +38,12 @@ class Normalizer(nn.Module):
         self._inv_std: torch.Tensor | None = None  # cache, dropped whenever var changes
 
     @torch.no_grad()
-    def update(self, x: torch.Tensor, comm: Any = None) -> None:
+    def update(self, x: torch.Tensor, comm: Comm | None = None) -> None:
         """Merge a batch's moments; with a distributed `comm` (hmimic.rl.distributed) the
         batch is every rank's, so the statistics stay the same on all of them."""
-        if comm is not None and comm.distributed:
-            b, mean, var = comm.moments(x)
-        else:
-            b = float(x.shape[0])
-            if b == 0:
-                return
-            mean, var = x.mean(0), x.var(0, unbiased=False)
+        if x.shape[0] == 0 and (comm is None or not comm.distributed):
+            return
+        b, mean, var = (comm or Comm()).moments(x)  # one process: this batch's own
         total = self.count + b
         delta = mean - self.mean
         self.mean += delta * b / total
