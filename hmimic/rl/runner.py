@@ -54,6 +54,7 @@ class Runner:
         self.priv = env.style()  # style features of the current state (privileged critic)
         self.hist = np.repeat(self.priv[:, None], cfg.critic.history + 1, axis=1)
         self.ep_len = np.zeros(env.n)
+        self.resized_from: int | None = None  # a resume's saved env count, when another
 
     # ------------------------------------------------------------------ rollout
     def _step(self, acc: dict[str, float], lens: list[float],
@@ -187,11 +188,20 @@ class Runner:
             "action_offset_q": self.action_offset_q, "action_scale_q": self.action_scale_q}
 
     def load_state_dict(self, s: dict[str, Any]) -> None:
+        """The checkpoint's whole state; where it holds another number of environments (a
+        resume with a new env.num_envs) the environments start afresh from their resets and
+        the return scaler keeps its statistics but not the per-environment returns: the
+        learning state carries over, the resume is not exact (`resized_from` says so)."""
+        n_saved = int(np.asarray(s["ep_len"]).shape[0])
+        self.resized_from = n_saved if n_saved != self.env.n else None
+        if self.resized_from is not None and "return_scaler" in s:
+            s = {**s, "return_scaler": _resized_returns(s["return_scaler"], self.env.n)}
         self.alg.load_state_dict(s)
         self.iteration, self.samples = s["iteration"], s["samples"]
-        self.env.set_full_state(s["env"])
-        self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
-        self.priv = s["priv"] if "priv" in s else self.env.style()
+        if self.resized_from is None:
+            self.env.set_full_state(s["env"])
+            self.obs, self.hist, self.ep_len = s["obs"], s["hist"], s["ep_len"]
+            self.priv = s["priv"] if "priv" in s else self.env.style()
         self.action_offset_q = s.get("action_offset_q", self.stand_q)
         self.action_scale_q = saved_scale_q(s, self.cfg.policy.action_scale, self.env.nu)
         if self.alg.mirror is not None:  # the action map follows the checkpoint's mapping
@@ -233,3 +243,8 @@ class Runner:
         self.env.set_full_state(r["env"])
         self.obs, self.hist, self.ep_len, self.priv = r["obs"], r["hist"], r["ep_len"], r["priv"]
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
+
+
+def _resized_returns(state: dict[str, Any], n: int) -> dict[str, Any]:
+    """A return scaler's state for n environments: its running statistics, fresh returns."""
+    return {**state, "ret": np.zeros(n)}

@@ -146,6 +146,9 @@ def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = N
         raise InputFileError(path, f"trained on {world} rank(s); resume it with --nproc "
                              f"{world} (this run has {runner.comm.world})")
     if world > 1:
+        if runner.resized_from is not None:
+            raise InputFileError(path, f"a data-parallel run of {runner.resized_from} "
+                                 "environments per rank resumes with that env.num_envs")
         return _load_rank(runner, path)
     bp = buffer_path(path)
     if not bp.is_file():

@@ -168,6 +168,10 @@ def _resume_runner(runner: Runner, out: Path, state: dict[str, Any] | None) -> l
                      f"checkpoint: the critic's policy-transition buffer was refilled by "
                      f"{steps} steps of the checkpoint's policy (no learning), so this "
                      "resume is not exact")
+    if runner.resized_from is not None:
+        notes.append(f"the checkpoint ran {runner.resized_from} environments, this resume "
+                     f"{runner.env.n}: they start afresh from their resets (the learning "
+                     "state carries over), so this resume is not exact")
     # rows after the checkpoint's iteration (a run killed after writing them) are redone
     history = read_metrics(out)
     runner.metrics = [m for m in history if m["iteration"] <= runner.iteration]

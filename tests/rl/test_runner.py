@@ -373,3 +373,28 @@ def test_a_resume_without_the_replay_buffer_says_it_is_not_exact(retargeted, tmp
     assert "buffer was refilled by" in text and "so this resume is not exact" in text
     steps = int(text.split("refilled by ")[1].split()[0])
     assert steps == -(-1000 // 4)  # buffer_size 1000 (the minimum) over 4 environments
+
+
+def test_a_resume_with_more_environments_keeps_the_learning_state(retargeted, tmp_path):
+    """env.num_envs may change on a resume (more samples per update): the networks, optimisers
+    and normalisers carry over, the environments start afresh, and the note says so."""
+    import torch
+
+    out = tmp_path / "run"
+    args = ["train", "--index", str(retargeted), "--iterations", "1", "-o", str(out),
+            "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]",
+            "--set", "policy.critic_hidden=[8]", "--set", "critic.hidden=[8]",
+            "--set", "critic.batch=8", "--set", "critic.buffer_size=1000"]
+    assert CliRunner().invoke(app, args + ["--num-envs", "4"]).exit_code == 0
+    before = torch.load(out / "checkpoint.pt", weights_only=False)
+    res = CliRunner().invoke(app, args + ["--resume"]
+                             + ["--set", "env.num_envs=6"])
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert "ran 4 environments, this resume 6" in text and "not exact" in text
+    after = torch.load(out / "checkpoint.pt", weights_only=False)
+    assert after["iteration"] == 2 and after["samples"] == before["samples"] + 6 * 4
+    assert after["ep_len"].shape == (6,) and after["return_scaler"]["ret"].shape == (6,)
+    assert after["return_scaler"]["count"] > before["return_scaler"]["count"]
+    saved = json.loads((out / "config.json").read_text())
+    assert saved["config"]["env"]["num_envs"] == 6
