@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.sim.spaces import style_spec
+from hmimic.sim.obs_terms import style_spec
 
 Array = NDArray[np.float64]
 

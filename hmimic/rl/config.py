@@ -13,6 +13,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from hmimic.rl.critic import LOSSES
+from hmimic.sim.commands import COMMAND_TERMS
 from hmimic.sim.env_config import CommandConfig, EnvConfig, RandomizationConfig
 
 
@@ -172,7 +173,7 @@ class TrainConfig(_Section):
             raise ValueError(f"ppo.minibatches {self.ppo.minibatches} need at least 2 samples "
                              f"each; a rollout has {samples} (env.num_envs x "
                              "runner.steps_per_env)")
-        if self.critic.condition == "label" and self.env.commands.mode != "reference":
+        if self.critic.condition == "label" and not COMMAND_TERMS[self.env.commands.mode].labelled:
             raise ValueError("critic.condition: label needs env.commands.mode: reference (the "
                              "commands must be drawn per motion label)")
         return self

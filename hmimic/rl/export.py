@@ -9,7 +9,8 @@ import torch
 from torch import nn
 
 from hmimic.rl.networks import ActorCritic, Normalizer
-from hmimic.sim.spaces import GAIT_CLOCK, policy_spec
+from hmimic.sim.obs_terms import policy_spec
+from hmimic.sim.spaces import GAIT_CLOCK
 
 LAYOUT_SCHEMA = {"name": "hmimic.policy_layout", "version": 3}  # v3: fields carry a scale
 
@@ -43,8 +44,9 @@ class DeployedPolicy(nn.Module):
 
 def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
            policy_hz: float, deployment: dict[str, Any] | None = None,
-           gait_period_s: float | None = None) -> dict[str, Any]:
-    spec = policy_spec(len(joints), gait_period_s)
+           gait_period_s: float | None = None,
+           observations: tuple[str, ...] | None = None) -> dict[str, Any]:
+    spec = policy_spec(len(joints), gait_period_s, observations)
     out: dict[str, Any] = {
         "schema": LAYOUT_SCHEMA,
         "observation": {"size": spec.size, "fields": spec.fields(), "notes": spec.notes()},

@@ -6,16 +6,55 @@ motion label by the reference mix's probabilities and then a speed in that label
 range (stand: zero), so the commands ask for what the references show; the env then starts
 reference-initialised episodes in a frame of the same label. With `ramp_prob` > 0, CommandRamp
 lets a share of the forward speeds drawn rise (or fall) to their value at a limited rate, as a
-joystick or a planner would, instead of jumping there."""
+joystick or a planner would, instead of jumping there.
+
+Each mode is a named command term (`COMMAND_TERMS`, chosen by `env.commands.mode`): a draw of
+the forward speeds, after the shared lateral-speed and yaw-rate draws. Adding one is one
+function and one config line:
+
+    @command_term("constant")
+    def constant(sampler, rng, command, ids, hi):
+        command[ids, 0] = hi
+
+    env: {commands: {mode: constant}}
+"""
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.sim.env_config import CommandConfig
+if TYPE_CHECKING:
+    from hmimic.sim.env_config import CommandConfig
 
 Array = NDArray[np.float64]
+Draw = Callable[["CommandSampler", np.random.Generator, Array, NDArray[np.intp], float],
+                "NDArray[np.intp] | None"]
+
+
+@dataclass(frozen=True)
+class CommandTerm:
+    name: str
+    draw: Draw  # forward speeds into command[ids, 0] (capped at hi); labels drawn, or None
+    labelled: bool  # draws a motion label per command (reference-initialised resets use it)
+
+
+#: mode name -> its forward-speed draw.
+COMMAND_TERMS: dict[str, CommandTerm] = {}
+
+
+def command_term(name: str, labelled: bool = False) -> Callable[[Draw], Draw]:
+    """Register `draw(sampler, rng, command, ids, hi)` as the command mode `name`."""
+    def register(draw: Draw) -> Draw:
+        if name in COMMAND_TERMS:
+            raise ValueError(f"command mode {name!r} is registered twice")
+        COMMAND_TERMS[name] = CommandTerm(name, draw, labelled)
+        return draw
+    return register
 
 
 class CommandSampler:
@@ -24,38 +63,20 @@ class CommandSampler:
                  speed_ranges: dict[str, tuple[float, float]] | None = None):
         self.cfg = cfg
         self.every = int(round(cfg.resample_s / dt_s))
-        if cfg.mode == "reference" and (labels is None or label_p is None or
-                                        speed_ranges is None):
-            raise ValueError("env.commands.mode: reference needs reference motions")
+        self.term = COMMAND_TERMS[cfg.mode]
+        if self.term.labelled and (labels is None or label_p is None or speed_ranges is None):
+            raise ValueError(f"env.commands.mode: {cfg.mode} needs reference motions")
         self.labels, self.label_p, self.speed_ranges = labels, label_p, speed_ranges
 
     def sample(self, rng: np.random.Generator, command: Array,
                ids: NDArray[np.intp]) -> NDArray[np.intp] | None:
-        """Write new (vx, vy, yaw rate) commands into `command[ids]`; in reference mode return
+        """Write new (vx, vy, yaw rate) commands into `command[ids]`; a labelled mode returns
         the label index drawn for each (else None)."""
         c = self.cfg
         hi = min(c.lin_vel_x[1], c.max_lin_vel_x)
         command[ids, 1] = rng.uniform(*c.lin_vel_y, size=len(ids))
         command[ids, 2] = rng.uniform(*c.yaw_rate, size=len(ids))
-        if c.mode == "reference":
-            return self._sample_labels(rng, command, ids, hi)
-        command[ids, 0] = rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
-        if c.stand_prob > 0:
-            stand = ids[rng.random(len(ids)) < c.stand_prob]
-            command[stand] = 0.0
-        return None
-
-    def _sample_labels(self, rng: np.random.Generator, command: Array, ids: NDArray[np.intp],
-                       hi: float) -> NDArray[np.intp]:
-        assert self.labels is not None and self.label_p is not None and self.speed_ranges
-        lab = rng.choice(len(self.labels), size=len(ids), p=self.label_p)
-        for li, name in enumerate(self.labels):
-            sel = ids[lab == li]
-            lo_v, hi_v = self.speed_ranges[name]
-            command[sel, 0] = np.minimum(rng.uniform(lo_v, hi_v, size=len(sel)), hi)
-            if name == "stand":
-                command[sel] = 0.0
-        return lab
+        return self.term.draw(self, rng, command, ids, hi)
 
     def resample_due(self, rng: np.random.Generator, command: Array, steps: NDArray[np.int_]
                      ) -> tuple[NDArray[np.intp], NDArray[np.intp] | None]:
@@ -64,6 +85,34 @@ class CommandSampler:
         due = np.flatnonzero((steps % self.every == 0) & (steps > 0))
         labels = self.sample(rng, command, due) if len(due) else None
         return due, labels
+
+
+@command_term("uniform")
+def uniform(sampler: CommandSampler, rng: np.random.Generator, command: Array,
+            ids: NDArray[np.intp], hi: float) -> None:
+    """vx uniform in lin_vel_x (capped at max_lin_vel_x), a share stand_prob of zero
+    commands."""
+    c = sampler.cfg
+    command[ids, 0] = rng.uniform(c.lin_vel_x[0], hi, size=len(ids))
+    if c.stand_prob > 0:
+        stand = ids[rng.random(len(ids)) < c.stand_prob]
+        command[stand] = 0.0
+
+
+@command_term("reference", labelled=True)
+def reference(sampler: CommandSampler, rng: np.random.Generator, command: Array,
+              ids: NDArray[np.intp], hi: float) -> NDArray[np.intp]:
+    """A motion label by the reference mix, then vx in its speed range (stand: 0)."""
+    assert sampler.labels is not None and sampler.label_p is not None
+    assert sampler.speed_ranges is not None
+    lab = rng.choice(len(sampler.labels), size=len(ids), p=sampler.label_p)
+    for li, name in enumerate(sampler.labels):
+        sel = ids[lab == li]
+        lo_v, hi_v = sampler.speed_ranges[name]
+        command[sel, 0] = np.minimum(rng.uniform(lo_v, hi_v, size=len(sel)), hi)
+        if name == "stand":
+            command[sel] = 0.0
+    return lab
 
 
 class CommandRamp:

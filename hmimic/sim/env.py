@@ -23,20 +23,22 @@ from hmimic.sim import rewards as R
 from hmimic.sim import support
 from hmimic.sim.actuators import delivered_torque, is_dcmotor
 from hmimic.sim.backend import STATE_SPEC, make_backend
-from hmimic.sim.commands import CommandRamp, CommandSampler
+from hmimic.sim.commands import COMMAND_TERMS, CommandRamp, CommandSampler
 from hmimic.sim.env_config import EnvConfig
+from hmimic.sim.events import EpisodeEnds, run_events
 from hmimic.sim.model import SENSORS, sole_geoms, stand_qpos
+from hmimic.sim.obs_terms import (
+    KinematicState,
+    PolicyState,
+    observe_terms,
+    policy_spec,
+    style_spec,
+    style_terms,
+)
 from hmimic.sim.randomization import Pushes, VariantPool, nominal_params, randomize_model
 from hmimic.sim.reference import ReferenceMotions, initial_states
 from hmimic.sim.reward_terms import Signals, compute_terms, reward_weights
-from hmimic.sim.spaces import (
-    policy_observation,
-    policy_spec,
-    projected_gravity,
-    quat_rotate,
-    style_features,
-    style_spec,
-)
+from hmimic.sim.spaces import projected_gravity, quat_rotate
 from hmimic.sim.terminations import any_of, terminations, unstable
 from hmimic.sim.terrain import terrain_boxes, terrain_height
 
@@ -61,7 +63,7 @@ class StepResult:
 def _command_sampler(cfg: EnvConfig, dt_s: float,
                      reference: ReferenceMotions | None) -> CommandSampler:
     """Commands; in reference mode from the reference's labels and measured speeds."""
-    if cfg.commands.mode != "reference" or reference is None:
+    if not COMMAND_TERMS[cfg.commands.mode].labelled or reference is None:
         return CommandSampler(cfg.commands, dt_s)
     ranges = {lbl: reference.label_speed_range(lbl) for lbl in reference.labels}
     ranges |= {k: v for k, v in (cfg.commands.label_speed_m_s or {}).items() if k in ranges}
@@ -88,11 +90,11 @@ class VecEnv:
         self.min_height_m = (cfg.min_base_height_m if cfg.min_base_height_m is not None
                              else termination_height_m)
         self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
-        self.obs_spec = policy_spec(self.nu, cfg.gait.clock_period_s)
-        self.style_spec = style_spec(self.nu)
+        self.obs_spec = policy_spec(self.nu, cfg.gait.clock_period_s, cfg.observations)
+        self.style_spec = style_spec(self.nu, cfg.style_features)
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
-        self._nominal = nominal_params(model)
+        self.nominal = nominal_params(model)
         self._dcmotor = bool(is_dcmotor(model).any())
         self.pool = VariantPool(model, self.n, cfg.randomization.pool_size) \
             if cfg.randomization.enabled and cfg.randomization.pool_size else None
@@ -111,11 +113,7 @@ class VecEnv:
         self.state = np.tile(self._stand_state, (self.n, 1))
         self.sensordata = np.zeros((self.n, model.nsensordata))
         self._alloc_buffers()
-        if self.pool is not None:
-            self.pool.start(self.rng, self._nominal, cfg.randomization)
-            self.models = self.pool.models()
-        elif cfg.randomization.enabled:
-            self.randomize(np.arange(self.n))
+        run_events(self, "startup")
 
     # ------------------------------------------------------------------ state helpers
     def _make_stand_state(self, stand_q: Array) -> Array:
@@ -192,7 +190,7 @@ class VecEnv:
     def randomize(self, ids: Ids) -> None:
         """New physics for environments `ids`, drawn from the randomisation ranges."""
         for i in ids:
-            randomize_model(self.models[i], self._nominal, self.cfg.randomization, self.rng)
+            randomize_model(self.models[i], self.nominal, self.cfg.randomization, self.rng)
 
     # ------------------------------------------------------------------ API
     def reset(self, env_ids: Ids | None = None) -> Array:
@@ -202,7 +200,7 @@ class VecEnv:
             return self.observe()
         stand = self._stand_state[1:1 + self.model.nq]
         labels = None
-        if self.cfg.commands.mode == "reference":  # the command's label picks the RSI frame
+        if self.commands.term.labelled:  # the command's label picks the RSI frame
             labels = self.commands.sample(self.rng, self.command, ids)
         qpos, qvel = initial_states(self.rng, len(ids), stand, self.model.nv, self.reference,
                                     self.cfg.reference_init_prob, labels)
@@ -220,23 +218,27 @@ class VecEnv:
         # drawn speed itself (no ramp: a reference-initialised robot already moves at it)
         at_rest = np.all(qvel == 0.0, axis=1)
         self.ramp.start(self.rng, self.command, ids, np.where(at_rest, 0.0, self.command[ids, 0]))
-        self.pushes.schedule(self.rng, ids)
+        run_events(self, "reset", ids)
         return self.observe()
 
     def observe(self) -> Array:
-        """(N, obs) actor/critic observation of the current state."""
-        qp, qv, period = self.qpos, self.qvel, self.cfg.gait.clock_period_s
-        return policy_observation(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]),
-                                  qp[:, 7:], qv[:, 6:], self.action,
-                                  None if period is None else (self.steps * self.dt, period))
+        """(N, obs) actor/critic observation of the current state: the listed terms
+        (env.observations, hmimic.sim.obs_terms) in order."""
+        qp, qv = self.qpos, self.qvel
+        state = PolicyState(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]), qp[:, 7:],
+                            qv[:, 6:], self.action, self.steps * self.dt,
+                            self.cfg.gait.clock_period_s)
+        return observe_terms(self.obs_spec, state)
 
     def style(self) -> Array:
-        """(N, style) style features of the current state."""
+        """(N, style) style features of the current state (env.style_features)."""
         qp, qv, s = self.qpos, self.qvel, self.sensordata
         feet = np.concatenate([s[:, self.sens["l_sole_pos_base"]],
                                s[:, self.sens["r_sole_pos_base"]]], axis=1)
-        return style_features(self.base_height(), s[:, self.sens["base_lin_vel_local"]], qv[:, 3:6],
-                              projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:], feet)
+        state = KinematicState(self.base_height(), s[:, self.sens["base_lin_vel_local"]],
+                               qv[:, 3:6], projected_gravity(qp[:, 3:7]), qp[:, 7:], qv[:, 6:],
+                               feet)
+        return style_terms(self.style_spec, state)
 
     def sole_pos_world(self) -> Array:
         """(N, 2, 3) world position of the left and right sole sites [m], at the sensors'
@@ -249,7 +251,7 @@ class VecEnv:
         """Apply target joint positions (clipped to the joint limits) for one policy step."""
         self.last_last_action, self.last_action = self.last_action, self.action
         self.action = np.clip(np.asarray(action, dtype=np.float64), self.q_lo, self.q_hi)
-        self.pushes.apply(self.rng, self.steps, self.kick)
+        run_events(self, "step")
         t_before = self.state[:, 0].copy()
         self.state, self.sensordata = self.backend.step(self.models, self.state, self.action)
         self.steps += 1
@@ -269,9 +271,10 @@ class VecEnv:
         final_obs = self.observe()
         obs = final_obs
         if done.any():  # only then does the observation after the reset differ
-            self.pushes.end_episodes(np.flatnonzero(fell & ~bad),
-                                     np.flatnonzero(timeout & ~fell & ~bad))
-            self._end_episodes(np.flatnonzero(done))
+            ends = EpisodeEnds(np.flatnonzero(fell & ~bad),
+                               np.flatnonzero(timeout & ~fell & ~bad), np.flatnonzero(done))
+            run_events(self, "episode_end", ends)
+            self.reset(ends.done)
             obs = self.observe()
         return StepResult(obs, style, reward, terms, done, timeout & ~fell, info, final_obs)
 
@@ -285,16 +288,6 @@ class VecEnv:
             self.command_label[due] = labels
         if len(due):
             self.ramp.start(self.rng, self.command, due, before_m_s[due])
-
-    def _end_episodes(self, ids: Ids) -> None:
-        rc = self.cfg.randomization
-        if rc.enabled and rc.per_episode:  # new physics for each episode
-            if self.pool is not None:
-                self.pool.reassign(self.rng, ids, self._nominal, rc)
-                self.models = self.pool.models()
-            else:
-                self.randomize(ids)
-        self.reset(ids)
 
     def applied_torque(self) -> Array:
         """(N, nu) the actuators' torque [N m] for the current targets at the current state."""
@@ -364,7 +357,7 @@ class VecEnv:
         if self.pool is not None:
             out["pool"] = self.pool.state()
         elif self.cfg.randomization.enabled:
-            out["physics"] = [{k: getattr(m, k).copy() for k in self._nominal}
+            out["physics"] = [{k: getattr(m, k).copy() for k in self.nominal}
                               for m in self.models]
         return out
 

@@ -6,8 +6,17 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from hmimic.sim.commands import COMMAND_TERMS
 from hmimic.sim.config import SimConfig
+from hmimic.sim.events import DEFAULT_EVENTS, EVENT_TERMS
+from hmimic.sim.obs_terms import (
+    DEFAULT_OBSERVATIONS,
+    DEFAULT_STYLE_FEATURES,
+    OBSERVATION_TERMS,
+    STYLE_TERMS,
+)
 from hmimic.sim.reward_terms import weight_names
+from hmimic.sim.spaces import GAIT_CLOCK
 from hmimic.sim.terminations import DEFAULT_TERMINATIONS, TERMINATIONS
 
 
@@ -19,10 +28,11 @@ class CommandConfig(BaseModel):
     resample_s: float = Field(10.0, gt=0, description="new command every ... seconds")
     max_lin_vel_x: float = Field(5.0, description="curriculum hook: upper bound in use")
     stand_prob: float = Field(0.0, ge=0, le=1, description="share of zero (stand) commands")
-    mode: Literal["uniform", "reference"] = Field("uniform", description=(
-        "uniform: vx uniform in lin_vel_x (stand_prob zeros); reference: a motion label by "
-        "the reference mix, then vx in its measured speed range (stand: 0), and reference-"
-        "initialised resets in a frame of that label"))
+    mode: str = Field("uniform", description=(
+        "the command term (hmimic.sim.commands.COMMAND_TERMS): uniform: vx uniform in "
+        "lin_vel_x (stand_prob zeros); reference: a motion label by the reference mix, then vx "
+        "in its measured speed range (stand: 0), and reference-initialised resets in a frame "
+        "of that label"))
     label_speed_m_s: dict[str, tuple[float, float]] | None = Field(None, description=(
         "reference mode: the forward-speed range [m/s] commanded for each label named here, in "
         "place of its measured range (5th-95th percentile of its frames); e.g. contiguous "
@@ -33,6 +43,13 @@ class CommandConfig(BaseModel):
         "from 0 after a reset in the stand pose, from the old command at a resample"))
     ramp_accel_m_s2: tuple[float, float] = Field((0.1, 1.0), description=(
         "range of the ramps' rates [m/s^2], drawn uniformly per ramp"))
+
+    @field_validator("mode")
+    @classmethod
+    def _known_mode(cls, v: str) -> str:
+        if v not in COMMAND_TERMS:
+            raise ValueError(f"unknown command mode {v!r}; valid: {', '.join(COMMAND_TERMS)}")
+        return v
 
     @field_validator("label_speed_m_s")
     @classmethod
@@ -199,6 +216,18 @@ class EnvConfig(BaseModel):
         "base_height (the base below min_base_height_m above the ground), body_contact (a "
         "body but the soles touching the terrain)"))
     reference_init_prob: float = 0.5  # reset into reference frames (RSI), else the stand pose
+    observations: tuple[str, ...] = Field(DEFAULT_OBSERVATIONS, description=(
+        "the actor's (and value function's) observation terms in order "
+        "(hmimic.sim.obs_terms.OBSERVATION_TERMS; the paper's by default; the gait clock "
+        "appended where gait.clock_period_s is set)"))
+    events: tuple[str, ...] = Field(DEFAULT_EVENTS, description=(
+        "the events run at start-up, each step, each episode's end and each reset, in order "
+        "(hmimic.sim.events.EVENT_TERMS): push (base kicks), physics (randomised physics); "
+        "their parameters are env.randomization's"))
+    style_features: tuple[str, ...] = Field(DEFAULT_STYLE_FEATURES, description=(
+        "the motion critic's per-frame style feature terms in order "
+        "(hmimic.sim.obs_terms.STYLE_TERMS), computed alike for the robot and the reference "
+        "clips"))
     terrain: Literal["flat", "stairs", "rough"] = "flat"
     stair_height_m: float = 0.05
     sim: SimConfig = SimConfig()
@@ -216,10 +245,26 @@ class EnvConfig(BaseModel):
             raise ValueError(f"unknown termination {bad[0]!r}; valid: {', '.join(TERMINATIONS)}")
         return v
 
+    @field_validator("observations", "style_features", "events")
+    @classmethod
+    def _known_terms(cls, v: tuple[str, ...], info) -> tuple[str, ...]:
+        table = {"observations": OBSERVATION_TERMS, "style_features": STYLE_TERMS,
+                 "events": EVENT_TERMS}[info.field_name]
+        bad = [n for n in v if n not in table]
+        if bad:
+            raise ValueError(f"unknown term {bad[0]!r}; valid: {', '.join(table)}")
+        if len(set(v)) != len(v):
+            raise ValueError("each term once")
+        if not v and info.field_name != "events":
+            raise ValueError("at least one term")
+        return v
+
     @model_validator(mode="after")
     def _gait_terms_need_a_clock(self) -> EnvConfig:
         w = self.rewards
         if (w.gait_contact or w.swing_height) and self.gait.clock_period_s is None:
             raise ValueError("rewards.gait_contact and rewards.swing_height score the feet "
                              "against a gait clock: set gait.clock_period_s")
+        if GAIT_CLOCK in self.observations and self.gait.clock_period_s is None:
+            raise ValueError(f"observations: {GAIT_CLOCK} needs gait.clock_period_s")
         return self

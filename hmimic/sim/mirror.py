@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim.reference import ClipArrays
-from hmimic.sim.spaces import GAIT_CLOCK, ObservationSpec
+from hmimic.sim.spaces import ObservationSpec
 
 Array = NDArray[np.float64]
 M = np.array([1.0, -1.0, 1.0])
@@ -60,33 +60,23 @@ def mirror_clip(c: ClipArrays, perm: NDArray[np.intp], sign: Array) -> ClipArray
         feet_pos_world_m=c.feet_pos_world_m[:, ::-1] * M)
 
 
-# How each policy-observation term reflects (hmimic.sim.spaces.policy_spec): a per-component
-# sign for the base vectors, the joint map for the joint terms.
-_VECTOR_SIGNS = {
-    "base_ang_vel_base_rad_s": -M,  # a pseudo-vector, as in mirror_clip: (-wx, wy, -wz)
-    "command_vx_vy_m_s_yaw_rad_s": np.array([1.0, -1.0, -1.0]),  # (vx, -vy, -yaw rate)
-    "projected_gravity_base": M,
-    # the mirror swaps the feet, whose phases are half a period apart: (sin, cos) negate
-    GAIT_CLOCK: np.array([-1.0, -1.0]),
-}
-_JOINT_TERMS = ("joint_pos_rad", "joint_vel_rad_s", "last_action_rad")
-
-
 def observation_mirror(spec: ObservationSpec, perm: NDArray[np.intp], sign: Array
                        ) -> tuple[NDArray[np.intp], Array]:
     """(index, sign) over a policy observation laid out by `spec`: the observation of the
     mirrored state is sign * obs[index]. Raises on a term whose reflection is not known."""
     index, out_sign = np.arange(spec.size), np.ones(spec.size)
-    for name, sl in spec.slices().items():
-        if name in _VECTOR_SIGNS:
-            out_sign[sl] = _VECTOR_SIGNS[name]
-        elif name in _JOINT_TERMS:
-            if sl.stop - sl.start != len(perm):
-                raise ValueError(f"observation term {name}: {sl.stop - sl.start} entries for "
+    slices = spec.slices()
+    for t in spec.terms:
+        sl = slices[t.name]
+        if t.mirror == "joints":
+            if t.size != len(perm):
+                raise ValueError(f"observation term {t.name}: {t.size} entries for "
                                  f"{len(perm)} joints")
             index[sl], out_sign[sl] = sl.start + perm, sign
+        elif isinstance(t.mirror, tuple) and len(t.mirror) == t.size:
+            out_sign[sl] = t.mirror
         else:
-            raise ValueError(f"observation term {name}: no known left-right reflection")
+            raise ValueError(f"observation term {t.name}: no known left-right reflection")
     return index, out_sign
 
 

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hmimic.sim.spaces import projected_gravity, quat_rotate_inverse, style_features
+from hmimic.sim.obs_terms import style_features
+from hmimic.sim.spaces import projected_gravity, quat_rotate_inverse
 
 Array = NDArray[np.float64]
 
@@ -57,14 +58,15 @@ def clip_arrays_from_frame(df, fps: float, name: str, label: str, source: str,
                       feet_pos)
 
 
-def clip_style_features(c: ClipArrays) -> Array:
-    """(T, 78) style features of a reference clip."""
+def clip_style_features(c: ClipArrays, names: tuple[str, ...] | None = None) -> Array:
+    """(T, 16 + 2 n) style features of a reference clip (`names`: the style terms listed,
+    env.style_features; None: the paper's)."""
     quat = c.root_quat_wxyz
     feet_rel = c.feet_pos_world_m - c.root_pos_m[:, None]
     feet_base = np.stack([quat_rotate_inverse(quat, feet_rel[:, i]) for i in range(2)], axis=1)
     return style_features(c.root_pos_m[:, 2], quat_rotate_inverse(quat, c.root_lin_vel_world),
                           quat_rotate_inverse(quat, c.root_ang_vel_world),
-                          projected_gravity(quat), c.q, c.dq, feet_base)
+                          projected_gravity(quat), c.q, c.dq, feet_base, names)
 
 
 def clip_mujoco_state(c: ClipArrays) -> tuple[Array, Array]:
@@ -96,9 +98,10 @@ class ReferenceMotions:
     label_probabilities: dict[str, float]
     sampling: str = "clip"
     stand_speed_m_s: float = 0.25
+    style_names: tuple[str, ...] | None = None  # env.style_features (None: the paper's)
 
     def __post_init__(self) -> None:
-        self.features = [clip_style_features(c) for c in self.clips]
+        self.features = [clip_style_features(c, self.style_names) for c in self.clips]
         self.states = [clip_mujoco_state(c) for c in self.clips]
         self.speeds = [planar_speed(c) for c in self.clips]
         self._index_labels()
@@ -109,7 +112,8 @@ class ReferenceMotions:
         out = object.__new__(ReferenceMotions)
         out.clips, out.label_probabilities = self.clips + more, self.label_probabilities
         out.sampling, out.stand_speed_m_s = self.sampling, self.stand_speed_m_s
-        out.features = self.features + [clip_style_features(c) for c in more]
+        out.style_names = self.style_names
+        out.features = self.features + [clip_style_features(c, self.style_names) for c in more]
         out.states = self.states + [clip_mujoco_state(c) for c in more]
         out.speeds = self.speeds + [planar_speed(c) for c in more]
         out._index_labels()

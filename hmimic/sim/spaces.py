@@ -1,17 +1,8 @@
-"""Observation and style-feature spaces of HumanMimic (Sec. IV-A): one `ObservationSpec` each
-(names, sizes, slices, scales), used by the env, the export (`policy.json`), the deploy runner
-(through `policy.json`) and the evaluation's feature groups.
-
-Actor/critic observation (9 + 3 n; 102 for JAXON's 31 joints, 96 for G1's 29): base angular
-velocity (base frame, 3), velocity command (3), projected gravity (3), joint positions (n),
-joint velocities (n), last actions (n); with a gait clock (sim.env_config.GaitConfig) two more
-at the end, sin and cos of the left foot's gait phase (`gait_clock`).
-Style feature (16 + 2 n; 78 / 74): base height (1), base linear velocity (base frame, 3), base
-angular velocity (base frame, 3), projected gravity (3), joint positions (n), joint velocities
-(n), both feet positions relative to the base, in the base frame (6).
-
-The same `style_features` serves simulator states and retargeted reference clips. Quaternions
-are (w, x, y, z) (see hmimic.skeleton.rotations).
+"""Observation and style-feature layouts (`ObservationSpec`: names, sizes, slices, scales,
+left-right reflections), used by the env, the export (`policy.json`), the deploy runner
+(through `policy.json`) and the evaluation's feature groups; the terms that fill them and the
+paper's default lists are hmimic.sim.obs_terms. Also the batched rotation helpers and the gait
+clock they share. Quaternions are (w, x, y, z) (see hmimic.skeleton.rotations).
 """
 
 from __future__ import annotations
@@ -33,6 +24,9 @@ class Term:
     size: int
     scale: float = 1.0  # the term enters as scale * value
     note: str = ""
+    # its left-right reflection (the symmetry loss): a sign per component, "joints" (laid out
+    # per joint: the joint map), or None (unknown)
+    mirror: tuple[float, ...] | str | None = None
 
 
 @dataclass(frozen=True)
@@ -72,34 +66,6 @@ class ObservationSpec:
         return {t.name: t.note for t in self.terms if t.note}
 
 
-def policy_spec(num_joints: int, gait_period_s: float | None = None) -> ObservationSpec:
-    """HumanMimic's actor/critic observation, in the paper's order; with `gait_period_s` the
-    gait clock's two terms appended (the paper's layout stays a prefix)."""
-    n = num_joints
-    clock = (Term(GAIT_CLOCK, 2, note=f"sin, cos of 2 pi t / {gait_period_s:g} s, t the time "
-                                      "since the episode began: the left foot's gait phase "
-                                      "(the right foot's is half a period on)"),
-             ) if gait_period_s is not None else ()
-    return ObservationSpec((
-        Term("base_ang_vel_base_rad_s", 3, note="gyro: base angular velocity in the base frame "
-                                                "(MuJoCo free-joint qvel[3:6])"),
-        Term("command_vx_vy_m_s_yaw_rad_s", 3),
-        Term("projected_gravity_base", 3, note="unit gravity (0, 0, -1) in the base frame"),
-        Term("joint_pos_rad", n, note="absolute joint positions (not offsets)"),
-        Term("joint_vel_rad_s", n),
-        Term("last_action_rad", n, note="the previous policy step's target joint positions "
-                                        "after clipping to the joint limits; at reset the "
-                                        "initial joint positions")) + clock)
-
-
-def style_spec(num_joints: int) -> ObservationSpec:
-    """The motion critic's per-frame style feature."""
-    n = num_joints
-    return ObservationSpec((
-        Term("height", 1), Term("base_lin_vel", 3), Term("base_ang_vel", 3),
-        Term("gravity", 3), Term("joint_pos", n), Term("joint_vel", n), Term("feet", 6)))
-
-
 def quat_rotate_inverse(q_wxyz: Array, v: Array) -> Array:
     """R(q)^T v for batches: world vectors (..., 3) into the frame of q (..., 4)."""
     w = q_wxyz[..., :1]
@@ -136,19 +102,6 @@ def projected_gravity(base_quat_wxyz: Array) -> Array:
     return out
 
 
-def policy_observation(base_ang_vel_base: Array, command: Array, proj_gravity: Array,
-                       q: Array, dq: Array, last_action: Array,
-                       clock: tuple[Array, float] | None = None) -> Array:
-    """(N, 9 + 3 n) actor/critic observation (`policy_spec`); `clock` (time since the episode
-    began [s] (N,), gait period [s]) appends the gait clock."""
-    values = {"base_ang_vel_base_rad_s": base_ang_vel_base,
-              "command_vx_vy_m_s_yaw_rad_s": command, "projected_gravity_base": proj_gravity,
-              "joint_pos_rad": q, "joint_vel_rad_s": dq, "last_action_rad": last_action}
-    if clock is not None:
-        values[GAIT_CLOCK] = gait_clock(*clock)
-    return policy_spec(q.shape[-1], None if clock is None else clock[1]).compose(values)
-
-
 def gait_phase(t_s: Array, period_s: float) -> Array:
     """(N, 2) gait phase in [0, 1) of the left and right foot at times `t_s` (N,) [s]: the
     left foot's is t / period (mod 1), the right foot's half a period on."""
@@ -161,15 +114,6 @@ def gait_clock(t_s: Array, period_s: float) -> Array:
     mirror image swaps the feet, half a period, so both components change sign."""
     angle = 2.0 * np.pi * gait_phase(t_s, period_s)[..., 0]
     return np.stack([np.sin(angle), np.cos(angle)], axis=-1)
-
-
-def style_features(base_height_m: Array, base_lin_vel_base: Array, base_ang_vel_base: Array,
-                   proj_gravity: Array, q: Array, dq: Array, feet_pos_base: Array) -> Array:
-    """(N, 16 + 2 n) style feature (`style_spec`); feet_pos_base is (N, 2, 3) or (N, 6)."""
-    return style_spec(q.shape[-1]).compose({
-        "height": base_height_m.reshape(-1, 1), "base_lin_vel": base_lin_vel_base,
-        "base_ang_vel": base_ang_vel_base, "gravity": proj_gravity, "joint_pos": q,
-        "joint_vel": dq, "feet": feet_pos_base.reshape(feet_pos_base.shape[0], -1)})
 
 
 def stack_transitions(features: Array, n: int) -> Array:

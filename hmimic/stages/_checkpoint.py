@@ -19,7 +19,7 @@ from hmimic.rl.config import TrainConfig, train_config_from_dict
 from hmimic.rl.networks import widen_first_layer
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
-from hmimic.sim.spaces import policy_spec
+from hmimic.sim.obs_terms import policy_spec
 from hmimic.stages._robot import load_model, robot_for_input, robot_from_record
 
 
@@ -81,7 +81,9 @@ def check_fits_robot(state: dict[str, Any], path: Path, robot: ResolvedRobot) ->
     if recorded is not None and not recorded.same_robot(robot.spec):
         raise InputFileError(path, f"field 'robot': a checkpoint of robot "
                              f"{recorded.spec.name!r}, not {robot.spec.name!r}")
-    w, obs = state["ac"]["actor.0.weight"], policy_spec(num_joints, _gait_period(state)).size
+    env = (state.get("config") or {}).get("env") or {}
+    obs = policy_spec(num_joints, _gait_period(state), env.get("observations")).size
+    w = state["ac"]["actor.0.weight"]
     if w.ndim != 2 or int(w.shape[1]) != obs:
         raise InputFileError(path, f"field 'ac': the policy takes a {int(w.shape[-1])}-d "
                              f"observation; robot {robot.spec.name!r} ({num_joints} joints) "

@@ -85,11 +85,13 @@ def index_robot(index_path: Path) -> ResolvedRobot:
 
 
 def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
-                   rate_hz: float | None = None) -> ReferenceMotions:
+                   rate_hz: float | None = None,
+                   style_names: tuple[str, ...] | None = None) -> ReferenceMotions:
     """All clips of a dataset index (retarget output) as reference motions, sampled as `cfg`
     says (None: by clip with the index's label mix, as runs before issue 12; `straighten`:
     each clip's mean turn taken out); every clip must be at `rate_hz` where given (an error
-    names the clip's file)."""
+    names the clip's file); `style_names`: the style terms the critic reads (env.style_features;
+    None: the paper's)."""
     index = read_index(index_path)
     spec = recorded_spec(index["robot"], str(index_path))
     assert spec is not None  # read_index refuses an index without its robot
@@ -102,7 +104,7 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
         raise HmimicError(f"{index_path}: the dataset index holds no motion clip (stand only); "
                           "retarget walks or runs (--keep-flagged keeps flagged ones)")
     if cfg is None:
-        return ReferenceMotions(clips, index["label_probabilities"])
+        return ReferenceMotions(clips, index["label_probabilities"], style_names=style_names)
     if cfg.straighten:
         clips = [straighten_clip(c) for c in clips]
     probs = cfg.label_probabilities or index["label_probabilities"]
@@ -110,7 +112,7 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
     if cfg.label_probabilities and unknown:
         raise HmimicError(f"env.reference.label_probabilities: {index_path} has no clip "
                           f"labelled {', '.join(unknown)}")
-    return ReferenceMotions(clips, probs, cfg.sampling, cfg.stand_speed_m_s)
+    return ReferenceMotions(clips, probs, cfg.sampling, cfg.stand_speed_m_s, style_names)
 
 
 def with_mirrored(ref: ReferenceMotions, model: mujoco.MjModel) -> ReferenceMotions:
@@ -144,7 +146,8 @@ def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
                  index: Path, comm: Comm | None = None) -> Runner:
     """The simulated robot (None: the index's), the reference motions of `index`, the envs
     and the trainer; with a distributed `comm`, this rank's envs (its own seed)."""
-    reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env))
+    reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env),
+                               cfg.env.style_features)
     rm, model, _ = load_sim(robot or index_robot(index), cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.runner.seed)
     if cfg.env.reference.mirror:

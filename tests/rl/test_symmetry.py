@@ -78,7 +78,7 @@ def test_symmetry_loss_falls_under_its_own_gradient(sim_model):
     few Adam steps on L_sym alone shrink it 10x from a random actor's."""
     from hmimic.rl.networks import ActorCritic, Normalizer
     from hmimic.rl.symmetry import MirrorMaps, mirrored_normalized, symmetry_loss
-    from hmimic.sim.spaces import policy_spec
+    from hmimic.sim.obs_terms import policy_spec
 
     robot, model = sim_model
     perm, sign = mirror_map(model)

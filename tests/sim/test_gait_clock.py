@@ -14,7 +14,8 @@ from hmimic.sim import rewards as R
 from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, GaitConfig, RewardConfig
 from hmimic.sim.mirror import observation_mirror
-from hmimic.sim.spaces import GAIT_CLOCK, gait_clock, gait_phase, policy_spec
+from hmimic.sim.obs_terms import policy_spec
+from hmimic.sim.spaces import GAIT_CLOCK, gait_clock, gait_phase
 
 PERIOD = 0.8
 

@@ -5,15 +5,12 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from hmimic.sim import rewards as R
+from hmimic.sim.obs_terms import policy_observation, policy_spec, style_features, style_spec
 from hmimic.sim.spaces import (
-    policy_observation,
-    policy_spec,
     projected_gravity,
     quat_rotate,
     quat_rotate_inverse,
     stack_transitions,
-    style_features,
-    style_spec,
 )
 from hmimic.sim.terminations import fallen
 from hmimic.skeleton.rotations import xyzw_to_wxyz
