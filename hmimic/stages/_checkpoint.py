@@ -15,11 +15,10 @@ from pydantic import ValidationError
 
 from hmimic.errors import InputFileError
 from hmimic.io.artifacts import atomic_path, read_json_file
+from hmimic.rl.build import adopt_narrower_critic, checkpoint_observation_size
 from hmimic.rl.config import TrainConfig, train_config_from_dict
-from hmimic.rl.networks import widen_first_layer
 from hmimic.rl.runner import Runner
 from hmimic.robot.spec import ResolvedRobot
-from hmimic.sim.obs_terms import policy_spec
 from hmimic.stages._robot import load_model, robot_for_input, robot_from_record
 
 
@@ -81,20 +80,11 @@ def check_fits_robot(state: dict[str, Any], path: Path, robot: ResolvedRobot) ->
     if recorded is not None and not recorded.same_robot(robot.spec):
         raise InputFileError(path, f"field 'robot': a checkpoint of robot "
                              f"{recorded.spec.name!r}, not {robot.spec.name!r}")
-    env = (state.get("config") or {}).get("env") or {}
-    obs = policy_spec(num_joints, _gait_period(state), env.get("observations")).size
-    w = state["ac"]["actor.0.weight"]
+    w, obs = state["ac"]["actor.0.weight"], checkpoint_observation_size(state, num_joints)
     if w.ndim != 2 or int(w.shape[1]) != obs:
         raise InputFileError(path, f"field 'ac': the policy takes a {int(w.shape[-1])}-d "
                              f"observation; robot {robot.spec.name!r} ({num_joints} joints) "
                              f"gives {obs}-d: a checkpoint of another robot")
-
-
-def _gait_period(state: dict[str, Any]) -> float | None:
-    """The gait clock's period of a checkpoint's own config (None: no clock, as before it
-    existed); the observation is two wider with one."""
-    cfg = state.get("config") or {}
-    return ((cfg.get("env") or {}).get("gait") or {}).get("clock_period_s")
 
 
 def ranks_path(path: Path) -> Path:
@@ -120,28 +110,12 @@ def save_checkpoint(runner: Runner, path: Path, robot_record: dict[str, Any] | N
         torch.save(state, tmp)
 
 
-def _adopt_narrower_critic(runner: Runner, s: dict[str, Any]) -> None:
-    """A checkpoint whose value function saw only the observation, loaded into a privileged
-    critic: its first layer gets zero columns for the new inputs (the same function), and
-    Adam's moments for that weight get zero columns too."""
-    ac = runner.alg.ac
-    key = "critic.0.weight"
-    names = [n for n, _ in ac.named_parameters()]
-    in_dim = int(ac.state_dict()[key].shape[1])
-    if not widen_first_layer(s["ac"], key, in_dim):
-        return
-    moments = s["opt"]["state"].get(names.index(key), {})
-    for m in ("exp_avg", "exp_avg_sq"):
-        if m in moments:
-            widen_first_layer(moments, m, in_dim)
-
-
 def load_checkpoint(runner: Runner, path: Path, state: dict[str, Any] | None = None) -> bool:
     """Continue from a checkpoint (`state`: its contents, when already read) and its buffer
     when present and of the same iteration: returns whether it was; without it the critic's
     buffer starts empty and the resume is not exact."""
     s = state if state is not None else read_checkpoint(path, runner.cfg.runner.device)
-    _adopt_narrower_critic(runner, s)
+    adopt_narrower_critic(runner, s)
     runner.load_state_dict(s)
     world = int(s.get("world", 1))
     if world != runner.comm.world:

@@ -25,6 +25,7 @@ from hmimic.io.artifacts import (
     write_json,
 )
 from hmimic.rl.actions import saved_scale_q
+from hmimic.rl.build import make_env
 from hmimic.rl.config import TrainConfig
 from hmimic.rl.export import DeployedPolicy, layout
 from hmimic.rl.networks import ActorCritic, Normalizer
@@ -43,7 +44,7 @@ from hmimic.stages._checkpoint import (
     run_robot,
 )
 from hmimic.stages._robot import robot_record
-from hmimic.stages._sim import load_sim, make_env
+from hmimic.stages._sim import load_sim
 
 
 @dataclass

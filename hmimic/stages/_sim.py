@@ -11,18 +11,14 @@ import numpy as np
 from hmimic.errors import ConfigError, HmimicError
 from hmimic.io.artifacts import atomic_path
 from hmimic.io.robot_files import read_hulls, read_vrml_model, urdf_without_geometry
-from hmimic.rl.actions import action_scale_q
+from hmimic.rl.build import assemble_runner
 from hmimic.rl.config import TrainConfig
-from hmimic.rl.distributed import Comm, rank_seed
+from hmimic.rl.distributed import Comm
 from hmimic.rl.runner import Runner
-from hmimic.rl.symmetry import MirrorMaps
 from hmimic.robot.model import RobotModel
 from hmimic.robot.spec import ResolvedRobot, RobotSpec
-from hmimic.sim.actuators import pd_gains
 from hmimic.sim.config import SimConfig
-from hmimic.sim.env import VecEnv
 from hmimic.sim.env_config import EnvConfig, ReferenceConfig
-from hmimic.sim.mirror import mirror_clip, mirror_map, observation_mirror
 from hmimic.sim.model import build_spec, to_mjcf
 from hmimic.sim.model_mjcf import build_mjcf_spec
 from hmimic.sim.reference import ClipArrays, ReferenceMotions
@@ -115,13 +111,6 @@ def load_reference(index_path: Path, cfg: ReferenceConfig | None = None,
     return ReferenceMotions(clips, probs, cfg.sampling, cfg.stand_speed_m_s, style_names)
 
 
-def with_mirrored(ref: ReferenceMotions, model: mujoco.MjModel) -> ReferenceMotions:
-    """The same reference plus a left-right mirrored copy of every clip (the joint map from
-    the model's geometry, hmimic.sim.mirror)."""
-    perm, sign = mirror_map(model)
-    return ref.extended([mirror_clip(c, perm, sign) for c in ref.clips])
-
-
 def write_video(path: Path, frames: list, fps: int) -> None:
     try:
         import imageio.v2 as imageio
@@ -135,46 +124,16 @@ def write_video(path: Path, frames: list, fps: int) -> None:
                 w.append_data(f)  # type: ignore[attr-defined]
 
 
-def make_env(cfg: EnvConfig, robot: RobotModel, model: mujoco.MjModel,
-             reference: ReferenceMotions | None, seed: int) -> VecEnv:
-    """The vectorised env of a robot (termination height from its spec)."""
-    return VecEnv(model, cfg, robot.stand_q(), reference, seed,
-                  termination_height_m=robot.config.termination_height_m)
-
-
 def build_runner(cfg: TrainConfig, robot: ResolvedRobot | None,
                  index: Path, comm: Comm | None = None) -> Runner:
-    """The simulated robot (None: the index's), the reference motions of `index`, the envs
-    and the trainer; with a distributed `comm`, this rank's envs (its own seed)."""
+    """The simulated robot (None: the index's) and the reference motions of `index` read,
+    then the envs and the trainer built (hmimic.rl.build); with a distributed `comm`, this
+    rank's envs (its own seed)."""
     reference = load_reference(index, cfg.env.reference, policy_rate_hz(cfg.env),
                                cfg.env.style_features)
     rm, model, _ = load_sim(robot or index_robot(index), cfg.env.sim, terrain=cfg.env.terrain,
                             stair_height_m=cfg.env.stair_height_m, seed=cfg.runner.seed)
-    if cfg.env.reference.mirror:
-        reference = with_mirrored(reference, model)
-    env = make_env(cfg.env, rm, model, reference,
-                   rank_seed(cfg.runner.seed, comm.rank if comm is not None else 0))
-    offset = reference.mean_joint_positions() \
-        if cfg.policy.action_offset == "reference_mean" else None
-    try:
-        scale = action_scale_q(cfg.policy.action_scale_by, cfg.policy.action_scale,
-                               pd_gains(model)[0], model.actuator_forcerange[:, 1])
-    except ValueError as e:
-        raise ConfigError(f"train config: {e}") from None
-    mirror = symmetry_maps(model, env, rm.stand_q() if offset is None else offset, scale,
-                           cfg.runner.device) if cfg.ppo.symmetry_loss > 0 else None
-    return Runner(env, reference, cfg, rm.stand_q(), offset, scale, mirror, comm)
-
-
-def symmetry_maps(model: mujoco.MjModel, env: VecEnv, offset_q: np.ndarray,
-                  scale_q: np.ndarray, device: str) -> MirrorMaps:
-    """The left-right maps of the env's observations and the policy's actions."""
-    try:
-        perm, sign = mirror_map(model)
-        obs_index, obs_sign = observation_mirror(env.obs_spec, perm, sign)
-    except ValueError as e:
-        raise ConfigError(f"train config: symmetry_loss: {e}") from None
-    return MirrorMaps.build(obs_index, obs_sign, perm, sign, offset_q, scale_q, device)
+    return assemble_runner(cfg, rm, model, reference, comm)
 
 
 def policy_rate_hz(env: EnvConfig) -> float:

@@ -14,13 +14,14 @@ import numpy as np
 
 from hmimic.errors import ConfigError
 from hmimic.io.bvh import read_bvh
+from hmimic.rl.build import make_env
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.backend import STATE_SPEC
 from hmimic.sim.env_config import EnvConfig
 from hmimic.skeleton.tree import forward_kinematics, skeleton_from_bvh
 from hmimic.stages._config import resolve
 from hmimic.stages._robot import robot_for_input
-from hmimic.stages._sim import build_runner, index_robot, load_sim, make_env
+from hmimic.stages._sim import build_runner, index_robot, load_sim
 
 Robot = ResolvedRobot | None  # an explicit --robot, or None: the input's
 

@@ -21,12 +21,13 @@ import numpy as np
 import pandas as pd
 
 from hmimic.eval.protocols import STANDARD_PUSHES, stand_under_pushes
+from hmimic.rl.build import make_env
 from hmimic.robot.spec import ResolvedRobot
 from hmimic.sim.config import SimConfig
 from hmimic.sim.reference import clip_mujoco_state
 from hmimic.sim.replay import track
 from hmimic.stages._policy import TrainedPolicy, evaluation_env, load_policy
-from hmimic.stages._sim import load_reference, load_sim, make_env
+from hmimic.stages._sim import load_reference, load_sim
 
 CANDIDATES = ((0.005, 4), (0.01, 2), (0.02, 1), (0.0025, 8))
 FORCE_ONSET_N = 20.0

@@ -7,10 +7,11 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from hmimic.rl.build import make_env
 from hmimic.rl.critic import MotionCritic, critic_loss
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.replay import feature_mismatch, replayed_style_features
-from hmimic.stages._sim import load_reference, make_env
+from hmimic.stages._sim import load_reference
 from tests.rl.params import critic_params
 
 

@@ -9,11 +9,12 @@ import pytest
 from typer.testing import CliRunner
 
 from hmimic.cli.main import app
+from hmimic.rl.build import make_env
 from hmimic.sim.config import PdGain, SimConfig
 from hmimic.sim.env_config import EnvConfig
 from hmimic.sim.model import SENSORS
 from hmimic.stages._robot import resolve_robot
-from hmimic.stages._sim import load_sim, make_env
+from hmimic.stages._sim import load_sim
 from tests.sim.poses import random_pose
 
 #: passive-stance gains for the standing test: the spec's kp x 10 (see test_g1_stands_...)

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from hmimic.rl.build import with_mirrored
 from hmimic.sim.mirror import mirror_clip, mirror_map
-from hmimic.stages._sim import load_reference, with_mirrored
+from hmimic.stages._sim import load_reference
 from tests.sim.poses import sole_error_m
 
 
