@@ -80,6 +80,29 @@ def test_randomised_models_agree_with_c_mujoco():
     assert np.abs(c[24][0] - c[24][1]).max() > 1e-3  # the randomisation shows
 
 
+def test_randomised_fields_are_uploaded_only_when_they_change():
+    """The Warp backend uploads the per-world fields at start-up and after the physics event
+    redraws them (episode ends), not at every step."""
+    robot, model, _ = load_sim(resolve_robot("jaxon"), SimConfig())
+    cfg = EnvConfig(num_envs=N, nthread=0, backend="warp", device="cpu",
+                    reference_init_prob=0.0,
+                    randomization={"enabled": True, "per_episode": True, "pushes": False})
+    env = VecEnv(model, cfg, robot.stand_q(), None, seed=3)
+    env.reset()
+    uploads = []
+    real = env.backend._upload_models
+    env.backend._upload_models = lambda models: (uploads.append(1), real(models))
+    target = np.tile(robot.stand_q(), (N, 1))
+    for _ in range(5):
+        env.step(target)
+    assert len(uploads) == 1
+    mass = env.models[0].body_mass.copy()
+    env.steps[0] = env.max_steps - 1  # environment 0 times out at the next step
+    env.step(target)
+    env.step(target)
+    assert len(uploads) == 2 and not np.allclose(env.models[0].body_mass, mass)
+
+
 def test_sensors_agree_with_c_mujoco_given_the_same_state(data_dir):
     """What the observation, the style features and the reward terms read (the sensors), from
     one mid-stride state of the walker on both backends' forward kinematics."""

@@ -54,6 +54,15 @@ class TransitionSource(Protocol):
         ...
 
 
+def check_finite(comm: Comm, finite: bool, what: str) -> None:
+    """Raise FloatingPointError on every rank when `what` is not finite on any (data parallel:
+    a rank that raised alone would leave the others waiting in the next all-reduce; all of
+    them roll back together). One process: this process's own check."""
+    if comm.any(not finite):
+        raise FloatingPointError(f"{what} is not finite" if not finite
+                                 else f"{what} is not finite on another rank")
+
+
 class ReturnScaler:
     """Rewards divided by the running std of each environment's discounted return (SB3's
     VecNormalize reward scaling): value targets of order one whatever the reward's scale."""
@@ -248,8 +257,7 @@ class AmpPpo:
         ppo = ppo_update(self.ac, self.opt, self.storage, self.ppo, self.gen, self.ppo_loss,
                          self._symmetry if self.mirror is not None else None,
                          self.comm if self.comm.distributed else None)
-        if not all(np.isfinite(v) for v in ppo.values()):
-            raise FloatingPointError("PPO loss is not finite")
+        check_finite(self.comm, all(np.isfinite(v) for v in ppo.values()), "PPO loss")
         if self.cfg.policy.min_action_std is not None:  # the exploration floor
             with torch.no_grad():
                 self.ac.log_std.clamp_(min=math.log(self.cfg.policy.min_action_std))
@@ -276,8 +284,7 @@ class AmpPpo:
             gen = self.buffer.sample(cfg.critic.batch, self.gen)
             self.critic.norm.update(torch.cat([ref, gen]), self.comm)
             loss, stats = critic_loss(self.critic, ref, gen, self.cp, self.gen)
-            if not torch.isfinite(loss):
-                raise FloatingPointError("critic loss is not finite")
+            check_finite(self.comm, bool(torch.isfinite(loss)), "critic loss")
             self.critic_opt.zero_grad()
             loss.backward()
             self.comm.mean_grads(self.critic.net.parameters())

@@ -18,7 +18,7 @@ import torch
 from hmimic.rl.actions import saved_scale_q
 from hmimic.rl.algorithm import AmpPpo
 from hmimic.rl.config import TrainConfig
-from hmimic.rl.distributed import Comm
+from hmimic.rl.distributed import Comm, rank_seed
 from hmimic.rl.symmetry import MirrorMaps
 from hmimic.sim.env import VecEnv
 from hmimic.sim.reference import ReferenceMotions
@@ -164,7 +164,9 @@ class Runner:
                 self.restore(snap)
                 self.metrics.append({"iteration": self.iteration, "event": f"rollback: {e}"})
                 rollbacks += 1
-                self.alg.reseed(self.cfg.runner.seed, self.iteration, rollbacks)
+                # new streams, each rank its own (rank 0: the seed, as in one process)
+                self.alg.reseed(rank_seed(self.cfg.runner.seed, self.comm.rank),
+                                self.iteration, rollbacks)
                 continue
             if on_iteration:
                 on_iteration(m)

@@ -26,6 +26,11 @@ class Backend(Protocol):
         """Sensors of one state without stepping (after a reset)."""
         ...
 
+    def models_changed(self) -> None:
+        """The env's models (their randomised fields) changed: a device backend uploads them
+        before its next step."""
+        ...
+
 
 class MujocoRollout:
     """CPU MuJoCo: one `rollout` call per policy step for all environments (GIL released)."""
@@ -48,6 +53,9 @@ class MujocoRollout:
 
     def forward(self, model: mujoco.MjModel, state: Array) -> Array:
         return host_forward(model, self.datas[0], state)
+
+    def models_changed(self) -> None:
+        """Nothing to do: `rollout` reads the models themselves at every step."""
 
 
 def host_forward(model: mujoco.MjModel, d: mujoco.MjData, state: Array) -> Array:

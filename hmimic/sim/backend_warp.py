@@ -6,8 +6,9 @@ MuJoCo release hmimic runs). Warp computes in float32; the env keeps its float64
 copied to the device and back each policy step (sharing them with torch without copies is the
 next step of this backend). Per-environment randomised models (`per_env_models`, set when
 env.randomization is enabled): the fields hmimic's randomisation sets (NOMINAL_FIELDS) are
-batched per world (mujoco_warp's `batch_sizes`) and uploaded from the env's models each policy
-step (a change hook would upload them only at resets). The first step of a process compiles
+batched per world (mujoco_warp's `batch_sizes`) and uploaded from the env's models when they
+change (`models_changed`: the physics event's draws, at start-up and at episode ends, and a
+resume), not every step. The first step of a process compiles
 Warp's kernels (about a minute on a CPU; cached in ~/.cache/warp afterwards)."""
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ class WarpRollout:
         self.model, self.nq, self.nv = model, model.nq, model.nv
         self.cpu = mujoco.MjData(model)  # forward() of one state (resets)
         self.per_env = per_env_models
+        self.models_stale = per_env_models  # upload the models' fields before the next step
         batch = {f: n for f in NOMINAL_FIELDS} if per_env_models else None
         with wp.ScopedDevice(device):
             self.m = mjw.put_model(model, batch_sizes=batch)
@@ -81,8 +83,9 @@ class WarpRollout:
                              "env does so when env.randomization.enabled is true)")
         nq, nv = self.nq, self.nv
         with self.wp.ScopedDevice(self.device):
-            if self.per_env:
+            if self.per_env and self.models_stale:
                 self._upload_models(models)
+                self.models_stale = False
             self._put(self.d.time, state[:, 0])
             self._put(self.d.qpos, state[:, 1:1 + nq])
             self._put(self.d.qvel, state[:, 1 + nq:1 + nq + nv])
@@ -120,6 +123,9 @@ class WarpRollout:
                               "with plain kernel launches", stacklevel=2)
         for _ in range(self.substeps):
             self.mjw.step(self.m, self.d)
+
+    def models_changed(self) -> None:
+        self.models_stale = self.per_env
 
     def forward(self, model: mujoco.MjModel, state: Array) -> Array:
         """Sensors of one state (after a reset), by C MuJoCo on the host."""

@@ -191,6 +191,12 @@ class VecEnv:
         """New physics for environments `ids`, drawn from the randomisation ranges."""
         for i in ids:
             randomize_model(self.models[i], self.nominal, self.cfg.randomization, self.rng)
+        self.models_changed()
+
+    def models_changed(self) -> None:
+        """After any change to `models` (their fields, or which model an environment uses):
+        the backend takes them over before its next step."""
+        self.backend.models_changed()
 
     # ------------------------------------------------------------------ API
     def reset(self, env_ids: Ids | None = None) -> Array:
@@ -377,3 +383,4 @@ class VecEnv:
         if self.pool is not None and "pool" in s:
             self.pool.load(s["pool"])
             self.models = self.pool.models()
+        self.models_changed()

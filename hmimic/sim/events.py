@@ -104,6 +104,7 @@ def physics(env: VecEnv, hook: str, *args: Any) -> None:
         if env.pool is not None:
             env.pool.start(env.rng, env.nominal, rc)
             env.models = env.pool.models()
+            env.models_changed()
         else:
             env.randomize(np.arange(env.n))
         return
@@ -112,6 +113,7 @@ def physics(env: VecEnv, hook: str, *args: Any) -> None:
         if env.pool is not None:
             env.pool.reassign(env.rng, ends.done, env.nominal, rc)
             env.models = env.pool.models()
+            env.models_changed()
         else:
             env.randomize(ends.done)
 

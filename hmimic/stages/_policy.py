@@ -81,6 +81,7 @@ def evaluation_env(tp: TrainedPolicy, n: int, seed: int, model: mujoco.MjModel |
                                **({"sim": sim} if sim is not None else {})})
     env = make_env(cfg, tp.robot, model or tp.model, None, seed)
     env.models[0] = env.model  # environment 0: nominal physics
+    env.models_changed()
     return env
 
 

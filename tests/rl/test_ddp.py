@@ -152,3 +152,23 @@ def test_the_normalisers_see_every_ranks_batch():
     assert float(two["count"]) == float(norm.count) == 40
     np.testing.assert_allclose(two["scaled"], scaled[-1][:8], rtol=1e-12)
     assert abs(two["ret_var"] - scaler.var) <= 1e-12 * scaler.var
+
+
+def test_a_non_finite_loss_on_any_rank_raises_on_every_rank():
+    """A rank whose own loss is finite raises too when another rank's is not (all roll back
+    together; one raising alone would leave the others waiting in the next all-reduce)."""
+    import pytest
+
+    from hmimic.rl.algorithm import check_finite
+
+    class OtherRankSawNan(Comm):
+        world = 2
+
+        def any(self, flag: bool) -> bool:
+            return True
+
+    check_finite(Comm(), True, "PPO loss")  # one process, finite: nothing
+    with pytest.raises(FloatingPointError, match="critic loss is not finite$"):
+        check_finite(Comm(), False, "critic loss")
+    with pytest.raises(FloatingPointError, match="PPO loss is not finite on another rank"):
+        check_finite(OtherRankSawNan(), True, "PPO loss")
