@@ -69,7 +69,7 @@ def test_value_rate_stays_through_updates_and_a_snapshot_restores():
 
 
 def test_model_card_names_a_fixed_value_rate_only_where_set():
-    from hmimic.stages._card import _value_rate
+    from hmimic.eval.card import value_rate as _value_rate
 
     assert _value_rate({"value_learning_rate": 5e-4}) == " (value function: fixed 0.0005)"
     assert _value_rate({"value_learning_rate": None}) == _value_rate({}) == ""

@@ -153,7 +153,11 @@ def test_the_model_card_lineage_follows_every_warm_start_back_to_scratch(tmp_pat
     the warm start does not inflate the budget); a source that is not here ends the chain."""
     import pandas as pd
 
-    from hmimic.stages._card import _lineage_table, lineage_rows
+    from hmimic.eval.card import lineage_table
+    from hmimic.stages._card import lineage_rows
+
+    def _lineage_table(run, saved):  # the card's table of the run's lineage rows
+        return lineage_table(lineage_rows(run, saved))
 
     def run(name: str, iterations: int, init_from: dict | None) -> None:
         d = tmp_path / name
