@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DATA   ?= $(or $(HMIMIC_DATA),$(if $(wildcard ../shared/data),../shared/data,data/raw))
 CLIPS   = $(wildcard $(DATA)/mocap/*.bvh)
 
-.PHONY: setup venv-build test test-warp gpu-check gpu-wheels lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report collapse-arm readme clean
+.PHONY: setup venv-build test test-warp gpu-check gpu-wheels lint bench demo data train-demo reproduce evaluate-demo ablation ablation-eval ablation-table loss losses g1 all-gaits all-gaits-report all-gaits-arm collapse-arm readme clean
 
 setup: $(STAMP)
 
@@ -267,6 +267,17 @@ collapse-arm: $(STAMP) data/processed/retarget/index.json
 	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ARM_ITERS) -o runs/collapse-$(ARM) \
 	  $(if $(wildcard runs/collapse-$(ARM)/checkpoint.pt),--resume,\
 	  --config pipelines/configs/jaxon-all-gaits-$(ARM).yaml --init-from $(ALL_GAITS_FROM))
+
+# ... and its arms from the committed checkpoint (pipelines/configs/jaxon-all-gaits-ARM.yaml,
+# e.g. ARM=label: the label-conditioned critic), each in runs/all-gaits-ARM, resumable, until
+# its own collect + update time reaches ARM_HOURS (they count in the lineage's 30 h only if one
+# replaces the main lineage).
+ARM_HOURS ?= 2.0
+all-gaits-arm: $(STAMP) data/processed/retarget/index.json
+	HMIMIC_DATA=$(DATA) $(BIN)/hmimic train --iterations $(ALL_GAITS_ITERS) \
+	  -o runs/all-gaits-$(ARM) --max-hours $(ARM_HOURS) \
+	  $(if $(wildcard runs/all-gaits-$(ARM)/checkpoint.pt),--resume,\
+	  --config pipelines/configs/jaxon-all-gaits-$(ARM).yaml --init-from $(ALL_GAITS_KEPT))
 
 clean:
 	rm -rf $(VENV) data/processed/* reports .pytest_cache .mypy_cache .ruff_cache
