@@ -91,8 +91,14 @@ class ReturnScaler:
         return {"ret": self.ret.copy(), "mean": self.mean, "var": self.var, "count": self.count}
 
     def load(self, s: dict[str, Any]) -> None:
-        self.ret, self.mean, self.var, self.count = s["ret"].copy(), s["mean"], s["var"], \
-            s["count"]
+        """The saved statistics; the per-environment returns too where the saved state ran
+        as many environments (else they start at 0: a resume or warm start with another
+        env.num_envs)."""
+        self.mean, self.var, self.count = s["mean"], s["var"], s["count"]
+        if s["ret"].shape == self.ret.shape:
+            self.ret = s["ret"].copy()
+        else:
+            self.ret = np.zeros_like(self.ret)
 
 
 def _can_compile() -> bool:

@@ -192,12 +192,10 @@ class Runner:
     def load_state_dict(self, s: dict[str, Any]) -> None:
         """The checkpoint's whole state; where it holds another number of environments (a
         resume with a new env.num_envs) the environments start afresh from their resets and
-        the return scaler keeps its statistics but not the per-environment returns: the
+        the return scaler keeps its statistics, not the per-environment returns: the
         learning state carries over, the resume is not exact (`resized_from` says so)."""
         n_saved = int(np.asarray(s["ep_len"]).shape[0])
         self.resized_from = n_saved if n_saved != self.env.n else None
-        if self.resized_from is not None and "return_scaler" in s:
-            s = {**s, "return_scaler": _resized_returns(s["return_scaler"], self.env.n)}
         self.alg.load_state_dict(s)
         self.iteration, self.samples = s["iteration"], s["samples"]
         if self.resized_from is None:
@@ -245,8 +243,3 @@ class Runner:
         self.env.set_full_state(r["env"])
         self.obs, self.hist, self.ep_len, self.priv = r["obs"], r["hist"], r["ep_len"], r["priv"]
         self.metrics = [m for m in self.metrics if m["iteration"] <= self.iteration]
-
-
-def _resized_returns(state: dict[str, Any], n: int) -> dict[str, Any]:
-    """A return scaler's state for n environments: its running statistics, fresh returns."""
-    return {**state, "ret": np.zeros(n)}

@@ -398,3 +398,22 @@ def test_a_resume_with_more_environments_keeps_the_learning_state(retargeted, tm
     assert after["return_scaler"]["count"] > before["return_scaler"]["count"]
     saved = json.loads((out / "config.json").read_text())
     assert saved["config"]["env"]["num_envs"] == 6
+
+
+def test_a_warm_start_may_run_another_number_of_environments(retargeted, tmp_path):
+    """--init-from a run of 4 environments into one of 6: the return scaler's statistics are
+    taken over, its per-environment returns start at 0 (they were another env's)."""
+    import torch
+
+    args = ["train", "--index", str(retargeted), "--iterations", "1",
+            "--set", "runner.steps_per_env=4", "--set", "policy.actor_hidden=[8]",
+            "--set", "policy.critic_hidden=[8]", "--set", "critic.hidden=[8]",
+            "--set", "critic.batch=8", "--set", "critic.buffer_size=1000"]
+    src, dst = tmp_path / "src", tmp_path / "dst"
+    assert CliRunner().invoke(app, args + ["-o", str(src), "--num-envs", "4"]).exit_code == 0
+    res = CliRunner().invoke(app, args + ["-o", str(dst), "--num-envs", "6",
+                                          "--init-from", str(src)])
+    assert res.exit_code == 0, res.output
+    before = torch.load(src / "checkpoint.pt", weights_only=False)["return_scaler"]
+    after = torch.load(dst / "checkpoint.pt", weights_only=False)["return_scaler"]
+    assert after["ret"].shape == (6,) and after["count"] > before["count"]
