@@ -7,8 +7,12 @@
 # at a run command as well as at a walk command, so the style reward never asks for a run.
 # From the committed models/jaxon-all-gaits (`make all-gaits-arm ARM=label`); the critic
 # starts afresh (its input is wider), everything else is taken over. Settings as the main
-# lineage's last segment: 256 environments, the run band at 2.15-2.7 m/s.
+# lineage's last segment: 256 environments, the run band at 2.15-2.7 m/s; the action noise as
+# the checkpoint has it (the base config's warm_start_std of 0.2 was for the walker, whose
+# legs' noise had shrunk to 0.05; raising a running policy's to 0.2 would confound the arm).
 extends: jaxon-all-gaits.yaml
+policy:
+  warm_start_std: null
 critic:
   condition: label
   warm_start: false
