@@ -6,6 +6,7 @@ prints its one-line message and exits with code 2; anything else is a bug and ke
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 
@@ -53,3 +54,15 @@ class DataNotFoundError(HmimicError):
 
 class IntegrityError(HmimicError):
     """A downloaded or stored file does not match its recorded checksum."""
+
+
+def check_known(kind: str, names: str | Iterable[str], valid: Iterable[str],
+                also: str = "") -> None:
+    """A config validator's check of registry names: ValueError naming the first unknown one
+    and the valid ones (`also`: a further accepted word, e.g. "all")."""
+    table = list(valid)
+    given = [names] if isinstance(names, str) else list(names)
+    bad = [n for n in given if n not in table]
+    if bad:
+        raise ValueError(f"unknown {kind} {bad[0]!r}; valid: {', '.join(table)}"
+                         + (f", {also}" if also else ""))

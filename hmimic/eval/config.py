@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from hmimic.errors import check_known
+
 PROTOCOLS = ("sweep", "gait", "turn", "push", "stand", "stairs", "sim2sim")
 # run when named (or with `all`), not by default: issue 39's sweep up and back down with the
 # step sequences (about 5 min for a 3.5 m/s top on 2 cores), and the sweep in the standalone
@@ -37,8 +39,5 @@ class EvaluateConfig(BaseModel):
     @field_validator("protocols")
     @classmethod
     def _known(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        bad = [p for p in v if p not in ALL_PROTOCOLS]
-        if bad:
-            raise ValueError(f"unknown protocol {bad[0]!r}; valid: {', '.join(ALL_PROTOCOLS)}, "
-                             "all")
+        check_known("protocol", v, ALL_PROTOCOLS, also="all")
         return v

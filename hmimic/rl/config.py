@@ -12,6 +12,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from hmimic.errors import check_known
 from hmimic.rl.critic import LOSSES
 from hmimic.sim.commands import COMMAND_TERMS
 from hmimic.sim.env_config import CommandConfig, EnvConfig, RandomizationConfig
@@ -136,8 +137,7 @@ class CriticConfig(_Section):
     @field_validator("loss")
     @classmethod
     def _known_loss(cls, v: str) -> str:
-        if v not in LOSSES:
-            raise ValueError(f"unknown loss {v!r}; valid: {', '.join(LOSSES)}")
+        check_known("loss", v, LOSSES)
         return v
 
     @model_validator(mode="after")

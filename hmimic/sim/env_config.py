@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from hmimic.errors import check_known
 from hmimic.sim.commands import COMMAND_TERMS
 from hmimic.sim.config import SimConfig
 from hmimic.sim.events import DEFAULT_EVENTS, EVENT_TERMS
@@ -47,8 +48,7 @@ class CommandConfig(BaseModel):
     @field_validator("mode")
     @classmethod
     def _known_mode(cls, v: str) -> str:
-        if v not in COMMAND_TERMS:
-            raise ValueError(f"unknown command mode {v!r}; valid: {', '.join(COMMAND_TERMS)}")
+        check_known("command mode", v, COMMAND_TERMS)
         return v
 
     @field_validator("label_speed_m_s")
@@ -240,9 +240,7 @@ class EnvConfig(BaseModel):
     @field_validator("terminations")
     @classmethod
     def _known_terminations(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        bad = [n for n in v if n not in TERMINATIONS]
-        if bad:
-            raise ValueError(f"unknown termination {bad[0]!r}; valid: {', '.join(TERMINATIONS)}")
+        check_known("termination", v, TERMINATIONS)
         return v
 
     @field_validator("observations", "style_features", "events")
@@ -250,9 +248,7 @@ class EnvConfig(BaseModel):
     def _known_terms(cls, v: tuple[str, ...], info) -> tuple[str, ...]:
         table = {"observations": OBSERVATION_TERMS, "style_features": STYLE_TERMS,
                  "events": EVENT_TERMS}[info.field_name]
-        bad = [n for n in v if n not in table]
-        if bad:
-            raise ValueError(f"unknown term {bad[0]!r}; valid: {', '.join(table)}")
+        check_known("term", v, table)
         if len(set(v)) != len(v):
             raise ValueError("each term once")
         if not v and info.field_name != "events":
