@@ -230,10 +230,10 @@ class VecEnv:
     def observe(self) -> Array:
         """(N, obs) actor/critic observation of the current state: the listed terms
         (env.observations, hmimic.sim.obs_terms) in order."""
-        qp, qv = self.qpos, self.qvel
+        qp, qv, period = self.qpos, self.qvel, self.cfg.gait.clock_period_s
         state = PolicyState(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]), qp[:, 7:],
-                            qv[:, 6:], self.action, self.steps * self.dt,
-                            self.cfg.gait.clock_period_s)
+                            qv[:, 6:], self.action,
+                            None if period is None else self.steps * self.dt, period)
         return observe_terms(self.obs_spec, state)
 
     def style(self) -> Array:

@@ -197,7 +197,7 @@ def _style_joint_vel(s: KinematicState) -> Array:
 
 @style_term("feet", lambda n: 6)
 def _feet(s: KinematicState) -> Array:
-    return s.feet_pos_base_m.reshape(s.feet_pos_base_m.shape[0], -1)
+    return s.feet_pos_base_m
 
 
 DEFAULT_STYLE_FEATURES: tuple[str, ...] = (
