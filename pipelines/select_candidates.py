@@ -3,10 +3,13 @@
     python pipelines/select_candidates.py reports/select-777/CAND ...
 
 Each folder holds `hmimic evaluate CAND --protocol transitions --max 3.5 --envs 8 --seed 777`.
-Score, best first: the sweep-up bins from 0.25 to 3.0 m/s whose 8-environment mean speed along
-the heading is within 0.3 m/s of the bin's mean command (the issue's tracking target, counted
-only while every environment is alive); then the step sequences' survivors (0-1-3-1-0 and
-0-2-0); then the highest bin any environment reached alive. Prints the table and the choice.
+Two measures: the sweep-up bins from 0.25 to 3.0 m/s whose 8-environment mean speed along the
+heading is within 0.3 m/s of the bin's mean command (the issue's tracking target, counted only
+while every environment is alive), and the step sequences' survivors (0-1-3-1-0 and 0-2-0, of
+64). The rule (v2, declared in docs/experiments.md, stop 47, before that stop's candidates
+were evaluated): score = bins tracked / 11 + survivors / 64, ties broken by the highest bin
+any environment reached alive. `--rule v1`: stops 44-46's lexicographic order (bins tracked,
+then survivors, then the top bin). Prints the table and the choice.
 """
 
 from __future__ import annotations
@@ -26,22 +29,34 @@ def score(folder: Path) -> dict:
     alive = [b for r, b in zip(up, lo, strict=True) if r["envs_alive"]]
     steps = sum(s["survived"] for s in t["steps"])
     return {"candidate": folder.name, "seed": seed, "bins_tracked": len(tracked),
-            "step_survivors": steps, "top_bin_alive": max(alive) if alive else None}
+            "step_survivors": steps, "top_bin_alive": max(alive) if alive else None,
+            "score": len(tracked) / 11 + steps / 64}
 
 
-def main(folders: list[Path]) -> None:
+def order(rule: str):
+    if rule == "v1":
+        return lambda r: (r["bins_tracked"], r["step_survivors"], r["top_bin_alive"] or 0)
+    return lambda r: (round(r["score"], 9), r["top_bin_alive"] or 0)
+
+
+def main(folders: list[Path], rule: str = "v2") -> None:
     rows = [score(f) for f in folders]
     if any(r["seed"] != 777 for r in rows):
         raise SystemExit("selection runs on seed 777 only")
-    rows.sort(key=lambda r: (r["bins_tracked"], r["step_survivors"], r["top_bin_alive"] or 0),
-              reverse=True)
+    rows.sort(key=order(rule), reverse=True)
     print("| candidate | sweep-up bins tracked within 0.3 m/s (0.25-3.0) | step-sequence "
-          "survivors (of 64) | top bin alive [m/s] |\n|---|---|---|---|")
+          "survivors (of 64) | score (v2) | top bin alive [m/s] |\n|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['candidate']} | {r['bins_tracked']} / 11 | {r['step_survivors']} | "
-              f"{r['top_bin_alive']} |")
-    print(f"selected: {rows[0]['candidate']}")
+              f"{r['score']:.3f} | {r['top_bin_alive']} |")
+    print(f"selected (rule {rule}): {rows[0]['candidate']}")
 
 
 if __name__ == "__main__":
-    main([Path(a) for a in sys.argv[1:]])
+    args = sys.argv[1:]
+    rule = "v2"
+    if args[:1] == ["--rule"]:
+        rule, args = args[1], args[2:]
+    if rule not in ("v1", "v2"):
+        raise SystemExit(f"--rule: v1 or v2, got {rule!r}")
+    main([Path(a) for a in args], rule)

@@ -6,7 +6,8 @@ same kernels as on a GPU, slowly; needs the optional extra .[gpu]):
 - the sensors of one mid-stride state of the walker (what observations, style features and
   reward terms read): kinematics within 1e-5, contact forces within 1e-4 of their size;
 - the walker (models/jaxon-walk) for 10 s over 8 environments: the same survival, mean speed
-  within 5 %."""
+  within 5 %;
+- the device path: torch views aliasing the worlds' arrays, terms on them, `step_device`."""
 
 from __future__ import annotations
 
@@ -162,3 +163,34 @@ def test_bench_sim_measures_the_warp_backend_beside_c_mujoco():
     assert min(r["env_steps_per_s"], r["raw_backend_steps_per_s"],
                r["raw_policy_steps_per_s"]) > 0
     assert r["ratio_backend"] < 1.5
+
+
+def test_torch_views_share_the_device_state_and_the_terms_run_on_them():
+    """`torch_views` alias the worlds' arrays (no copy); the array-API terms run on them and
+    give the host path's values (to float32); `step_device` from the ctrl view steps as the
+    host path does."""
+    import torch
+
+    from hmimic.sim.spaces import projected_gravity
+
+    robot, model, _ = load_sim(resolve_robot("jaxon"), SimConfig())
+    cfg = EnvConfig(num_envs=N, nthread=0, backend="warp", device="cpu",
+                    reference_init_prob=0.0)
+    host, dev = (VecEnv(model, cfg, robot.stand_q(), None, seed=0) for _ in range(2))
+    host.reset(), dev.reset()
+    target = np.tile(robot.stand_q(), (N, 1))
+    host.step(target), dev.step(target)
+    views = dev.backend.torch_views()
+    assert views["qpos"].data_ptr() == dev.backend.d.qpos.ptr  # the same memory
+    assert isinstance(views["qpos"], torch.Tensor) and views["qpos"].shape == (N, model.nq)
+    np.testing.assert_array_equal(views["qpos"].double().numpy(), dev.qpos)
+    g = projected_gravity(views["qpos"][:, 3:7])  # a term on the device's tensors
+    assert isinstance(g, torch.Tensor)
+    np.testing.assert_allclose(g.double().numpy(), projected_gravity(dev.qpos[:, 3:7]),
+                               atol=1e-6)
+    host.step(target)  # the host path: state and controls copied in, results copied out
+    views["ctrl"].copy_(torch.from_numpy(target.astype(np.float32)))
+    dev.backend.step_device()  # nothing crosses to the host
+    np.testing.assert_allclose(views["qpos"].double().numpy(), host.qpos, atol=1e-6)
+    np.testing.assert_allclose(views["sensordata"].double().numpy(), host.sensordata,
+                               rtol=1e-5, atol=1e-5)

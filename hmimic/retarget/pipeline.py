@@ -107,6 +107,7 @@ def _lock(tg: Targets, motion: Motion, binding: Binding, cfg: RetargetConfig, dt
     lowest = _lowest_sole_points(tg.ee_rot_world[:, ids], soles, corners[:len(ids)])
     track = np.concatenate([soles[..., :2], lowest[..., None]], axis=-1)
     band = 0.5 * cfg.contact_height_m
+    floor: Array | float  # a line along the travel (a tilted source floor), or one height
     if cfg.contact_from == "source" and all(ks for _, ks in feet):
         contact = _source_contact(tg, motion, binding, feet, cfg, dt)
         floor = post.floor_line(lowest.min(axis=1), _travel(tg.root_pos_m[:, :2]),

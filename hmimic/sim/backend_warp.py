@@ -2,14 +2,18 @@
 Warp device (`env.device`: cpu, cuda, cuda:N), the same two methods as the CPU backend.
 
 Needs the optional extra (`pip install -e .[gpu]`: mujoco-warp and warp-lang, pinned to the
-MuJoCo release hmimic runs). Warp computes in float32; the env keeps its float64 state arrays,
-copied to the device and back each policy step (sharing them with torch without copies is the
-next step of this backend). Per-environment randomised models (`per_env_models`, set when
-env.randomization is enabled): the fields hmimic's randomisation sets (NOMINAL_FIELDS) are
-batched per world (mujoco_warp's `batch_sizes`) and uploaded from the env's models when they
-change (`models_changed`: the physics event's draws, at start-up and at episode ends, and a
-resume), not every step. The first step of a process compiles
-Warp's kernels (about a minute on a CPU; cached in ~/.cache/warp afterwards)."""
+MuJoCo release hmimic runs). Warp computes in float32. Two ways to drive it: `step` (the
+env's, today) takes and returns the env's float64 host arrays, copied to the device and back
+each policy step; `torch_views` + `step_device` keep everything on the device: the views are
+torch tensors aliasing the worlds' time, qpos, qvel, ctrl and sensordata (no copies, on the
+Warp device: the CPU here, the GPU on CUDA), a controller writes ctrl into its view, steps, and
+reads the state through the others, for terms written against the array API
+(hmimic.sim.xp) to run where the physics is. Per-environment randomised models
+(`per_env_models`, set when env.randomization is enabled): the fields hmimic's randomisation
+sets (NOMINAL_FIELDS) are batched per world (mujoco_warp's `batch_sizes`) and uploaded from the
+env's models when they change (`models_changed`: the physics event's draws, at start-up and at
+episode ends, and a resume), not every step. The first step of a process compiles Warp's
+kernels (about a minute on a CPU; cached in ~/.cache/warp afterwards)."""
 
 from __future__ import annotations
 
@@ -95,6 +99,23 @@ class WarpRollout:
                                   self.d.qvel.numpy()], axis=1).astype(np.float64)
             sens = self.d.sensordata.numpy().astype(np.float64)
         return out, sens
+
+    def torch_views(self) -> dict[str, Any]:
+        """torch tensors sharing the device arrays' memory (float32, worlds first): `time`
+        (N,), `qpos` (N, nq), `qvel` (N, nv), `ctrl` (N, nu), `sensordata` (N, nsensordata).
+        They stay valid across steps (the backend writes into the same arrays)."""
+        wp = self.wp
+        return {k: wp.to_torch(getattr(self.d, k))
+                for k in ("time", "qpos", "qvel", "ctrl", "sensordata")}
+
+    def step_device(self, models: list[mujoco.MjModel] | None = None) -> None:
+        """The substeps from the device state as it is (the controls already in the ctrl
+        view): nothing crosses to the host. `models`: the env's, uploaded where they changed."""
+        with self.wp.ScopedDevice(self.device):
+            if self.per_env and self.models_stale and models is not None:
+                self._upload_models(models)
+                self.models_stale = False
+            self._substeps()
 
     def _upload_models(self, models: list[mujoco.MjModel]) -> None:
         """Each world's randomised fields from its environment's model."""

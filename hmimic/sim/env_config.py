@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -246,8 +246,10 @@ class EnvConfig(BaseModel):
     @field_validator("observations", "style_features", "events")
     @classmethod
     def _known_terms(cls, v: tuple[str, ...], info) -> tuple[str, ...]:
-        table = {"observations": OBSERVATION_TERMS, "style_features": STYLE_TERMS,
-                 "events": EVENT_TERMS}[info.field_name]
+        tables: dict[str, dict[str, Any]] = {"observations": OBSERVATION_TERMS,
+                                             "style_features": STYLE_TERMS,
+                                             "events": EVENT_TERMS}
+        table = tables[info.field_name]
         check_known("term", v, table)
         if len(set(v)) != len(v):
             raise ValueError("each term once")

@@ -22,6 +22,9 @@ joints) base angular velocity, velocity command, projected gravity, joint positi
 velocities, last actions, and with a gait clock (sim.env_config.GaitConfig) its sin and cos
 last; the style feature (16 + 2 n; 78) base height, base linear and angular velocity, projected
 gravity, joint positions and velocities, both feet relative to the base.
+
+The terms and the loop are written against the array API (hmimic.sim.xp): a state of NumPy
+arrays gives a NumPy observation, one of torch tensors a tensor on their device.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from hmimic.sim.spaces import (
     Term,
     gait_clock,
 )
+from hmimic.sim.xp import is_tensor
 
 
 @dataclass(frozen=True)
@@ -252,7 +256,9 @@ def style_features(base_height_m: Array, base_lin_vel_base: Array, base_ang_vel_
                    proj_gravity: Array, q: Array, dq: Array, feet_pos_base: Array,
                    names: tuple[str, ...] | None = None) -> Array:
     """(N, 16 + 2 n) the style feature from arrays; feet_pos_base is (N, 2, 3) or (N, 6)."""
-    feet = np.asarray(feet_pos_base).reshape(feet_pos_base.shape[0], -1)
-    state = KinematicState(np.asarray(base_height_m), base_lin_vel_base, base_ang_vel_base,
+    if not is_tensor(q):
+        feet_pos_base, base_height_m = np.asarray(feet_pos_base), np.asarray(base_height_m)
+    feet = feet_pos_base.reshape(feet_pos_base.shape[0], -1)
+    state = KinematicState(base_height_m, base_lin_vel_base, base_ang_vel_base,
                            proj_gravity, q, dq, feet)
     return style_terms(style_spec(q.shape[-1], names), state)

@@ -17,6 +17,9 @@ Adding a reward is one function here and one config line:
 A weight that names no registered term is refused by the config (the error lists the terms);
 a registered term without a weight is computed and logged only. `style` is the motion critic's
 r^S = exp(D): the trainer computes it (hmimic.rl), the registry only places it in the sum.
+
+Terms are written against the array API (hmimic.sim.xp), as the maths they call: the env's
+arrays may be NumPy's or torch tensors of its device.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from numpy.typing import NDArray
 from hmimic.sim import rewards as R
 from hmimic.sim.spaces import gait_phase
 from hmimic.sim.terrain import terrain_height
+from hmimic.sim.xp import array_namespace, zeros
 
 if TYPE_CHECKING:
     from hmimic.sim.env import VecEnv
@@ -120,7 +124,8 @@ def joint_acc(env: VecEnv, sig: Signals) -> Array:
 
 @reward_term("termination")
 def termination(env: VecEnv, sig: Signals) -> Array:
-    return sig.fell.astype(np.float64)
+    xp = array_namespace(sig.fell)
+    return xp.astype(sig.fell, xp.float64)
 
 
 @reward_term("feet_air_time")
@@ -128,14 +133,16 @@ def feet_air_time(env: VecEnv, sig: Signals) -> Array:
     """Air time - target at each touchdown, under moving commands
     (rewards.feet_air_time_target_s)."""
     w = env.cfg.rewards
-    moving = np.linalg.norm(env.command[:, :2], axis=1) > w.min_command
+    xp = array_namespace(env.command)
+    moving = xp.linalg.vector_norm(env.command[:, :2], axis=1) > w.min_command
     return R.feet_air_time(sig.air_time_s, sig.touchdown, w.feet_air_time_target_s, moving)
 
 
 @reward_term("feet_slip")
 def feet_slip(env: VecEnv, sig: Signals) -> Array:
     # an unstable state's sensors may be non-finite: its slip is 0, not NaN * 0
-    return np.where(sig.bad, 0.0, R.feet_slip(sig.sole_vel_world_xy, sig.contact))
+    xp = array_namespace(sig.sole_vel_world_xy)
+    return xp.where(sig.bad, 0.0, R.feet_slip(sig.sole_vel_world_xy, sig.contact))
 
 
 @reward_term("capture")
@@ -144,10 +151,11 @@ def capture(env: VecEnv, sig: Signals) -> Array:
     (1-2 ms a step for 128 environments), else 0."""
     w = env.cfg.rewards
     if not w.capture:
-        return np.zeros(env.n)
-    standing = (np.linalg.norm(env.command[:, :2], axis=1) < w.min_command) \
-        & (np.abs(env.command[:, 2]) < w.min_command)
-    return np.where(sig.bad, 0.0, R.capture(env.capture_excursion(sig.contact), standing,
+        return zeros(env.n, like=env.command)
+    xp = array_namespace(env.command)
+    standing = (xp.linalg.vector_norm(env.command[:, :2], axis=1) < w.min_command) \
+        & (xp.abs(env.command[:, 2]) < w.min_command)
+    return xp.where(sig.bad, 0.0, R.capture(env.capture_excursion(sig.contact), standing,
                                             w.capture_max_m))
 
 
@@ -157,8 +165,9 @@ def gait_contact(env: VecEnv, sig: Signals) -> Array:
     observation shows); 0 without a clock."""
     g = env.cfg.gait
     if g.clock_period_s is None:
-        return np.zeros(env.n)
-    phase = gait_phase(env.steps * env.dt, g.clock_period_s)
+        return zeros(env.n, like=env.command)
+    xp = array_namespace(env.command)
+    phase = gait_phase(xp.astype(env.steps, xp.float64) * env.dt, g.clock_period_s)
     return R.gait_contact(phase, sig.contact, g.stance_fraction)
 
 
@@ -167,10 +176,11 @@ def swing_height(env: VecEnv, sig: Signals) -> Array:
     """The swing soles' height above the ground against gait.swing_height_m; 0 without a clock."""
     g = env.cfg.gait
     if g.clock_period_s is None:
-        return np.zeros(env.n)
+        return zeros(env.n, like=env.command)
     height = sig.soles_world[:, :, 2] - terrain_height(env.terrain_boxes,
                                                        sig.soles_world[:, :, :2])
-    return R.swing_height(np.where(sig.bad[:, None], g.swing_height_m, height), sig.contact,
+    xp = array_namespace(sig.soles_world)
+    return R.swing_height(xp.where(sig.bad[:, None], g.swing_height_m, height), sig.contact,
                           g.swing_height_m)
 
 

@@ -2,7 +2,8 @@
 left-right reflections), used by the env, the export (`policy.json`), the deploy runner
 (through `policy.json`) and the evaluation's feature groups; the terms that fill them and the
 paper's default lists are hmimic.sim.obs_terms. Also the batched rotation helpers and the gait
-clock they share. Quaternions are (w, x, y, z) (see hmimic.skeleton.rotations).
+clock they share. Quaternions are (w, x, y, z) (see hmimic.skeleton.rotations). The helpers
+are written against the array API (hmimic.sim.xp): NumPy arrays or torch tensors.
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+from hmimic.sim.xp import array_namespace
 
 Array = NDArray[np.float64]
 
@@ -54,7 +57,7 @@ class ObservationSpec:
         """(N, size) from one (N, term size) array per term name."""
         parts = [values[t.name] if t.scale == 1.0 else t.scale * values[t.name]
                  for t in self.terms]
-        return np.concatenate(parts, axis=-1)
+        return array_namespace(*parts).concat(parts, axis=-1)
 
     def fields(self) -> list[dict]:
         """The layout as `policy.json` records it."""
@@ -82,41 +85,39 @@ def quat_rotate(q_wxyz: Array, v: Array) -> Array:
 
 
 def _cross(a: Array, b: Array) -> Array:
-    """a x b over the last axis; np.cross spends most of its time on axis bookkeeping for the
-    small batches of a policy step (2.5x slower at 64 x 3)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
+    """a x b over the last axis, written out: np.cross spends most of its time on axis
+    bookkeeping for the small batches of a policy step (2.5x slower at 64 x 3)."""
+    return array_namespace(a, b).stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                                        a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                                        a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def projected_gravity(base_quat_wxyz: Array) -> Array:
     """Unit gravity direction in the base frame, (..., 3): R(q)^T (0, 0, -1), the negated
     last row of R(q), written out (a test checks it against quat_rotate_inverse)."""
     w, x, y, z = (base_quat_wxyz[..., i] for i in range(4))
-    out = np.empty(base_quat_wxyz.shape[:-1] + (3,))
-    out[..., 0] = 2.0 * (w * y - x * z)
-    out[..., 1] = -2.0 * (w * x + y * z)
-    out[..., 2] = 2.0 * (x * x + y * y) - 1.0
-    return out
+    return array_namespace(base_quat_wxyz).stack(
+        [2.0 * (w * y - x * z), -2.0 * (w * x + y * z), 2.0 * (x * x + y * y) - 1.0], axis=-1)
 
 
 def gait_phase(t_s: Array, period_s: float) -> Array:
     """(N, 2) gait phase in [0, 1) of the left and right foot at times `t_s` (N,) [s]: the
     left foot's is t / period (mod 1), the right foot's half a period on."""
-    left = np.mod(np.asarray(t_s, dtype=float) / period_s, 1.0)
-    return np.stack([left, np.mod(left + 0.5, 1.0)], axis=-1)
+    xp = array_namespace(t_s)
+    t_s = t_s if xp is not np else np.asarray(t_s, dtype=float)
+    left = xp.remainder(t_s / period_s, 1.0)
+    return xp.stack([left, xp.remainder(left + 0.5, 1.0)], axis=-1)
 
 
 def gait_clock(t_s: Array, period_s: float) -> Array:
     """(N, 2) sin and cos of 2 pi x the left foot's gait phase: the policy's clock input. The
     mirror image swaps the feet, half a period, so both components change sign."""
+    xp = array_namespace(t_s)
     angle = 2.0 * np.pi * gait_phase(t_s, period_s)[..., 0]
-    return np.stack([np.sin(angle), np.cos(angle)], axis=-1)
+    return xp.stack([xp.sin(angle), xp.cos(angle)], axis=-1)
 
 
 def stack_transitions(features: Array, n: int) -> Array:
     """Critic input from a (T, d) sequence: rows (s_t, ..., s_t+n), shape (T - n, d (n + 1))."""
     t = features.shape[0] - n
-    return np.concatenate([features[i:i + t] for i in range(n + 1)], axis=-1)
+    return array_namespace(features).concat([features[i:i + t] for i in range(n + 1)], axis=-1)

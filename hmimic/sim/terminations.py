@@ -2,7 +2,7 @@
 the fall conditions by name (`TERMINATIONS`), listed in `env.terminations` and run in one loop;
 an episode ends when any listed one holds (or at its time-out). Each is counted by name in the
 step's info and logged per iteration as `termination/<name>` (the share of environments a
-step)."""
+step). Written against the array API (hmimic.sim.xp): NumPy arrays or torch tensors."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
+
+from hmimic.sim.xp import array_namespace
 
 Array = NDArray[np.float64]
 Mask = NDArray[np.bool_]
@@ -25,8 +27,9 @@ def unstable(state: Array, qvel: Array, time_before_s: Array, dt_s: float,
              max_joint_vel_rad_s: float) -> Mask:
     """NaN / infinite states, huge velocities, or a simulation MuJoCo reset itself (its time
     restarted at 0)."""
-    return (~np.isfinite(state).all(axis=1)
-            | (np.abs(qvel).max(axis=1) > max_joint_vel_rad_s)
+    xp = array_namespace(state, qvel)
+    return (~xp.all(xp.isfinite(state), axis=1)
+            | (xp.max(xp.abs(qvel), axis=1) > max_joint_vel_rad_s)
             | (state[:, 0] < time_before_s + 0.5 * dt_s))
 
 
@@ -47,7 +50,10 @@ def terminations(names: tuple[str, ...], height_m: Array, min_height_m: float,
 
 
 def any_of(conditions: dict[str, Mask], n: int) -> Mask:
-    out = np.zeros(n, dtype=bool)
-    for m in conditions.values():
+    masks = list(conditions.values())
+    if not masks:
+        return np.zeros(n, dtype=bool)
+    out = array_namespace(masks[0]).zeros_like(masks[0])  # a new mask, as the conditions' type
+    for m in masks:
         out = out | m
     return out

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim.model import FLOOR_CONTYPE, ROBOT_CONTYPE, TERRAIN_BODY
+from hmimic.sim.xp import array_namespace
 
 Array = NDArray[np.float64]
 
@@ -77,9 +78,10 @@ def terrain_boxes(model: mujoco.MjModel) -> Array:
 
 def terrain_height(boxes: Array, xy: Array) -> Array:
     """Ground height [m] under points xy (..., 2): the highest box top there, else 0."""
+    xp = array_namespace(xy)  # the array API (hmimic.sim.xp): boxes on xy's device
     if len(boxes) == 0:
-        return np.zeros(xy.shape[:-1])
+        return xp.zeros_like(xy[..., 0])
     p = xy[..., None, :]
-    inside = (np.abs(p - boxes[:, :2]) <= boxes[:, 3:5]).all(axis=-1)
+    inside = xp.all(xp.abs(p - boxes[:, :2]) <= boxes[:, 3:5], axis=-1)
     tops = boxes[:, 2] + boxes[:, 5]
-    return np.where(inside, tops, 0.0).max(axis=-1)
+    return xp.max(xp.where(inside, tops, 0.0), axis=-1)

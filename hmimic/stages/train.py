@@ -272,8 +272,8 @@ def run_train(out: Path, cfg: TrainConfig, robot_ref: ResolvedRobot | None,
         robot, state = _robot_and_state(out, cfg, robot_ref, index, resume, init_from)
     comm.barrier()
     if not lead:
-        robot, state = _robot_and_state.__wrapped__(out, cfg, robot_ref, index, resume,
-                                                    init_from)
+        unlocked = _robot_and_state.__wrapped__  # type: ignore[attr-defined]  # functools.wraps
+        robot, state = unlocked(out, cfg, robot_ref, index, resume, init_from)
     runner = build_runner(cfg, robot, index, comm)
     record = robot_record(load_model(robot))
     notes: list[str] = []
