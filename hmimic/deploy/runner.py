@@ -88,23 +88,27 @@ def _rotate_inverse(q: Array, v: Array) -> Array:
 
 
 def measurements(d: mujoco.MjData, command: Array, last_target: Array,
-                 gait_period_s: float | None = None) -> dict[str, Array]:
+                 gait_period_s: float | None = None, gait_phase: float | None = None
+                 ) -> dict[str, Array]:
     """What the robot measures, by the observation field names of policy.json; with a gait
-    period also the gait clock, on the simulation's time since the reset."""
+    period also the gait clock, on the simulation's time since the reset; with a phase (a
+    clock that follows the command, `Cadence`) the clock of that phase."""
     gravity = _rotate_inverse(d.qpos[3:7], np.array([0.0, 0.0, -1.0]))
     out = {"base_ang_vel_base_rad_s": d.qvel[3:6], "command_vx_vy_m_s_yaw_rad_s": command,
            "projected_gravity_base": gravity, "joint_pos_rad": d.qpos[7:],
            "joint_vel_rad_s": d.qvel[6:], "last_action_rad": last_target}
-    if gait_period_s is not None:
-        angle = 2.0 * np.pi * np.mod(d.time / gait_period_s, 1.0)
+    if gait_period_s is not None or gait_phase is not None:
+        angle = 2.0 * np.pi * (gait_phase if gait_phase is not None
+                               else np.mod(d.time / gait_period_s, 1.0))
         out["gait_clock_sin_cos"] = np.array([np.sin(angle), np.cos(angle)])
     return out
 
 
 def observe(d: mujoco.MjData, command: Array, last_target: Array,
-            fields: list[dict[str, Any]], gait_period_s: float | None = None) -> Array:
+            fields: list[dict[str, Any]], gait_period_s: float | None = None,
+            gait_phase: float | None = None) -> Array:
     """The observation assembled as policy.json's fields say (order, size, scale)."""
-    m = measurements(d, command, last_target, gait_period_s)
+    m = measurements(d, command, last_target, gait_period_s, gait_phase)
     parts = []
     for f in fields:
         if f["name"] not in m:
@@ -120,7 +124,30 @@ def observe(d: mujoco.MjData, command: Array, last_target: Array,
 def clock_period(layout: dict[str, Any]) -> float | None:
     """The gait clock's period [s] of a policy.json (None: a policy without a clock)."""
     clock = layout.get("gait_clock")
-    return None if clock is None else float(clock["period_s"])
+    return None if clock is None or "period_s" not in clock else float(clock["period_s"])
+
+
+class Cadence:
+    """policy.json's clock that follows the command (its `gait_clock.rule`), one phase per
+    episode; written here from the rule, not taken from the env (an independent check)."""
+
+    def __init__(self, layout: dict[str, Any], n: int, dt_s: float):
+        clock = layout.get("gait_clock") or {}
+        rows = np.asarray(clock.get("cadence", np.zeros((0, 3))), dtype=float)
+        self.on = len(rows) > 0
+        self.speed, self.cycle = rows[:, 0], rows[:, 1]
+        self.min_speed = float(clock.get("min_speed_m_s", 0.0))
+        self.dt_s, self.phase = dt_s, np.zeros(n)
+
+    def at(self, i: int) -> float | None:
+        return float(self.phase[i]) if self.on else None
+
+    def advance(self, commands: Array) -> None:
+        if not self.on:
+            return
+        v = np.hypot(commands[:, 0], commands[:, 1])
+        step = self.dt_s / np.interp(v, self.speed, self.cycle)
+        self.phase = np.where(v >= self.min_speed, np.mod(self.phase + step, 1.0), self.phase)
 
 
 class OnnxPolicy:
@@ -162,14 +189,15 @@ def _rollout(policy: OnnxPolicy, m: mujoco.MjModel, substeps: int, layout: dict[
              ) -> NDArray[np.bool_]:
     """Step every episode `steps` policy steps under command_at(step) (N, 3); returns alive."""
     fields, period = layout["observation"]["fields"], clock_period(layout)
+    cadence = Cadence(layout, len(datas), substeps * m.opt.timestep)
     noisy = _noisy_fields(layout)
     last = np.stack([d.qpos[7:].copy() for d in datas])
     pending: deque[Array] = deque([last.copy()] * setup.latency_steps)
     alive = np.ones(len(datas), dtype=bool)
     for t in range(steps):
         commands = command_at(t)
-        obs = np.stack([observe(d, c, lt, fields, period)
-                        for d, c, lt in zip(datas, commands, last, strict=True)])
+        obs = np.stack([observe(d, c, lt, fields, period, cadence.at(i))
+                        for i, (d, c, lt) in enumerate(zip(datas, commands, last, strict=True))])
         if setup.obs_noise > 0:
             n_obs = rng.normal(0.0, setup.obs_noise, size=obs.shape)
             n_obs[:, ~noisy] = 0.0  # the command, last action and clock are not measured
@@ -186,6 +214,7 @@ def _rollout(policy: OnnxPolicy, m: mujoco.MjModel, substeps: int, layout: dict[
             if d.qpos[2] < min_height_m or not np.isfinite(d.qpos).all():
                 alive[i] = False
         last = applied.copy()
+        cadence.advance(commands)
         if on_step is not None:
             on_step(t, alive)
     return alive
@@ -266,8 +295,11 @@ def trace(policy: OnnxPolicy, mjcf_xml: str, layout: dict[str, Any], command: Ar
     d = reset(m, layout)
     last = d.qpos[7:].copy()
     out = []
+    cadence = Cadence(layout, 1, substeps * m.opt.timestep)
     for _ in range(steps):
-        obs = observe(d, command, last, layout["observation"]["fields"], clock_period(layout))
+        obs = observe(d, command, last, layout["observation"]["fields"], clock_period(layout),
+                      cadence.at(0))
+        cadence.advance(np.atleast_2d(command))
         out.append(obs)
         last = policy(obs)[0]
         d.ctrl[:] = last

@@ -91,5 +91,7 @@ def checkpoint_observation_size(state: dict[str, Any], num_joints: int) -> int:
     """The observation a checkpoint's policy takes, by its own config (its observation terms
     and gait clock; both absent in checkpoints older than them: the paper's layout)."""
     env = (state.get("config") or {}).get("env") or {}
-    period = (env.get("gait") or {}).get("clock_period_s")
+    gait = env.get("gait") or {}
+    cadence = gait.get("cadence")
+    period = gait.get("clock_period_s") if not cadence else cadence[0][1]
     return policy_spec(num_joints, period, env.get("observations")).size

@@ -45,8 +45,12 @@ class DeployedPolicy(nn.Module):
 def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[float],
            policy_hz: float, deployment: dict[str, Any] | None = None,
            gait_period_s: float | None = None,
-           observations: tuple[str, ...] | None = None) -> dict[str, Any]:
-    spec = policy_spec(len(joints), gait_period_s, observations)
+           observations: tuple[str, ...] | None = None,
+           cadence: tuple[Any, float] | None = None) -> dict[str, Any]:
+    """policy.json's layout. `cadence`: (rows, min speed [m/s]) of a clock that follows the
+    command (env.gait.cadence), instead of `gait_period_s`."""
+    spec = policy_spec(len(joints), gait_period_s if cadence is None else cadence[0][0][1],
+                       observations)
     out: dict[str, Any] = {
         "schema": LAYOUT_SCHEMA,
         "observation": {"size": spec.size, "fields": spec.fields(), "notes": spec.notes()},
@@ -59,5 +63,13 @@ def layout(joints: list[str], kp: list[float], kd: list[float], effort: list[flo
                       "of q_target over the substeps"}}
     if gait_period_s is not None:  # the runner's clock: time since the episode began
         out["gait_clock"] = {"period_s": gait_period_s, "field": GAIT_CLOCK}
+    if cadence is not None:  # a phase the runner advances with the command's speed
+        out["gait_clock"] = {
+            "cadence": [list(map(float, r)) for r in cadence[0]], "min_speed_m_s": cadence[1],
+            "field": GAIT_CLOCK,
+            "rule": "left foot phase p, 0 at the reset; each policy step under a command of "
+                    "speed v >= min_speed_m_s: p = (p + dt / cycle(v)) mod 1, cycle linear in "
+                    "v between the rows (speed [m/s], cycle [s], stance fraction) and held "
+                    "beyond them; the field is (sin 2 pi p, cos 2 pi p)"}
     out |= deployment or {}
     return out

@@ -84,6 +84,27 @@ def take_over(alg: Any, state: dict[str, Any], critic: bool = True) -> list[str]
     return taken + [n for n in running if n in state]
 
 
+def widen_observation(state: dict[str, Any], new_obs_dim: int) -> tuple[dict[str, Any], int]:
+    """A checkpoint whose policy saw the first k entries of the new observation (terms
+    appended since, e.g. a gait clock): zero weight columns for the new entries in the
+    actor's and the value function's first layers (inserted after the observation's k, before
+    any privileged value inputs), normaliser mean 0 and variance 1 for them, so both networks
+    compute what they did and can learn to use the new inputs. Returns the new state (the
+    given one is not changed) and the entries added (0: nothing to widen)."""
+    old = int(state["obs_norm"]["mean"].shape[-1])
+    add = new_obs_dim - old
+    if add <= 0:
+        return state, 0
+    ac = dict(state["ac"])
+    for key in ("actor.0.weight", "critic.0.weight"):
+        w = ac[key]
+        ac[key] = torch.cat([w[:, :old], w.new_zeros(w.shape[0], add), w[:, old:]], dim=1)
+    norm = dict(state["obs_norm"])
+    norm["mean"] = torch.cat([norm["mean"], norm["mean"].new_zeros(add)])
+    norm["var"] = torch.cat([norm["var"], norm["var"].new_ones(add)])
+    return {**state, "ac": ac, "obs_norm": norm}, add
+
+
 @torch.no_grad()
 def raise_std(ac: ActorCritic, floor: float) -> list[float]:
     """In place: every joint's action std becomes max(std, floor); returns the new stds."""

@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from hmimic.sim import gait, support
 from hmimic.sim import rewards as R
-from hmimic.sim import support
 from hmimic.sim.actuators import delivered_torque, is_dcmotor
 from hmimic.sim.backend import STATE_SPEC, make_backend
 from hmimic.sim.commands import COMMAND_TERMS, CommandRamp, CommandSampler
@@ -90,7 +90,7 @@ class VecEnv:
         self.min_height_m = (cfg.min_base_height_m if cfg.min_base_height_m is not None
                              else termination_height_m)
         self.q_lo, self.q_hi = model.jnt_range[1:, 0].copy(), model.jnt_range[1:, 1].copy()
-        self.obs_spec = policy_spec(self.nu, cfg.gait.clock_period_s, cfg.observations)
+        self.obs_spec = policy_spec(self.nu, cfg.gait.nominal_period_s, cfg.observations)
         self.style_spec = style_spec(self.nu, cfg.style_features)
         # one model per environment only when they differ (randomisation): a shared model is
         # faster (bench sim ratio 0.80 with 64 copies, 0.94 shared) and uses less memory
@@ -185,6 +185,7 @@ class VecEnv:
         self.air_time = np.zeros((n, 2))  # s since each sole (left, right) last touched
         self.yaw_rate_filtered = np.zeros(n)  # what r^V's heading term tracks [rad/s]
         self.last_sole_xy = np.zeros((n, 2, 2))  # world x, y of each sole at the last step [m]
+        self.gait_phase = np.zeros(n)  # the left foot's phase of a cadence clock (sim.gait)
         self.unstable_resets = 0
 
     def randomize(self, ids: Ids) -> None:
@@ -214,6 +215,7 @@ class VecEnv:
         self.action[ids] = self.last_action[ids] = self.last_last_action[ids] = qpos[:, 7:]
         self.last_dq[ids] = qvel[:, 6:]
         self.steps[ids] = 0
+        self.gait_phase[ids] = 0.0
         self.air_time[ids] = 0.0
         self.last_sole_xy[ids] = self.sole_pos_world()[ids, :, :2]
         if labels is None:
@@ -231,9 +233,10 @@ class VecEnv:
         """(N, obs) actor/critic observation of the current state: the listed terms
         (env.observations, hmimic.sim.obs_terms) in order."""
         qp, qv, period = self.qpos, self.qvel, self.cfg.gait.clock_period_s
+        phase = self.gait_phase if self.cfg.gait.cadence is not None else None
         state = PolicyState(qv[:, 3:6], self.command, projected_gravity(qp[:, 3:7]), qp[:, 7:],
                             qv[:, 6:], self.action,
-                            None if period is None else self.steps * self.dt, period)
+                            None if period is None else self.steps * self.dt, period, phase)
         return observe_terms(self.obs_spec, state)
 
     def style(self) -> Array:
@@ -261,6 +264,7 @@ class VecEnv:
         t_before = self.state[:, 0].copy()
         self.state, self.sensordata = self.backend.step(self.models, self.state, self.action)
         self.steps += 1
+        self._advance_clock()
         bad = unstable(self.state, self.qvel, t_before, self.dt, self.cfg.max_joint_vel_rad_s)
         self.state[bad] = self._stand_state  # sanitise before any maths
         terms, sig = self._terms(bad)
@@ -283,6 +287,14 @@ class VecEnv:
             self.reset(ends.done)
             obs = self.observe()
         return StepResult(obs, style, reward, terms, done, timeout & ~fell, info, final_obs)
+
+    def _advance_clock(self) -> None:
+        """A cadence clock's phase one step on, at the speed commanded during the step."""
+        rows = self.cfg.gait.cadence
+        if rows is not None:
+            self.gait_phase = gait.advance(self.gait_phase,
+                                           np.linalg.norm(self.command[:, :2], axis=1), self.dt,
+                                           rows, self.cfg.rewards.min_command)
 
     def _next_commands(self) -> None:
         """The command of the next step: ramps under way advance, due resamples draw anew (a
@@ -350,7 +362,7 @@ class VecEnv:
 
     _STATE_KEYS = ("state", "sensordata", "action", "last_action", "last_last_action",
                    "last_dq", "command", "command_label", "steps", "unstable_resets", "air_time",
-                   "yaw_rate_filtered", "last_sole_xy")
+                   "yaw_rate_filtered", "last_sole_xy", "gait_phase")
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly: physics states, buffers, counters, RNG and

@@ -131,7 +131,9 @@ class RewardConfig(BaseModel):
 class GaitConfig(BaseModel):
     """A gait clock (unitree_rl_gym's G1 recipe): the policy sees sin and cos of a phase that
     runs at one period per gait cycle from each episode's start, the feet half a period apart,
-    and rewards.gait_contact / swing_height score the feet against it."""
+    and rewards.gait_contact / swing_height score the feet against it. Either a fixed period
+    (`clock_period_s`) or a cadence that follows the command's speed (`cadence`,
+    hmimic.sim.gait)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     clock_period_s: float | None = Field(None, gt=0.0, description=(
@@ -139,6 +141,40 @@ class GaitConfig(BaseModel):
     stance_fraction: float = Field(0.55, gt=0.0, lt=1.0, description=(
         "share of each foot's cycle in stance, from phase 0"))
     swing_height_m: float = Field(0.08, gt=0.0, description="the swing-height term's target")
+    cadence: tuple[tuple[float, float, float], ...] | None = Field(None, description=(
+        "a clock that follows the command: rows (speed [m/s], gait cycle [s], stance "
+        "fraction), linear in the speed between rows and held beyond them; the phase advances "
+        "by dt / cycle each step under a moving command (above rewards.min_command) and "
+        "stops under a standing one, where the contact term asks for both feet down; "
+        "instead of clock_period_s and stance_fraction"))
+
+    @model_validator(mode="after")
+    def _one_clock(self) -> GaitConfig:
+        rows = self.cadence
+        if rows is None:
+            return self
+        if self.clock_period_s is not None:
+            raise ValueError("cadence: a clock that follows the command replaces "
+                             "clock_period_s; set one of them")
+        speeds = [r[0] for r in rows]
+        if len(rows) < 2 or speeds != sorted(set(speeds)):
+            raise ValueError("cadence: at least two rows (speed, cycle, stance) by rising speed")
+        for v, cycle, stance in rows:
+            if v < 0 or cycle <= 0 or not 0 < stance < 1:
+                raise ValueError(f"cadence row {[v, cycle, stance]}: needs speed >= 0, "
+                                 "cycle > 0 s and 0 < stance fraction < 1")
+        return self
+
+    @property
+    def clocked(self) -> bool:
+        """Whether the policy has a gait clock (either kind)."""
+        return self.clock_period_s is not None or self.cadence is not None
+
+    @property
+    def nominal_period_s(self) -> float | None:
+        """The fixed period, or the cadence's slowest cycle; None without a clock (where a
+        layout only asks whether there is one)."""
+        return self.clock_period_s if self.cadence is None else self.cadence[0][1]
 
 
 class RandomizationConfig(BaseModel):
@@ -260,9 +296,10 @@ class EnvConfig(BaseModel):
     @model_validator(mode="after")
     def _gait_terms_need_a_clock(self) -> EnvConfig:
         w = self.rewards
-        if (w.gait_contact or w.swing_height) and self.gait.clock_period_s is None:
+        if (w.gait_contact or w.swing_height) and not self.gait.clocked:
             raise ValueError("rewards.gait_contact and rewards.swing_height score the feet "
-                             "against a gait clock: set gait.clock_period_s")
-        if GAIT_CLOCK in self.observations and self.gait.clock_period_s is None:
-            raise ValueError(f"observations: {GAIT_CLOCK} needs gait.clock_period_s")
+                             "against a gait clock: set gait.clock_period_s or gait.cadence")
+        if GAIT_CLOCK in self.observations and not self.gait.clocked:
+            raise ValueError(f"observations: {GAIT_CLOCK} needs gait.clock_period_s or "
+                             "gait.cadence")
         return self

@@ -40,6 +40,7 @@ from hmimic.sim.spaces import (
     ObservationSpec,
     Term,
     gait_clock,
+    phase_clock,
 )
 from hmimic.sim.xp import is_tensor
 
@@ -57,6 +58,7 @@ class PolicyState:
     last_action_rad: Array  # (N, n) the previous step's clipped joint targets
     time_s: Array | None = None  # (N,) since the episode began (the gait clock)
     gait_period_s: float | None = None
+    gait_phase: Array | None = None  # (N,) the left foot's phase of a cadence clock (gait.py)
 
 
 @dataclass(frozen=True)
@@ -158,6 +160,8 @@ def _last_action(s: PolicyState) -> Array:
                   note="sin, cos of 2 pi t / period, t the time since the episode began: the "
                        "left foot's gait phase (the right foot's is half a period on)")
 def _gait_clock(s: PolicyState) -> Array:
+    if s.gait_phase is not None:  # a clock that follows the command (env.gait.cadence)
+        return phase_clock(s.gait_phase)
     if s.time_s is None or s.gait_period_s is None:
         raise ValueError(f"observation term {GAIT_CLOCK}: needs env.gait.clock_period_s")
     return gait_clock(s.time_s, s.gait_period_s)

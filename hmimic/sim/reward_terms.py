@@ -32,7 +32,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hmimic.sim import rewards as R
-from hmimic.sim.spaces import gait_phase
+from hmimic.sim.gait import stance_targets
+from hmimic.sim.spaces import foot_phases, gait_phase
 from hmimic.sim.terrain import terrain_height
 from hmimic.sim.xp import array_namespace, zeros
 
@@ -164,6 +165,10 @@ def gait_contact(env: VecEnv, sig: Signals) -> Array:
     """The feet agreeing with the gait clock at the time after this step (the one the next
     observation shows); 0 without a clock."""
     g = env.cfg.gait
+    if g.cadence is not None:  # the clock follows the command (hmimic.sim.gait; NumPy)
+        speed = np.linalg.norm(env.command[:, :2], axis=1)
+        return R.gait_contact(foot_phases(env.gait_phase), sig.contact,
+                              stance_targets(g.cadence, speed, env.cfg.rewards.min_command))
     if g.clock_period_s is None:
         return zeros(env.n, like=env.command)
     xp = array_namespace(env.command)
@@ -175,7 +180,7 @@ def gait_contact(env: VecEnv, sig: Signals) -> Array:
 def swing_height(env: VecEnv, sig: Signals) -> Array:
     """The swing soles' height above the ground against gait.swing_height_m; 0 without a clock."""
     g = env.cfg.gait
-    if g.clock_period_s is None:
+    if not g.clocked:
         return zeros(env.n, like=env.command)
     height = sig.soles_world[:, :, 2] - terrain_height(env.terrain_boxes,
                                                        sig.soles_world[:, :, :2])

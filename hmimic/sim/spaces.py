@@ -105,15 +105,25 @@ def gait_phase(t_s: Array, period_s: float) -> Array:
     left foot's is t / period (mod 1), the right foot's half a period on."""
     xp = array_namespace(t_s)
     t_s = t_s if xp is not np else np.asarray(t_s, dtype=float)
-    left = xp.remainder(t_s / period_s, 1.0)
+    return foot_phases(xp.remainder(t_s / period_s, 1.0))
+
+
+def foot_phases(left: Array) -> Array:
+    """(N, 2) the left foot's phase (N,) and the right foot's, half a cycle on."""
+    xp = array_namespace(left)
     return xp.stack([left, xp.remainder(left + 0.5, 1.0)], axis=-1)
 
 
 def gait_clock(t_s: Array, period_s: float) -> Array:
     """(N, 2) sin and cos of 2 pi x the left foot's gait phase: the policy's clock input. The
     mirror image swaps the feet, half a period, so both components change sign."""
-    xp = array_namespace(t_s)
-    angle = 2.0 * np.pi * gait_phase(t_s, period_s)[..., 0]
+    return phase_clock(gait_phase(t_s, period_s)[..., 0])
+
+
+def phase_clock(left: Array) -> Array:
+    """(N, 2) sin and cos of 2 pi x the left foot's phase (N,)."""
+    xp = array_namespace(left)
+    angle = 2.0 * np.pi * left
     return xp.stack([xp.sin(angle), xp.cos(angle)], axis=-1)
 
 

@@ -94,7 +94,7 @@ def load_policy(run: Path, robot: ResolvedRobot | None = None) -> TrainedPolicy:
     resolved = run_robot(run, robot, s)
     check_fits_robot(s, ckpt, resolved)  # before the (slower) simulator is built
     rm, model, xml = load_sim(resolved, cfg.env.sim)
-    obs_dim = policy_spec(rm.num_actuated, cfg.env.gait.clock_period_s,
+    obs_dim = policy_spec(rm.num_actuated, cfg.env.gait.nominal_period_s,
                           cfg.env.observations).size
     extra = s["ac"]["critic.0.weight"].shape[1] - obs_dim  # privileged value inputs
     ac = ActorCritic(obs_dim, rm.num_actuated, cfg.policy.actor_hidden, cfg.policy.critic_hidden,
@@ -147,8 +147,9 @@ def deployment_block(tp: TrainedPolicy) -> dict[str, Any]:
 
 def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[str, Any]:
     """OUT.ts (TorchScript), OUT.json (layout, complete for deployment), OUT.onnx."""
-    period = tp.cfg.env.gait.clock_period_s
-    obs_dim = policy_spec(tp.robot.num_actuated, period, tp.cfg.env.observations).size
+    period, gait = tp.cfg.env.gait.clock_period_s, tp.cfg.env.gait
+    obs_dim = policy_spec(tp.robot.num_actuated, gait.nominal_period_s,
+                          tp.cfg.env.observations).size
     example = torch.zeros(1, obs_dim)
     ts_path = out.with_suffix(".ts")
     with atomic_path(ts_path) as tmp, torch.no_grad():
@@ -159,7 +160,9 @@ def write_policy_files(tp: TrainedPolicy, out: Path, onnx: bool = True) -> dict[
                   m.actuator_forcerange[:, 1].tolist(),
                   1.0 / (tp.cfg.env.sim.timestep_s * tp.cfg.env.sim.substeps),
                   deployment_block(tp), gait_period_s=period,
-                  observations=tp.cfg.env.observations)
+                  observations=tp.cfg.env.observations,
+                  cadence=None if gait.cadence is None else
+                  (gait.cadence, tp.cfg.env.rewards.min_command))
     meta["meta"] = make_meta(tp.cfg.model_dump(mode="json"),
                              {"checkpoint": tp.checkpoint,
                               "robot_model": Path(tp.resolved.model_path)})

@@ -327,6 +327,7 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     same_input = old_cfg.critic.condition == runner.cfg.critic.condition and \
         state["critic"]["norm.mean"].shape[-1] == runner.alg.dim_x
     keep_critic = same_loss and same_input and runner.cfg.critic.warm_start
+    state, added = _widened(state, old_cfg, runner, src)
     try:
         taken = W.take_over(runner.alg, state, critic=keep_critic)
     except ValueError as e:
@@ -338,10 +339,10 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
     if remapped:
         W.remap_actions(runner.alg.ac, old_scale, old_off, runner.action_scale_q,
                         runner.action_offset_q)
-    std_note = ""
+    std_note = f"; observation widened by {added} entries (zero weights)" if added else ""
     if runner.cfg.policy.warm_start_std is not None:
         W.raise_std(runner.alg.ac, runner.cfg.policy.warm_start_std)
-        std_note = f"; action std raised to at least {runner.cfg.policy.warm_start_std:g}"
+        std_note += f"; action std raised to at least {runner.cfg.policy.warm_start_std:g}"
     steps = runner.refill_buffer() if runner.alg.amp and refill else 0
     critic_note = "" if keep_critic else \
         f"; motion critic fresh ({_fresh_critic_why(old_cfg, same_loss, same_input)})"
@@ -354,6 +355,23 @@ def warm_start(runner: Runner, src: Path, state: dict[str, Any], refill: bool = 
                     f"{critic_note}{std_note}"
                     f"; optimisers, counters and envs fresh; critic buffer refilled by {steps} "
                     "steps of that policy"}
+
+
+def _widened(state: dict[str, Any], old_cfg: TrainConfig, runner: Runner, src: Path
+             ) -> tuple[dict[str, Any], int]:
+    """The checkpoint's networks widened to the new observation where the new one only
+    appends terms to the old one's (a gait clock added); another change is refused."""
+    from hmimic.rl import warm_start as W
+    from hmimic.sim.obs_terms import observation_names
+
+    old = observation_names(old_cfg.env.observations, old_cfg.env.gait.nominal_period_s)
+    new = tuple(runner.env.obs_spec.names)
+    if new == old:
+        return state, 0
+    if new[:len(old)] != old:
+        raise ConfigError(f"--init-from {src}: the observation's terms {list(old)} become "
+                          f"{list(new)}; a warm start may only append terms to them")
+    return W.widen_observation(state, runner.env.obs_spec.size)
 
 
 def _fresh_critic_why(old_cfg: TrainConfig, same_loss: bool, same_input: bool) -> str:

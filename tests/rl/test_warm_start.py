@@ -232,3 +232,25 @@ def test_warm_start_std_raises_the_noise_and_keeps_the_mean(urdf, retargeted, tm
         np.testing.assert_array_equal(v.numpy(), state["ac"][f"actor.{k}"].numpy())
     ac = ActorCritic(2, 2, (4,), (4,), init_std=0.01)
     assert raise_std(ac, 0.1) == pytest.approx([0.1, 0.1])
+
+
+def test_init_from_appends_a_gait_clock_to_the_observation(urdf, retargeted, tmp_path):
+    """A clockless run warm-started into a cadence clock: the actor's and value function's
+    first layers gain the clock's two zero columns (hmimic.rl.warm_start.widen_observation,
+    its arithmetic tested in tests/sim/test_gait_cadence.py); reordering the terms is refused."""
+    src = tmp_path / "src"
+    _train(["--index", str(retargeted), *TINY, "-o", str(src)])
+    new = tmp_path / "new"
+    res = _train(["--index", str(retargeted), *TINY, "--init-from", str(src), "--set",
+                  "env.gait.cadence=[[0.3,1.1,0.58],[2.4,0.78,0.23]]", "-o", str(new)])
+    saved = json.loads((new / "config.json").read_text())
+    assert "observation widened by 2 entries" in saved["init_from"]["note"], res.output
+    old_w = torch.load(src / "checkpoint.pt", weights_only=False)["ac"]["actor.0.weight"]
+    new_w = torch.load(new / "checkpoint.pt", weights_only=False)["ac"]["actor.0.weight"]
+    assert new_w.shape[1] == old_w.shape[1] + 2
+    bad = CliRunner().invoke(app, ["train", "--index", str(retargeted), *TINY, "--init-from",
+                                   str(src), "--set", "env.observations=[command_vx_vy_m_s_yaw_"
+                                   "rad_s,base_ang_vel_base_rad_s,projected_gravity_base,"
+                                   "joint_pos_rad,joint_vel_rad_s,last_action_rad]", "-o",
+                                   str(tmp_path / "b")])
+    assert bad.exit_code == 2 and "may only append terms" in bad.output
