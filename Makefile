@@ -269,7 +269,8 @@ collapse-arm: $(STAMP) data/processed/retarget/index.json
 	  --config pipelines/configs/jaxon-all-gaits-$(ARM).yaml --init-from $(ALL_GAITS_FROM))
 
 # ... and its arms from the committed checkpoint (pipelines/configs/jaxon-all-gaits-ARM.yaml,
-# e.g. ARM=label: the label-conditioned critic), each in runs/all-gaits-ARM, resumable, until
+# ARM=label: the label-conditioned critic; ARM=cadence: a gait clock that follows the command;
+# ALL_GAITS_KEPT=DIR another checkpoint), each in runs/all-gaits-ARM, resumable, until
 # its own collect + update time reaches ARM_HOURS (they count in the lineage's 30 h only if one
 # replaces the main lineage).
 ARM_HOURS ?= 2.0
