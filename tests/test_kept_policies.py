@@ -1,7 +1,8 @@
 """Every kept policy behaves as it did before this stop's changes: the same actions on fixed
 observations and the same 2 s of closed-loop physics (environment 0 nominal, environment 1
 randomised) at seed 12345, against numbers recorded at commit 4c84887 (before issues 39-40's
-work; jaxon-all-gaits at commit d024cd5, whose code trained its checkpoint (stop 45);
+work; jaxon-all-gaits, iteration 22,779 since stop 47, at commit efc8677, whose code also
+reproduced the previous checkpoint's numbers recorded at d024cd5, which trained that one;
 tests/data/kept_policies_golden.json; identical to the last bit when recorded). A refactor
 that moves any of them fails here."""
 

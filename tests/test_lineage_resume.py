@@ -1,9 +1,11 @@
 """Issue 39's lineage survives the refactors: `models/jaxon-all-gaits` (its committed checkpoint,
 config and metrics) resumed for two iterations under today's code continues exactly as it did
-under the code of commit d024cd5, which trained that checkpoint (iteration 20,238, stop 45)
-(tests/data/all_gaits_resume_golden.json; identical to the last bit when recorded).
+under the code of commit efc8677 (stop 47; the checkpoint: iteration 22,779, stop 46's segment
+D), which also continued the previous checkpoint (iteration 20,238) exactly as the code that
+trained it, d024cd5, had (tests/data/all_gaits_resume_golden.json; identical to the last bit
+when recorded).
 
-The resume is the lineage's own config (64 environments, its reference mix, DC motors, the
+The resume is the lineage's own config (256 environments, its reference mix, DC motors, the
 critic's 100,000-transition buffer refilled by the checkpoint's policy) on a small dataset
 retargeted here: a walk, a run and the synthesised stand, one clip of each label of the mix.
 Record the golden numbers again with the code of a commit (only when a change of behaviour is
