@@ -20,7 +20,7 @@ from hmimic.rl.symmetry import MirrorMaps
 from hmimic.robot.model import RobotModel
 from hmimic.sim.actuators import pd_gains
 from hmimic.sim.env import VecEnv
-from hmimic.sim.env_config import EnvConfig
+from hmimic.sim.env_config import EnvConfig, GaitConfig
 from hmimic.sim.mirror import mirror_clip, mirror_map, observation_mirror
 from hmimic.sim.obs_terms import policy_spec
 from hmimic.sim.reference import ReferenceMotions
@@ -91,7 +91,5 @@ def checkpoint_observation_size(state: dict[str, Any], num_joints: int) -> int:
     """The observation a checkpoint's policy takes, by its own config (its observation terms
     and gait clock; both absent in checkpoints older than them: the paper's layout)."""
     env = (state.get("config") or {}).get("env") or {}
-    gait = env.get("gait") or {}
-    cadence = gait.get("cadence")
-    period = gait.get("clock_period_s") if not cadence else cadence[0][1]
-    return policy_spec(num_joints, period, env.get("observations")).size
+    gait = GaitConfig.model_validate(env.get("gait") or {})
+    return policy_spec(num_joints, gait.nominal_period_s, env.get("observations")).size

@@ -99,10 +99,12 @@ def capture(excursion_m: Array, standing: NDArray[np.bool_], max_m: float) -> Ar
     return xp.where(standing, xp.minimum(excursion_m, max_m), 0.0)
 
 
-def gait_contact(phase: Array, contact: NDArray[np.bool_], stance_fraction: float) -> Array:
+def gait_contact(phase: Array, contact: NDArray[np.bool_], stance_fraction: float | Array
+                 ) -> Array:
     """The number of feet (0-2) whose contact agrees with the gait clock: touching in its
     stance (phase < stance_fraction), off the floor in its swing. `phase` (N, feet) in [0, 1)
-    (hmimic.sim.spaces.gait_phase), `contact` (N, feet)."""
+    (hmimic.sim.spaces.gait_phase), `contact` (N, feet); `stance_fraction` one, or (N, 1) per
+    environment (a cadence clock)."""
     xp = array_namespace(phase)
     return xp.astype(xp.sum(contact == (phase < stance_fraction), axis=-1), xp.float64)
 

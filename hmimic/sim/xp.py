@@ -15,7 +15,6 @@ and forwards the rest. torch is imported only when a tensor is seen.
 
 from __future__ import annotations
 
-import math
 import sys
 from typing import Any
 
@@ -47,7 +46,6 @@ class _TorchLinalg:
 class TorchNamespace:
     """The standard's names, on torch; anything not adapted here is torch's own."""
 
-    pi = math.pi
     linalg = _TorchLinalg()
 
     def __getattr__(self, name: str) -> Any:
@@ -72,7 +70,8 @@ class TorchNamespace:
     @staticmethod
     def sum(x: Any, axis: int | None = None, dtype: Any = None) -> Any:
         import torch
-        return torch.sum(x, dim=axis, dtype=dtype) if axis is not None else torch.sum(x)
+        return torch.sum(x, dim=axis, dtype=dtype) if axis is not None else \
+            torch.sum(x, dtype=dtype)
 
     @staticmethod
     def max(x: Any, axis: int | None = None) -> Any:
@@ -97,10 +96,6 @@ class TorchNamespace:
     @staticmethod
     def astype(x: Any, dtype: Any) -> Any:
         return x.to(dtype)
-
-    @staticmethod
-    def reshape(x: Any, shape: tuple[int, ...]) -> Any:
-        return x.reshape(shape)
 
 
 
